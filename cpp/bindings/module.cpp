@@ -1,0 +1,483 @@
+// Python bindings: translation only. Per-agent arrays cross as
+// Eigen::Ref<const Points> (row-major N x 2), so a C-contiguous float64 (N, 2) array
+// is read in place; other real array-likes are converted by pybind11, and anything
+// that is not (N, 2) is a TypeError. Point functions of the core are mapped over rows.
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "stringnet/barrier.hpp"
+#include "stringnet/blend.hpp"
+#include "stringnet/bounds.hpp"
+#include "stringnet/params.hpp"
+#include "stringnet/potential.hpp"
+#include "stringnet/superellipse.hpp"
+#include "stringnet/validate.hpp"
+#include "stringnet/vector_ops.hpp"
+#include "stringnet/virtual_agent.hpp"
+
+namespace py = pybind11;
+using namespace stringnet;
+using namespace pybind11::literals;
+
+namespace {
+
+using PointsIn = Eigen::Ref<const Points>;
+using ScalarsIn = Eigen::Ref<const Eigen::VectorXd>;
+using Bools = Eigen::Matrix<bool, Eigen::Dynamic, 1>;
+
+void require_finite(const char* name, const PointsIn& a) {
+  for (Eigen::Index i = 0; i < a.rows(); ++i)
+    if (!std::isfinite(a(i, 0)) || !std::isfinite(a(i, 1)))
+      throw py::value_error(std::string(name) + ": row " + std::to_string(i) + " is not finite");
+}
+
+void require_not_nan(const char* name, const ScalarsIn& a) {
+  for (Eigen::Index i = 0; i < a.size(); ++i)
+    if (std::isnan(a[i])) throw py::value_error(std::string(name) + ": element " + std::to_string(i) + " is NaN");
+}
+
+void require_rows(const char* name, const PointsIn& a, const char* ref_name, Eigen::Index rows) {
+  if (a.rows() != rows)
+    throw py::type_error(std::string(name) + ": has " + std::to_string(a.rows()) + " rows, " + ref_name +
+                         " has " + std::to_string(rows) + "; both must be (N, 2)");
+}
+
+MovingPoint row(const PointsIn& r, const PointsIn& v, Eigen::Index i) {
+  return {r.row(i).transpose(), v.row(i).transpose()};
+}
+
+// Binds a parameter struct: fields (def_readwrite), keyword construction that
+// rejects unknown names and validates, repr, as_dict and validate().
+template <class T>
+class StructBinder {
+ public:
+  StructBinder(py::module_& m, const char* name, const char* doc)
+      : cls_(m, name, doc), names_(std::make_shared<std::vector<std::string>>()) {}
+
+  template <class M>
+  StructBinder& field(const char* name, M T::*member, const char* doc) {
+    cls_.def_readwrite(name, member, doc);
+    names_->push_back(name);
+    return *this;
+  }
+
+  py::class_<T>& finish() {
+    auto names = names_;
+    const std::string type_name = py::str(cls_.attr("__name__"));
+    cls_.def(py::init([names, type_name](const py::kwargs& kwargs) {
+               py::object obj = py::cast(T{});
+               for (auto item : kwargs) {
+                 const std::string key = py::str(item.first);
+                 if (std::find(names->begin(), names->end(), key) == names->end())
+                   throw py::type_error(type_name + ": unknown field '" + key + "'");
+                 py::setattr(obj, key.c_str(), item.second);
+               }
+               T value = obj.cast<T>();
+               value.validate(type_name);
+               return value;
+             }),
+             "Keyword construction: every field has a documented default; unknown names are a TypeError "
+             "and the result is validated (ValueError naming the field and the rule).");
+    cls_.def(
+        "validate", [type_name](const T& self) { self.validate(type_name); },
+        "Raise ValueError naming the first field that breaks its rule.");
+    cls_.def(
+        "as_dict",
+        [names](const py::object& self) {
+          py::dict out;
+          for (const auto& n : *names) {
+            py::object v = self.attr(n.c_str());
+            if (py::hasattr(v, "as_dict")) v = v.attr("as_dict")();
+            else if (py::isinstance<py::array>(v)) v = v.attr("tolist")();
+            out[n.c_str()] = v;
+          }
+          return out;
+        },
+        "The fields as a (nested) dict of plain Python values.");
+    cls_.def("__repr__", [names, type_name](const py::object& self) {
+      std::string s = type_name + "(";
+      for (std::size_t i = 0; i < names->size(); ++i) {
+        if (i) s += ", ";
+        py::object v = self.attr((*names)[i].c_str());
+        if (py::isinstance<py::array>(v)) v = v.attr("tolist")();
+        s += (*names)[i] + "=" + std::string(py::repr(v));
+      }
+      return s + ")";
+    });
+    cls_.def("__copy__", [](const T& self) { return T(self); });
+    cls_.def("__deepcopy__", [](const T& self, const py::dict&) { return T(self); }, "memo"_a);
+    cls_.attr("fields") = py::tuple(py::cast(*names));
+    return cls_;
+  }
+
+ private:
+  py::class_<T> cls_;
+  std::shared_ptr<std::vector<std::string>> names_;
+};
+
+void bind_params(py::module_& m) {
+  StructBinder<Doublet>(m, "Doublet", "Blending doublet (lo, hi) of eq. (1): sigma = 1 at and below lo, 0 at and above hi.")
+      .field("lo", &Doublet::lo, "lower end (sigma = 1)")
+      .field("hi", &Doublet::hi, "upper end (sigma = 0)")
+      .finish();
+  StructBinder<Potential>(m, "Potential", "Potential V(R; R_hat, R_tilde) and the gains of u_p (eqs. potential_function1, potential_function_control).")
+      .field("R_hat", &Potential::R_hat, "safety distance [m]")
+      .field("R_tilde", &Potential::R_tilde, "desired gap beyond R_hat [m]; V's minimum ln 2 is at R_hat + R_tilde")
+      .field("mu", &Potential::mu, "gain on -grad V [m^2/s^2]")
+      .field("zeta", &Potential::zeta, "gain on the relative velocity [1/s]")
+      .finish();
+  StructBinder<EnvironmentParams>(m, "EnvironmentParams", "The environment: linear drag C_d.")
+      .field("drag", &EnvironmentParams::drag, "C_d [1/s]")
+      .finish();
+  StructBinder<PairAvoidance>(m, "PairAvoidance", "Avoidance term blended over a Euclidean distance.")
+      .field("potential", &PairAvoidance::potential, "the pair's potential and gains")
+      .field("blend", &PairAvoidance::blend, "blending doublet [m]")
+      .finish();
+  StructBinder<ObstacleAvoidance>(m, "ObstacleAvoidance", "Avoidance term toward beta/delta-agents on superelliptic obstacle contours.")
+      .field("potential", &ObstacleAvoidance::potential, "potential and gains toward the contour agent")
+      .field("clearance", &ObstacleAvoidance::clearance, "contour's clearance around the rectangle [m]")
+      .field("level_offsets", &ObstacleAvoidance::level_offsets, "blending levels above xi^m [-]")
+      .finish();
+  StructBinder<FlockingParams>(m, "FlockingParams", "The attackers' flocking controller (eqs. att_flock_control1-3).")
+      .field("radius", &FlockingParams::radius, "rho_a [m]")
+      .field("max_accel", &FlockingParams::max_accel, "u_ma [m/s^2]")
+      .field("k_goal", &FlockingParams::k_goal, "k_a^r toward r_p [1/s^2]")
+      .field("neighbor_radius", &FlockingParams::neighbor_radius, "G_a: neighbours closer than this [m]")
+      .field("defender_sensing_radius", &FlockingParams::defender_sensing_radius, "rho_a^s for defenders [m]")
+      .field("string_sensing_radius", &FlockingParams::string_sensing_radius, "sensing radius for strings [m]")
+      .field("neighbor", &FlockingParams::neighbor, "V_ai^ai' over G_a")
+      .field("defender", &FlockingParams::defender, "defender avoidance (eq. att_flock_control2)")
+      .field("string", &FlockingParams::string, "string avoidance (eq. att_flock_control3)")
+      .field("obstacle", &FlockingParams::obstacle, "obstacle avoidance via beta-agents")
+      .finish();
+  StructBinder<DefenderParams>(m, "DefenderParams", "The defenders' bodies and collision avoidance u_col.")
+      .field("radius", &DefenderParams::radius, "rho_d [m]")
+      .field("max_accel", &DefenderParams::max_accel, "u_md [m/s^2]")
+      .field("defender", &DefenderParams::defender, "inter-defender avoidance")
+      .field("obstacle", &DefenderParams::obstacle, "obstacle avoidance via delta-agents")
+      .finish();
+  StructBinder<FiniteTimeParams>(m, "FiniteTimeParams", "The finite-time tracker of eq. (def_control1).")
+      .field("k_ft_position", &FiniteTimeParams::k_ft_position, "k1")
+      .field("k_ft_velocity", &FiniteTimeParams::k_ft_velocity, "k2")
+      .field("alpha_velocity", &FiniteTimeParams::alpha_velocity, "alpha2 in (0, 1)")
+      .finish()
+      .def_property_readonly("alpha_position", &FiniteTimeParams::alpha_position, "alpha1 = alpha2 / (2 - alpha2)");
+  StructBinder<FormationParams>(m, "FormationParams", "The linear StringNet formation tracker of eq. (def_control2) and Theorem 1.")
+      .field("k_sn_position", &FormationParams::k_sn_position, "k1 [1/s^2]")
+      .field("k_sn_velocity", &FormationParams::k_sn_velocity, "k2 [1/s]")
+      .field("connectivity", &FormationParams::connectivity, "delta-agent on the attackers' connectivity region")
+      .field("c0", &FormationParams::c0, "Theorem 1's c0 in (0, 1)")
+      .field("disturbance_bound", &FormationParams::disturbance_bound, "bound on ||v_ac'|| [m/s^2]; None: 2 u_ma")
+      .finish()
+      .def("disturbance", &FormationParams::disturbance, "attacker_max_accel"_a, "The disturbance bound in use.");
+  StructBinder<HerdingParams>(m, "HerdingParams", "The herding virtual agent of eq. (def_des_control3).")
+      .field("k_herd_position", &HerdingParams::k_herd_position, "k1 [1/s^2]")
+      .field("max_accel_herd", &HerdingParams::max_accel_herd, "u_md^h < u_ma [m/s^2]")
+      .field("obstacle", &HerdingParams::obstacle, "obstacle avoidance of the virtual agent")
+      .finish();
+  StructBinder<StringNetParams>(m, "StringNetParams", "All controllers' parameters, with the rules that tie them.")
+      .field("environment", &StringNetParams::environment, "EnvironmentParams")
+      .field("attackers", &StringNetParams::attackers, "FlockingParams")
+      .field("defenders", &StringNetParams::defenders, "DefenderParams")
+      .field("finite_time", &StringNetParams::finite_time, "FiniteTimeParams")
+      .field("formation", &StringNetParams::formation, "FormationParams")
+      .field("herding", &StringNetParams::herding, "HerdingParams")
+      .finish();
+}
+
+void bind_blocks(py::module_& m) {
+  m.def(
+      "blend",
+      [](const Doublet& d, py::array_t<double> delta) {
+        d.validate("blend");
+        return py::vectorize([&d](double x) {
+          if (std::isnan(x)) throw py::value_error("delta: NaN");
+          return blend(d, x);
+        })(std::move(delta));
+      },
+      "doublet"_a, "delta"_a, "sigma(delta) of eq. (1), elementwise.");
+  m.def(
+      "blend_derivative",
+      [](const Doublet& d, py::array_t<double> delta) {
+        d.validate("blend_derivative");
+        return py::vectorize([&d](double x) {
+          if (std::isnan(x)) throw py::value_error("delta: NaN");
+          return blend_derivative(d, x);
+        })(std::move(delta));
+      },
+      "doublet"_a, "delta"_a, "d sigma / d delta, elementwise.");
+  m.def(
+      "blend_coefficients",
+      [](const Doublet& d) {
+        d.validate("blend_coefficients");
+        return blend_coefficients(d);
+      },
+      "doublet"_a, "(A, B, C, D) of eq. (1).");
+
+  m.def(
+      "sig",
+      [](const PointsIn& x, double alpha) {
+        check::positive("alpha", alpha);
+        require_finite("x", x);
+        Points out(x.rows(), 2);
+        for (Eigen::Index i = 0; i < x.rows(); ++i) out.row(i) = sig(x.row(i).transpose(), alpha).transpose();
+        return out;
+      },
+      "x"_a, "alpha"_a, "sig^alpha(x) = x ||x||^(alpha-1) per row; 0 at x = 0.");
+  m.def(
+      "saturate",
+      [](const PointsIn& u, double u_max) {
+        check::non_negative("u_max", u_max);
+        require_finite("u", u);
+        Points out(u.rows(), 2);
+        for (Eigen::Index i = 0; i < u.rows(); ++i) out.row(i) = saturate(u.row(i).transpose(), u_max).transpose();
+        return out;
+      },
+      "u"_a, "u_max"_a, "min(u_max, ||u||) u / ||u|| per row; 0 at u = 0.");
+
+  m.def(
+      "potential_value",
+      [](const Potential& p, py::array_t<double> R) {
+        p.validate("potential_value");
+        return py::vectorize([&p](double x) { return potential_value(p, x); })(std::move(R));
+      },
+      "potential"_a, "R"_a, "V(R), elementwise; ValueError at or inside R_hat.");
+  m.def(
+      "potential_derivative",
+      [](const Potential& p, py::array_t<double> R) {
+        p.validate("potential_derivative");
+        return py::vectorize([&p](double x) { return potential_derivative(p, x); })(std::move(R));
+      },
+      "potential"_a, "R"_a, "dV/dR, elementwise.");
+  m.def(
+      "potential_gradient",
+      [](const Potential& p, const PointsIn& r_i, const PointsIn& r_j) {
+        p.validate("potential_gradient");
+        require_rows("r_j", r_j, "r_i", r_i.rows());
+        require_finite("r_i", r_i);
+        require_finite("r_j", r_j);
+        Points out(r_i.rows(), 2);
+        for (Eigen::Index i = 0; i < r_i.rows(); ++i)
+          out.row(i) = potential_gradient(p, r_i.row(i).transpose(), r_j.row(i).transpose()).transpose();
+        return out;
+      },
+      "potential"_a, "r_i"_a, "r_j"_a, "grad_{r_i} V(||r_i - r_j||) per row.");
+  m.def(
+      "potential_control",
+      [](const Potential& p, const PointsIn& r_i, const PointsIn& v_i, const PointsIn& r_j, const PointsIn& v_j) {
+        p.validate("potential_control");
+        const Eigen::Index n = r_i.rows();
+        require_rows("v_i", v_i, "r_i", n);
+        require_rows("r_j", r_j, "r_i", n);
+        require_rows("v_j", v_j, "r_i", n);
+        for (auto [name, a] : {std::pair<const char*, const PointsIn*>{"r_i", &r_i}, {"v_i", &v_i}, {"r_j", &r_j}, {"v_j", &v_j}})
+          require_finite(name, *a);
+        Points out(n, 2);
+        for (Eigen::Index i = 0; i < n; ++i) out.row(i) = potential_control(p, row(r_i, v_i, i), row(r_j, v_j, i)).transpose();
+        return out;
+      },
+      "potential"_a, "r_i"_a, "v_i"_a, "r_j"_a, "v_j"_a, "u_p = -zeta (v_i - v_j) - mu grad V per row.");
+
+  py::class_<Rectangle>(m, "Rectangle", "Axis-aligned rectangle {|x - x_o| <= w/2, |y - y_o| <= h/2}.")
+      .def(py::init([](const Vec2& center, double width, double height) {
+             Rectangle r{center, width, height};
+             r.validate();
+             return r;
+           }),
+           "center"_a, "width"_a, "height"_a)
+      .def_readwrite("center", &Rectangle::center)
+      .def_readwrite("width", &Rectangle::width)
+      .def_readwrite("height", &Rectangle::height)
+      .def("validate", [](const Rectangle& r) { r.validate(); })
+      .def("__repr__", [](const Rectangle& r) {
+        return "Rectangle(center=[" + std::to_string(r.center.x()) + ", " + std::to_string(r.center.y()) +
+               "], width=" + std::to_string(r.width) + ", height=" + std::to_string(r.height) + ")";
+      });
+
+  py::class_<Superellipse>(m, "Superellipse", "Superelliptic distance E and its contour E = level (eq. superEllipticDist).")
+      .def(py::init([](const Vec2& center, double a, double b, double n, double level) {
+             Superellipse s{center, a, b, n, level};
+             s.validate();
+             return s;
+           }),
+           "center"_a, "a"_a, "b"_a, "n"_a, "level"_a)
+      .def_static("around", &Superellipse::around, "rectangle"_a, "clearance"_a,
+                  "The contour rule: E = 0 through the corners, level through the inflated corners.")
+      .def_readwrite("center", &Superellipse::center)
+      .def_readwrite("a", &Superellipse::a)
+      .def_readwrite("b", &Superellipse::b)
+      .def_readwrite("n", &Superellipse::n)
+      .def_readwrite("level", &Superellipse::level)
+      .def("validate", [](const Superellipse& s) { s.validate(); })
+      .def(
+          "distance",
+          [](const Superellipse& s, const PointsIn& r) {
+            s.validate();
+            require_finite("points", r);
+            Eigen::VectorXd out(r.rows());
+            for (Eigen::Index i = 0; i < r.rows(); ++i) out[i] = s.distance(r.row(i).transpose());
+            return out;
+          },
+          "points"_a, "E per row.")
+      .def(
+          "gradient",
+          [](const Superellipse& s, const PointsIn& r) {
+            s.validate();
+            require_finite("points", r);
+            Points out(r.rows(), 2);
+            for (Eigen::Index i = 0; i < r.rows(); ++i) out.row(i) = s.gradient(r.row(i).transpose()).transpose();
+            return out;
+          },
+          "points"_a, "grad E per row.")
+      .def(
+          "project",
+          [](const Superellipse& s, const PointsIn& r) {
+            s.validate();
+            require_finite("points", r);
+            const Eigen::Index n = r.rows();
+            Points point(n, 2), normal(n, 2), tangent(n, 2);
+            Bools inside(n);
+            {
+              py::gil_scoped_release release;
+              for (Eigen::Index i = 0; i < n; ++i) {
+                const ContourPoint q = s.project(r.row(i).transpose());
+                point.row(i) = q.point.transpose();
+                normal.row(i) = q.normal.transpose();
+                tangent.row(i) = q.tangent.transpose();
+                inside[i] = q.inside;
+              }
+            }
+            return py::make_tuple(point, normal, tangent, inside);
+          },
+          "points"_a, "Nearest contour points: (points, outward normals, tangents, inside).")
+      .def("__repr__", [](const Superellipse& s) {
+        return "Superellipse(center=[" + std::to_string(s.center.x()) + ", " + std::to_string(s.center.y()) +
+               "], a=" + std::to_string(s.a) + ", b=" + std::to_string(s.b) + ", n=" + std::to_string(s.n) +
+               ", level=" + std::to_string(s.level) + ")";
+      });
+
+  py::class_<Circle>(m, "Circle", "A circle that may move, e.g. the attackers' connectivity region.")
+      .def(py::init([](const Vec2& center, double radius, const Vec2& center_velocity) {
+             check::finite("center[0]", center.x());
+             check::finite("center[1]", center.y());
+             check::positive("radius", radius);
+             check::finite("center_velocity[0]", center_velocity.x());
+             check::finite("center_velocity[1]", center_velocity.y());
+             return Circle{center, radius, center_velocity};
+           }),
+           "center"_a, "radius"_a, "center_velocity"_a = Vec2::Zero())
+      .def_readwrite("center", &Circle::center)
+      .def_readwrite("radius", &Circle::radius)
+      .def_readwrite("center_velocity", &Circle::center_velocity);
+
+  m.def(
+      "contour_agents",
+      [](const Superellipse& s, const PointsIn& r, const PointsIn& v) {
+        s.validate();
+        require_rows("velocities", v, "positions", r.rows());
+        require_finite("positions", r);
+        require_finite("velocities", v);
+        Points pos(r.rows(), 2), vel(r.rows(), 2);
+        for (Eigen::Index i = 0; i < r.rows(); ++i) {
+          const MovingPoint a = contour_agent(s, row(r, v, i));
+          pos.row(i) = a.position.transpose();
+          vel.row(i) = a.velocity.transpose();
+        }
+        return py::make_tuple(pos, vel);
+      },
+      "superellipse"_a, "positions"_a, "velocities"_a,
+      "beta/delta-agents on the contour: (positions, velocities (v . t) t).");
+  m.def(
+      "circle_agents",
+      [](const Circle& c, const PointsIn& r, const PointsIn& v) {
+        require_rows("velocities", v, "positions", r.rows());
+        require_finite("positions", r);
+        require_finite("velocities", v);
+        Points pos(r.rows(), 2), vel(r.rows(), 2);
+        for (Eigen::Index i = 0; i < r.rows(); ++i) {
+          const MovingPoint a = circle_agent(c, row(r, v, i));
+          pos.row(i) = a.position.transpose();
+          vel.row(i) = a.velocity.transpose();
+        }
+        return py::make_tuple(pos, vel);
+      },
+      "circle"_a, "positions"_a, "velocities"_a, "delta-agents on a circle: (positions, velocities).");
+  m.def(
+      "string_agents",
+      [](const PointsIn& p0, const PointsIn& v0, const PointsIn& p1, const PointsIn& v1, const PointsIn& r) {
+        const Eigen::Index n = r.rows();
+        require_rows("end0_positions", p0, "points", n);
+        require_rows("end0_velocities", v0, "points", n);
+        require_rows("end1_positions", p1, "points", n);
+        require_rows("end1_velocities", v1, "points", n);
+        for (auto [name, a] : {std::pair<const char*, const PointsIn*>{"end0_positions", &p0}, {"end0_velocities", &v0},
+                               {"end1_positions", &p1}, {"end1_velocities", &v1}, {"points", &r}})
+          require_finite(name, *a);
+        Points pos(n, 2), vel(n, 2);
+        Eigen::VectorXd t(n);
+        for (Eigen::Index i = 0; i < n; ++i) {
+          const StringPoint s = string_agent(row(p0, v0, i), row(p1, v1, i), r.row(i).transpose());
+          pos.row(i) = s.point.position.transpose();
+          vel.row(i) = s.point.velocity.transpose();
+          t[i] = s.t;
+        }
+        return py::make_tuple(pos, vel, t);
+      },
+      "end0_positions"_a, "end0_velocities"_a, "end1_positions"_a, "end1_velocities"_a, "points"_a,
+      "Projection of each point on its string: (positions, velocities, t).");
+  m.def(
+      "blended_avoidance",
+      [](const Potential& p, const Doublet& d, const ScalarsIn& delta, const PointsIn& r_i, const PointsIn& v_i,
+         const PointsIn& r_j, const PointsIn& v_j) {
+        p.validate("blended_avoidance.potential");
+        d.validate("blended_avoidance.blend");
+        const Eigen::Index n = r_i.rows();
+        if (delta.size() != n) throw py::type_error("delta: must have one element per row of r_i");
+        require_not_nan("delta", delta);
+        require_rows("v_i", v_i, "r_i", n);
+        require_rows("r_j", r_j, "r_i", n);
+        require_rows("v_j", v_j, "r_i", n);
+        for (auto [name, a] : {std::pair<const char*, const PointsIn*>{"r_i", &r_i}, {"v_i", &v_i}, {"r_j", &r_j}, {"v_j", &v_j}})
+          require_finite(name, *a);
+        Points out(n, 2);
+        for (Eigen::Index i = 0; i < n; ++i)
+          out.row(i) = blended_avoidance(p, d, delta[i], row(r_i, v_i, i), row(r_j, v_j, i)).transpose();
+        return out;
+      },
+      "potential"_a, "blend"_a, "delta"_a, "r_i"_a, "v_i"_a, "r_j"_a, "v_j"_a,
+      "sigma(delta) u_p(x_i^j) per row; the potential is not evaluated where sigma = 0.");
+
+  m.def("minimum_defenders", &minimum_defenders, "rho_ac"_a, "b_d"_a, "rho_sn_max"_a, "N_d^min of the StringNet formation section.");
+  m.def("solve_lyapunov", &solve_lyapunov, "A"_a, "Q"_a, "P with A^T P + P A = -Q.");
+  py::class_<TrackingBound>(m, "TrackingBound", "Theorem 1's constants and the bound b_d.")
+      .def_readonly("P", &TrackingBound::P)
+      .def_readonly("c1", &TrackingBound::c1)
+      .def_readonly("c2", &TrackingBound::c2)
+      .def_readonly("c3", &TrackingBound::c3)
+      .def_readonly("c4", &TrackingBound::c4)
+      .def_readonly("bound", &TrackingBound::bound)
+      .def("__repr__", [](const TrackingBound& t) { return "TrackingBound(bound=" + std::to_string(t.bound) + ")"; });
+  m.def("tracking_error_bound", &tracking_error_bound, "k_position"_a, "k_velocity"_a, "disturbance"_a, "c0"_a,
+        "Q"_a = Eigen::Matrix2d::Identity(), "Theorem 1: b_d = (c4/c3) sqrt(c2/c1) disturbance / c0.");
+  m.def("herding_overshoot", &herding_overshoot, "max_accel_herd"_a, "drag"_a, "rho_bar = u_md^h (1 - ln 2) / C_d^2.");
+
+  m.def(
+      "_buffer_address", [](const PointsIn& a) { return reinterpret_cast<std::uintptr_t>(a.data()); }, "points"_a,
+      "Address of the data the core sees for an (N, 2) argument (tests that no copy was made).");
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "stringnet's C++ core (private; use the stringnet package).";
+  py::register_exception<ParameterError>(m, "ParameterError", PyExc_ValueError);
+  bind_params(m);
+  bind_blocks(m);
+}

@@ -1,0 +1,145 @@
+// Parameter structs: one per controller, plain public fields with documented
+// defaults and units, each with a validate() that throws ParameterError naming the
+// field and the violated rule.
+//
+// Defaults are calibrated against REFERENCE_VALUES.md (the authors' later work, linear
+// drag C_d = 1.5): agents of radius 0.5 m, attackers u_ma = 9 m/s^2 (top speed
+// u_ma / C_d = 6 m/s), defenders u_md = 18.4 m/s^2 (12.27 m/s). The paper reuses k1, k2
+// for three controllers; here each controller's gains carry its own name.
+#pragma once
+
+#include <optional>
+#include <string_view>
+
+#include "stringnet/blend.hpp"
+#include "stringnet/potential.hpp"
+
+namespace stringnet {
+
+// The environment's linear drag, eqs. (attackDyn1), (defendDyn1).
+struct EnvironmentParams {
+  double drag = 1.5;  // C_d [1/s]
+
+  void validate(std::string_view name = "EnvironmentParams") const;
+};
+
+// An avoidance term between an agent and another agent or virtual agent, blended
+// over their Euclidean distance: sigma(R; blend) u_p with `potential`.
+struct PairAvoidance {
+  Potential potential;
+  Doublet blend;  // [m]
+
+  // Also requires R^ + R~ > blend.hi (the paper's "R~ > R-bar" with R~ measured from
+  // R^ as here): where the term is active it only repels, never attracts.
+  void validate(std::string_view name = "PairAvoidance") const;
+};
+
+// An avoidance term toward a beta/delta-agent on an obstacle's superelliptic contour.
+// The contour clears the rectangle by `clearance` (Superellipse::around); the term is
+// blended over the superelliptic distance E, from E = xi^m + level_offsets.lo
+// (sigma = 1) to E = xi^m + level_offsets.hi (sigma = 0). The default offsets 2 and
+// 16 are the published rule's blending levels.
+struct ObstacleAvoidance {
+  Potential potential;
+  double clearance = 1.0;         // [m] contour's clearance around the rectangle
+  Doublet level_offsets{2.0, 16.0};  // superelliptic levels above xi^m [-]
+
+  void validate(std::string_view name = "ObstacleAvoidance") const;
+};
+
+// The attackers' flocking controller, eqs. (att_flock_control1-3, att_flock_control).
+struct FlockingParams {
+  double radius = 0.5;                     // rho_a [m]
+  double max_accel = 9.0;                  // u_ma [m/s^2]
+  double k_goal = 0.01;                    // k_a^r, gamma-agent gain toward r_p [1/s^2]
+  double neighbor_radius = 60.0;           // G_a: attackers closer than this are neighbours [m]
+  double defender_sensing_radius = 150.0;  // rho_a^s for defenders [m]
+  double string_sensing_radius = 300.0;    // sensing radius for strings [m]
+  Potential neighbor{6.0, 30.0, 10.0, 0.1};                  // V_ai^ai' over G_a
+  PairAvoidance defender{{8.4, 66.0, 0.5, 0.5}, {61.0, 66.0}};  // eq. att_flock_control2
+  PairAvoidance string{{8.4, 76.0, 0.5, 0.5}, {61.0, 66.0}};    // eq. att_flock_control3
+  ObstacleAvoidance obstacle{{6.0, 38.0, 1.5, 2.0}, 1.0, {2.0, 16.0}};  // beta-agents
+
+  // Besides each field's own rule: neighbor.R_hat >= 2 radius, obstacle.clearance >=
+  // radius, and each blended term's upper blending distance within its sensing radius.
+  void validate(std::string_view name = "FlockingParams") const;
+};
+
+// The defenders' bodies and their collision avoidance u_col
+// (eq. def_collision_avoid_control1), shared by every phase.
+struct DefenderParams {
+  double radius = 0.5;      // rho_d <= rho_a [m]
+  double max_accel = 18.4;  // u_md [m/s^2]
+  PairAvoidance defender{{5.0, 20.0, 0.5, 0.3}, {12.0, 19.0}};            // V_dj^dj'
+  ObstacleAvoidance obstacle{{5.0, 38.0, 1.0, 0.08}, 1.0, {2.0, 16.0}};  // delta-agents
+
+  // Besides each field's own rule: defender.R_hat >= 2 radius, obstacle.clearance >= radius.
+  void validate(std::string_view name = "DefenderParams") const;
+};
+
+// The finite-time tracker of eq. (def_control1): gathering, and herding with the
+// formation's (xi^h, eta^h, eta^h') in place of (xi^g, eta^g, eta^g').
+struct FiniteTimeParams {
+  double k_ft_position = 2.2;   // k1 of eq. def_control1 [m^(1-alpha1)/s^2]
+  double k_ft_velocity = 2.2;   // k2 of eq. def_control1 [(m/s)^(1-alpha2)/s]
+  double alpha_velocity = 0.9;  // alpha2 in (0, 1)
+
+  // alpha1 = alpha2 / (2 - alpha2): the exponent pairing that makes the origin of
+  // eq. (def_control4) finite-time stable.
+  double alpha_position() const { return alpha_velocity / (2.0 - alpha_velocity); }
+
+  void validate(std::string_view name = "FiniteTimeParams") const;
+};
+
+// The linear StringNet formation tracker of eq. (def_control2) and Theorem 1.
+struct FormationParams {
+  double k_sn_position = 1.5;  // k1 of eq. def_control2 [1/s^2]
+  double k_sn_velocity = 1.0;  // k2 of eq. def_control2 [1/s]
+  // delta-agent on the boundary of the attackers' connectivity region
+  PairAvoidance connectivity{{2.0, 10.0, 0.5, 0.3}, {4.0, 8.0}};
+  // Theorem 1 (Khalil's Lemma 9.2) with Q = I: 0 < c0 < 1 trades the bound b_d
+  // against the convergence rate (1 - c0) c3 / (2 c2).
+  double c0 = 0.9;
+  // Bound on ||g|| = ||v_ac'|| [m/s^2]. Unset: 2 u_ma, because v_ac' is the mean of
+  // u_ai - C_d v_ai with ||u_ai|| <= u_ma and ||C_d v_ai|| < C_d v_ma = u_ma. The
+  // paper's u_ma ignores the drag part.
+  std::optional<double> disturbance_bound;
+
+  double disturbance(double attacker_max_accel) const {
+    return disturbance_bound.value_or(2.0 * attacker_max_accel);
+  }
+
+  void validate(std::string_view name = "FormationParams") const;
+};
+
+// The herding virtual agent of eq. (def_des_control3) and Theorem 2.
+struct HerdingParams {
+  double k_herd_position = 0.02;  // k1 of eq. def_des_control3 [1/s^2]
+  double max_accel_herd = 6.3;    // u_md^h < u_ma [m/s^2] (0.7 u_ma)
+  // delta-agents of the virtual agent on the obstacles. Theorem 2 asks the formation
+  // (radius rho_sn + rho_d) plus the overshoot rho_bar to stay clear:
+  // clearance + R^ > rho_sn + rho_d + rho_bar; 70 m suits the reference rho_sn = 68 m.
+  ObstacleAvoidance obstacle{{5.0, 40.0, 1.0, 1.0}, 70.0, {2.0, 16.0}};
+
+  void validate(std::string_view name = "HerdingParams") const;
+};
+
+}  // namespace stringnet
+
+namespace stringnet {
+
+// Every controller's parameters together, with the rules that tie them:
+// rho_d <= rho_a, u_md^h < u_ma, the attacker-defender safety distance at least
+// rho_a + rho_d and the attacker-string one at least rho_a.
+struct StringNetParams {
+  EnvironmentParams environment;
+  FlockingParams attackers;
+  DefenderParams defenders;
+  FiniteTimeParams finite_time;
+  FormationParams formation;
+  HerdingParams herding;
+
+  void validate(std::string_view name = "StringNetParams") const;
+};
+
+}  // namespace stringnet

@@ -1,0 +1,104 @@
+#include "stringnet/params.hpp"
+
+#include <string>
+
+#include "stringnet/validate.hpp"
+
+namespace stringnet {
+
+using check::join;
+
+void EnvironmentParams::validate(std::string_view name) const {
+  check::positive(join(name, "drag"), drag);
+}
+
+void PairAvoidance::validate(std::string_view name) const {
+  const std::string pot = join(name, "potential");
+  potential.validate(pot);
+  blend.validate(join(name, "blend"));
+  check::greater(join(pot, "R_hat") + " + R_tilde", potential.R_hat + potential.R_tilde,
+                 join(name, "blend.hi"), blend.hi);
+}
+
+void ObstacleAvoidance::validate(std::string_view name) const {
+  potential.validate(join(name, "potential"));
+  check::positive(join(name, "clearance"), clearance);
+  level_offsets.validate(join(name, "level_offsets"));
+}
+
+void FlockingParams::validate(std::string_view name) const {
+  check::positive(join(name, "radius"), radius);
+  check::positive(join(name, "max_accel"), max_accel);
+  check::positive(join(name, "k_goal"), k_goal);
+  check::positive(join(name, "defender_sensing_radius"), defender_sensing_radius);
+  check::positive(join(name, "string_sensing_radius"), string_sensing_radius);
+  neighbor.validate(join(name, "neighbor"));
+  defender.validate(join(name, "defender"));
+  string.validate(join(name, "string"));
+  obstacle.validate(join(name, "obstacle"));
+  check::greater(join(name, "neighbor_radius"), neighbor_radius, join(name, "neighbor.R_hat"),
+                 neighbor.R_hat);
+  check::greater_equal(join(name, "neighbor.R_hat"), neighbor.R_hat, "2 radius", 2.0 * radius);
+  check::greater_equal(join(name, "obstacle.clearance"), obstacle.clearance, join(name, "radius"),
+                       radius);
+  check::less_equal(join(name, "defender.blend.hi"), defender.blend.hi,
+                    join(name, "defender_sensing_radius"), defender_sensing_radius);
+  check::less_equal(join(name, "string.blend.hi"), string.blend.hi,
+                    join(name, "string_sensing_radius"), string_sensing_radius);
+}
+
+void DefenderParams::validate(std::string_view name) const {
+  check::positive(join(name, "radius"), radius);
+  check::positive(join(name, "max_accel"), max_accel);
+  defender.validate(join(name, "defender"));
+  obstacle.validate(join(name, "obstacle"));
+  check::greater_equal(join(name, "defender.potential.R_hat"), defender.potential.R_hat,
+                       "2 radius", 2.0 * radius);
+  check::greater_equal(join(name, "obstacle.clearance"), obstacle.clearance, join(name, "radius"),
+                       radius);
+}
+
+void FiniteTimeParams::validate(std::string_view name) const {
+  check::positive(join(name, "k_ft_position"), k_ft_position);
+  check::positive(join(name, "k_ft_velocity"), k_ft_velocity);
+  check::open_interval(join(name, "alpha_velocity"), alpha_velocity, 0.0, 1.0);
+}
+
+void FormationParams::validate(std::string_view name) const {
+  check::positive(join(name, "k_sn_position"), k_sn_position);
+  check::positive(join(name, "k_sn_velocity"), k_sn_velocity);
+  connectivity.validate(join(name, "connectivity"));
+  check::open_interval(join(name, "c0"), c0, 0.0, 1.0);
+  if (disturbance_bound) check::non_negative(join(name, "disturbance_bound"), *disturbance_bound);
+}
+
+void HerdingParams::validate(std::string_view name) const {
+  check::positive(join(name, "k_herd_position"), k_herd_position);
+  check::positive(join(name, "max_accel_herd"), max_accel_herd);
+  obstacle.validate(join(name, "obstacle"));
+}
+
+}  // namespace stringnet
+
+namespace stringnet {
+
+void StringNetParams::validate(std::string_view name) const {
+  environment.validate(check::join(name, "environment"));
+  attackers.validate(check::join(name, "attackers"));
+  defenders.validate(check::join(name, "defenders"));
+  finite_time.validate(check::join(name, "finite_time"));
+  formation.validate(check::join(name, "formation"));
+  herding.validate(check::join(name, "herding"));
+  check::less_equal(check::join(name, "defenders.radius"), defenders.radius,
+                    check::join(name, "attackers.radius"), attackers.radius);
+  check::less(check::join(name, "herding.max_accel_herd"), herding.max_accel_herd,
+              check::join(name, "attackers.max_accel"), attackers.max_accel);
+  check::greater_equal(check::join(name, "attackers.defender.potential.R_hat"),
+                       attackers.defender.potential.R_hat, "attackers.radius + defenders.radius",
+                       attackers.radius + defenders.radius);
+  check::greater_equal(check::join(name, "attackers.string.potential.R_hat"),
+                       attackers.string.potential.R_hat, check::join(name, "attackers.radius"),
+                       attackers.radius);
+}
+
+}  // namespace stringnet
