@@ -28,9 +28,33 @@ using namespace pybind11::literals;
 
 namespace {
 
-using PointsIn = Eigen::Ref<const Points>;
 using ScalarsIn = Eigen::Ref<const Eigen::VectorXd>;
 using Bools = Eigen::Matrix<bool, Eigen::Dynamic, 1>;
+using PointsIn = Eigen::Map<const Points>;
+
+// An (N, 2) argument: the array that owns the data (the caller's own when it is
+// C-contiguous float64, else a converted copy) and a row-major view of it.
+struct PointsArg {
+  py::array_t<double, py::array::c_style> owner;
+  PointsIn view;
+};
+
+PointsArg points(const char* name, const py::handle& obj) {
+  const py::array any = py::array::ensure(obj);
+  if (!any) throw py::type_error(std::string(name) + ": expected an (N, 2) array of real numbers");
+  const char kind = any.dtype().kind();
+  if (kind != 'f' && kind != 'i' && kind != 'u')
+    throw py::type_error(std::string(name) + ": expected real numbers, got dtype " + std::string(py::str(any.dtype())));
+  if (any.ndim() != 2 || any.shape(1) != 2) {
+    std::string shape = "(";
+    for (py::ssize_t d = 0; d < any.ndim(); ++d) shape += (d ? ", " : "") + std::to_string(any.shape(d));
+    if (any.ndim() == 1) shape += ",";
+    throw py::type_error(std::string(name) + ": expected shape (N, 2), got " + shape + ")");
+  }
+  auto owner = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(any);
+  const PointsIn view(owner.data(), owner.shape(0), 2);
+  return {owner, view};
+}
 
 void require_finite(const char* name, const PointsIn& a) {
   for (Eigen::Index i = 0; i < a.rows(); ++i)
@@ -223,7 +247,9 @@ void bind_blocks(py::module_& m) {
 
   m.def(
       "sig",
-      [](const PointsIn& x, double alpha) {
+      [](const py::object& x_obj, double alpha) {
+        const PointsArg x_arg = points("x", x_obj);
+        const PointsIn& x = x_arg.view;
         check::positive("alpha", alpha);
         require_finite("x", x);
         Points out(x.rows(), 2);
@@ -233,7 +259,9 @@ void bind_blocks(py::module_& m) {
       "x"_a, "alpha"_a, "sig^alpha(x) = x ||x||^(alpha-1) per row; 0 at x = 0.");
   m.def(
       "saturate",
-      [](const PointsIn& u, double u_max) {
+      [](const py::object& u_obj, double u_max) {
+        const PointsArg u_arg = points("u", u_obj);
+        const PointsIn& u = u_arg.view;
         check::non_negative("u_max", u_max);
         require_finite("u", u);
         Points out(u.rows(), 2);
@@ -258,7 +286,11 @@ void bind_blocks(py::module_& m) {
       "potential"_a, "R"_a, "dV/dR, elementwise.");
   m.def(
       "potential_gradient",
-      [](const Potential& p, const PointsIn& r_i, const PointsIn& r_j) {
+      [](const Potential& p, const py::object& r_i_obj, const py::object& r_j_obj) {
+        const PointsArg r_i_arg = points("r_i", r_i_obj);
+        const PointsIn& r_i = r_i_arg.view;
+        const PointsArg r_j_arg = points("r_j", r_j_obj);
+        const PointsIn& r_j = r_j_arg.view;
         p.validate("potential_gradient");
         require_rows("r_j", r_j, "r_i", r_i.rows());
         require_finite("r_i", r_i);
@@ -271,7 +303,15 @@ void bind_blocks(py::module_& m) {
       "potential"_a, "r_i"_a, "r_j"_a, "grad_{r_i} V(||r_i - r_j||) per row.");
   m.def(
       "potential_control",
-      [](const Potential& p, const PointsIn& r_i, const PointsIn& v_i, const PointsIn& r_j, const PointsIn& v_j) {
+      [](const Potential& p, const py::object& r_i_obj, const py::object& v_i_obj, const py::object& r_j_obj, const py::object& v_j_obj) {
+        const PointsArg r_i_arg = points("r_i", r_i_obj);
+        const PointsIn& r_i = r_i_arg.view;
+        const PointsArg v_i_arg = points("v_i", v_i_obj);
+        const PointsIn& v_i = v_i_arg.view;
+        const PointsArg r_j_arg = points("r_j", r_j_obj);
+        const PointsIn& r_j = r_j_arg.view;
+        const PointsArg v_j_arg = points("v_j", v_j_obj);
+        const PointsIn& v_j = v_j_arg.view;
         p.validate("potential_control");
         const Eigen::Index n = r_i.rows();
         require_rows("v_i", v_i, "r_i", n);
@@ -318,7 +358,9 @@ void bind_blocks(py::module_& m) {
       .def("validate", [](const Superellipse& s) { s.validate(); })
       .def(
           "distance",
-          [](const Superellipse& s, const PointsIn& r) {
+          [](const Superellipse& s, const py::object& r_obj) {
+            const PointsArg r_arg = points("points", r_obj);
+            const PointsIn& r = r_arg.view;
             s.validate();
             require_finite("points", r);
             Eigen::VectorXd out(r.rows());
@@ -328,7 +370,9 @@ void bind_blocks(py::module_& m) {
           "points"_a, "E per row.")
       .def(
           "gradient",
-          [](const Superellipse& s, const PointsIn& r) {
+          [](const Superellipse& s, const py::object& r_obj) {
+            const PointsArg r_arg = points("points", r_obj);
+            const PointsIn& r = r_arg.view;
             s.validate();
             require_finite("points", r);
             Points out(r.rows(), 2);
@@ -338,7 +382,9 @@ void bind_blocks(py::module_& m) {
           "points"_a, "grad E per row.")
       .def(
           "project",
-          [](const Superellipse& s, const PointsIn& r) {
+          [](const Superellipse& s, const py::object& r_obj) {
+            const PointsArg r_arg = points("points", r_obj);
+            const PointsIn& r = r_arg.view;
             s.validate();
             require_finite("points", r);
             const Eigen::Index n = r.rows();
@@ -379,7 +425,11 @@ void bind_blocks(py::module_& m) {
 
   m.def(
       "contour_agents",
-      [](const Superellipse& s, const PointsIn& r, const PointsIn& v) {
+      [](const Superellipse& s, const py::object& r_obj, const py::object& v_obj) {
+        const PointsArg r_arg = points("positions", r_obj);
+        const PointsIn& r = r_arg.view;
+        const PointsArg v_arg = points("velocities", v_obj);
+        const PointsIn& v = v_arg.view;
         s.validate();
         require_rows("velocities", v, "positions", r.rows());
         require_finite("positions", r);
@@ -396,7 +446,11 @@ void bind_blocks(py::module_& m) {
       "beta/delta-agents on the contour: (positions, velocities (v . t) t).");
   m.def(
       "circle_agents",
-      [](const Circle& c, const PointsIn& r, const PointsIn& v) {
+      [](const Circle& c, const py::object& r_obj, const py::object& v_obj) {
+        const PointsArg r_arg = points("positions", r_obj);
+        const PointsIn& r = r_arg.view;
+        const PointsArg v_arg = points("velocities", v_obj);
+        const PointsIn& v = v_arg.view;
         require_rows("velocities", v, "positions", r.rows());
         require_finite("positions", r);
         require_finite("velocities", v);
@@ -411,7 +465,17 @@ void bind_blocks(py::module_& m) {
       "circle"_a, "positions"_a, "velocities"_a, "delta-agents on a circle: (positions, velocities).");
   m.def(
       "string_agents",
-      [](const PointsIn& p0, const PointsIn& v0, const PointsIn& p1, const PointsIn& v1, const PointsIn& r) {
+      [](const py::object& p0_obj, const py::object& v0_obj, const py::object& p1_obj, const py::object& v1_obj, const py::object& r_obj) {
+        const PointsArg p0_arg = points("end0_positions", p0_obj);
+        const PointsIn& p0 = p0_arg.view;
+        const PointsArg v0_arg = points("end0_velocities", v0_obj);
+        const PointsIn& v0 = v0_arg.view;
+        const PointsArg p1_arg = points("end1_positions", p1_obj);
+        const PointsIn& p1 = p1_arg.view;
+        const PointsArg v1_arg = points("end1_velocities", v1_obj);
+        const PointsIn& v1 = v1_arg.view;
+        const PointsArg r_arg = points("points", r_obj);
+        const PointsIn& r = r_arg.view;
         const Eigen::Index n = r.rows();
         require_rows("end0_positions", p0, "points", n);
         require_rows("end0_velocities", v0, "points", n);
@@ -434,8 +498,16 @@ void bind_blocks(py::module_& m) {
       "Projection of each point on its string: (positions, velocities, t).");
   m.def(
       "blended_avoidance",
-      [](const Potential& p, const Doublet& d, const ScalarsIn& delta, const PointsIn& r_i, const PointsIn& v_i,
-         const PointsIn& r_j, const PointsIn& v_j) {
+      [](const Potential& p, const Doublet& d, const ScalarsIn& delta, const py::object& r_i_obj, const py::object& v_i_obj,
+         const py::object& r_j_obj, const py::object& v_j_obj) {
+        const PointsArg r_i_arg = points("r_i", r_i_obj);
+        const PointsIn& r_i = r_i_arg.view;
+        const PointsArg v_i_arg = points("v_i", v_i_obj);
+        const PointsIn& v_i = v_i_arg.view;
+        const PointsArg r_j_arg = points("r_j", r_j_obj);
+        const PointsIn& r_j = r_j_arg.view;
+        const PointsArg v_j_arg = points("v_j", v_j_obj);
+        const PointsIn& v_j = v_j_arg.view;
         p.validate("blended_avoidance.potential");
         d.validate("blended_avoidance.blend");
         const Eigen::Index n = r_i.rows();
@@ -469,7 +541,9 @@ void bind_blocks(py::module_& m) {
   m.def("herding_overshoot", &herding_overshoot, "max_accel_herd"_a, "drag"_a, "rho_bar = u_md^h (1 - ln 2) / C_d^2.");
 
   m.def(
-      "_buffer_address", [](const PointsIn& a) { return reinterpret_cast<std::uintptr_t>(a.data()); }, "points"_a,
+      "_buffer_address", [](const py::object& a_obj) {
+      const PointsArg a_arg = points("points", a_obj);
+      const PointsIn& a = a_arg.view; return reinterpret_cast<std::uintptr_t>(a.data()); }, "points"_a,
       "Address of the data the core sees for an (N, 2) argument (tests that no copy was made).");
 }
 

@@ -1,0 +1,41 @@
+import math
+
+import numpy as np
+import pytest
+
+import stringnet as sn
+
+
+def test_minimum_defenders_by_hand():
+    assert sn.minimum_defenders(rho_ac=54.0, b_d=15.0, rho_sn_max=120.0) == math.ceil(math.pi / math.acos(69 / 105)) == 4
+    assert sn.minimum_defenders(rho_ac=30.0, b_d=5.0, rho_sn_max=45.0) == math.ceil(math.pi / math.acos(35 / 40)) == 7
+    with pytest.raises(ValueError, match=r"rho_sn_max = 84: must be greater than rho_ac \+ 2 b_d \(84\)"):
+        sn.minimum_defenders(54.0, 15.0, 84.0)
+
+
+@pytest.mark.parametrize("k1, k2, g, c0, expected", [(1.5, 1.0, 18.0, 0.9, 106.41248), (4.0, 4.0, 9.0, 0.5, 117.08525)])
+def test_tracking_error_bound_by_hand(k1, k2, g, c0, expected):
+    tb = sn.tracking_error_bound(k1, k2, disturbance=g, c0=c0)
+    p12 = 1 / (2 * k1)
+    p22 = (1 + 1 / k1) / (2 * k2)
+    p11 = k2 * p12 + k1 * p22
+    np.testing.assert_allclose(tb.P, [[p11, p12], [p12, p22]], rtol=1e-12)
+    lmin, lmax = np.linalg.eigvalsh(tb.P)
+    assert (tb.c1, tb.c2, tb.c3, tb.c4) == pytest.approx((lmin, lmax, 1.0, 2 * lmax), rel=1e-12)
+    assert tb.bound == pytest.approx(2 * lmax * math.sqrt(lmax / lmin) * g / c0, rel=1e-12)
+    assert tb.bound == pytest.approx(expected, abs=1e-4)
+    assert "TrackingBound(" in repr(tb)
+
+
+def test_solve_lyapunov_and_rho_bar():
+    A = np.array([[0.0, 1.0], [-2.0, -3.0]])
+    Q = np.array([[2.0, 0.3], [0.3, 1.0]])
+    P = sn.solve_lyapunov(A, Q)
+    np.testing.assert_allclose(A.T @ P + P @ A, -Q, atol=1e-12)
+    with pytest.raises(ValueError, match="Hurwitz"):
+        sn.solve_lyapunov(np.eye(2), np.eye(2))
+    assert sn.herding_overshoot(6.3, 1.5) == pytest.approx(6.3 * (1 - math.log(2)) / 1.5**2, rel=1e-15)
+    with pytest.raises(ValueError, match="drag = 0: must be positive"):
+        sn.herding_overshoot(6.3, 0.0)
+    with pytest.raises(ValueError, match=r"c0 = 1: must be in the open interval \(0, 1\)"):
+        sn.tracking_error_bound(1.0, 1.0, 9.0, 1.0)
