@@ -27,6 +27,15 @@ add_library(stringnet_core STATIC
   cpp/src/barrier.cpp
   cpp/src/bounds.cpp
   cpp/src/params.cpp
+  cpp/src/grid.cpp
+  cpp/src/path.cpp
+  cpp/src/assignment.cpp
+  cpp/src/scenario.cpp
+  cpp/src/world.cpp
+  cpp/src/flocking.cpp
+  cpp/src/defense.cpp
+  cpp/src/metrics.cpp
+  cpp/src/simulator.cpp
 )
 target_include_directories(stringnet_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>)

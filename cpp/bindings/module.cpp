@@ -17,6 +17,8 @@
 #include "stringnet/bounds.hpp"
 #include "stringnet/params.hpp"
 #include "stringnet/potential.hpp"
+#include "stringnet/scenario.hpp"
+#include "stringnet/simulator.hpp"
 #include "stringnet/superellipse.hpp"
 #include "stringnet/validate.hpp"
 #include "stringnet/vector_ops.hpp"
@@ -204,7 +206,8 @@ void bind_params(py::module_& m) {
   StructBinder<HerdingParams>(m, "HerdingParams", "The herding virtual agent of eq. (def_des_control3).")
       .field("k_herd_position", &HerdingParams::k_herd_position, "k1 [1/s^2]")
       .field("max_accel_herd", &HerdingParams::max_accel_herd, "u_md^h < u_ma [m/s^2]")
-      .field("obstacle", &HerdingParams::obstacle, "obstacle avoidance of the virtual agent")
+      .field("obstacle", &HerdingParams::obstacle, "obstacle avoidance of the virtual agent (clearance: margin beyond the footprint)")
+      .field("protected_area", &HerdingParams::protected_area, "keeping the formation off the protected area")
       .finish();
   StructBinder<StringNetParams>(m, "StringNetParams", "All controllers' parameters, with the rules that tie them.")
       .field("environment", &StringNetParams::environment, "EnvironmentParams")
@@ -547,6 +550,161 @@ void bind_blocks(py::module_& m) {
       "Address of the data the core sees for an (N, 2) argument (tests that no copy was made).");
 }
 
+// Hands a vector's storage to NumPy without a copy.
+template <class T>
+py::array_t<T> take(std::vector<T>&& data, std::vector<py::ssize_t> shape) {
+  auto* owned = new std::vector<T>(std::move(data));
+  py::capsule free_when_done(owned, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+  return py::array_t<T>(shape, owned->data(), free_when_done);
+}
+
+py::dict summary_dict(const RunSummary& s) {
+  py::dict d;
+  d["outcome"] = outcome_name(s.outcome);
+  d["reason"] = s.reason;
+  d["t_final"] = s.t_final;
+  d["steps"] = s.steps;
+  py::dict times;
+  auto opt = [](const std::optional<double>& v) { return v ? py::cast(*v) : py::none(); };
+  times["detected"] = opt(s.phase_times.detected);
+  times["gathered"] = opt(s.phase_times.gathered);
+  times["net_closed"] = opt(s.phase_times.net_closed);
+  times["herded"] = opt(s.phase_times.herded);
+  d["phase_times"] = times;
+  py::dict ratios;
+  const char* names[5] = {"dd", "ad", "aa", "ao", "do"};
+  for (int k = 0; k < 5; ++k) ratios[names[k]] = s.max_ratios[static_cast<std::size_t>(k)];
+  d["max_ratios"] = ratios;
+  d["attackers_in_safe_area"] = s.attackers_in_safe_area;
+  d["wall_seconds"] = s.wall_seconds;
+  d["roles"] = s.roles;
+  d["gathering_center"] = std::vector<double>{s.gathering_center.x(), s.gathering_center.y()};
+  d["path_heading"] = s.path_heading;
+  std::vector<std::vector<double>> path;
+  for (const auto& v : s.expected_path) path.push_back({v.x(), v.y()});
+  d["expected_path"] = path;
+  return d;
+}
+
+py::dict recording_dict(Recording&& r) {
+  const auto T = static_cast<py::ssize_t>(r.steps());
+  const py::ssize_t na = r.n_attackers, nd = r.n_defenders;
+  py::dict d;
+  d["time"] = take(std::move(r.time), {T});
+  d["attacker_positions"] = take(std::move(r.attacker_r), {T, na, 2});
+  d["attacker_velocities"] = take(std::move(r.attacker_v), {T, na, 2});
+  d["attacker_controls"] = take(std::move(r.attacker_u), {T, na, 2});
+  d["defender_positions"] = take(std::move(r.defender_r), {T, nd, 2});
+  d["defender_velocities"] = take(std::move(r.defender_v), {T, nd, 2});
+  d["defender_controls"] = take(std::move(r.defender_u), {T, nd, 2});
+  d["acom"] = take(std::move(r.acom), {T, 2});
+  d["virtual_agent"] = take(std::move(r.herd), {T, 2});
+  d["ratios"] = take(std::move(r.ratios), {T, 5});
+  d["phase"] = take(std::move(r.phase), {T});
+  d["strings"] = take(std::move(r.strings), {T, nd});
+  return d;
+}
+
+void bind_simulation(py::module_& m) {
+  py::enum_<Integrator>(m, "Integrator", "Time integration of r' = v, v' = u - C_d v with u held over a step.")
+      .value("rk4", Integrator::RK4)
+      .value("euler", Integrator::Euler)
+      .value("exact", Integrator::Exact);
+  py::enum_<Phase>(m, "Phase", "The defenders' phase.")
+      .value("idle", Phase::Idle)
+      .value("gathering", Phase::Gathering)
+      .value("formation", Phase::Formation)
+      .value("herding", Phase::Herding);
+  StructBinder<SimulationParams>(m, "SimulationParams", "Fixed-step time stepping.")
+      .field("dt", &SimulationParams::dt, "step [s]")
+      .field("duration", &SimulationParams::duration, "[s]")
+      .field("integrator", &SimulationParams::integrator, "rk4 (default), euler or exact")
+      .field("record_every", &SimulationParams::record_every, "keep every k-th step")
+      .finish();
+  StructBinder<StrategyParams>(m, "StrategyParams", "The defenders' plan; None: derived.")
+      .field("rho_ac", &StrategyParams::rho_ac, "attackers' connectivity radius [m]")
+      .field("tracking_bound", &StrategyParams::tracking_bound, "b_d [m]")
+      .field("rho_sn", &StrategyParams::rho_sn, "StringNet radius [m]")
+      .field("rho_sn_max", &StrategyParams::rho_sn_max, "largest formation footprint that passes [m]")
+      .field("rho_df_s", &StrategyParams::rho_df_s, "gathering semicircle radius [m]")
+      .field("rho_df_g", &StrategyParams::rho_df_g, "gathering center's distance from r_p [m]")
+      .field("d_ac_max", &StrategyParams::d_ac_max, "ACoM travel during formation [m]")
+      .field("epsilon", &StrategyParams::epsilon, "formation starts when ||r_df^g - r_ac|| < epsilon [m]")
+      .field("b_close", &StrategyParams::b_close, "in-place tolerance for strings and phases [m]")
+      .finish();
+  py::class_<Disc>(m, "Disc", "A disc: the protected or the safe area.")
+      .def(py::init([](const Vec2& c, double r) { return Disc{c, r}; }), "center"_a, "radius"_a)
+      .def_readwrite("center", &Disc::center)
+      .def_readwrite("radius", &Disc::radius);
+  py::class_<Scenario>(m, "Scenario", "A defence scenario (built by stringnet.load_scenario).")
+      .def(py::init<>())
+      .def_readwrite("simulation", &Scenario::simulation)
+      .def_readwrite("params", &Scenario::params)
+      .def_readwrite("protected_area", &Scenario::protected_area)
+      .def_readwrite("safe_area", &Scenario::safe_area)
+      .def_readwrite("obstacles", &Scenario::obstacles)
+      .def_readwrite("attacker_positions", &Scenario::attacker_positions)
+      .def_readwrite("attacker_velocities", &Scenario::attacker_velocities)
+      .def_readwrite("defender_positions", &Scenario::defender_positions)
+      .def_readwrite("defender_velocities", &Scenario::defender_velocities)
+      .def_readwrite("sensing_radius", &Scenario::sensing_radius)
+      .def_readwrite("strategy", &Scenario::strategy)
+      .def("validate", &Scenario::validate, "ValueError naming the scenario key and the rule.");
+  py::class_<Derived>(m, "Derived", "The plan's quantities in use, given or derived.")
+      .def_readonly("v_ma", &Derived::v_ma)
+      .def_readonly("v_md", &Derived::v_md)
+      .def_readonly("rho_ac", &Derived::rho_ac)
+      .def_readonly("b_d_theorem", &Derived::b_d_theorem)
+      .def_readonly("b_d", &Derived::b_d)
+      .def_readonly("rho_sn", &Derived::rho_sn)
+      .def_readonly("rho_sn_max", &Derived::rho_sn_max)
+      .def_readonly("rho_df_s", &Derived::rho_df_s)
+      .def_readonly("rho_df_g", &Derived::rho_df_g)
+      .def_readonly("d_ac_max", &Derived::d_ac_max)
+      .def_readonly("epsilon", &Derived::epsilon)
+      .def_readonly("b_close", &Derived::b_close)
+      .def_readonly("rho_bar", &Derived::rho_bar)
+      .def_readonly("herd_clearance", &Derived::herd_clearance)
+      .def_readonly("n_d_min", &Derived::n_d_min)
+      .def("as_dict", [](const Derived& d) {
+        py::dict out;
+        out["v_ma"] = d.v_ma, out["v_md"] = d.v_md, out["rho_ac"] = d.rho_ac, out["b_d"] = d.b_d;
+        out["b_d_theorem"] = d.b_d_theorem, out["rho_sn"] = d.rho_sn, out["rho_sn_max"] = d.rho_sn_max;
+        out["rho_df_s"] = d.rho_df_s, out["rho_df_g"] = d.rho_df_g, out["d_ac_max"] = d.d_ac_max;
+        out["epsilon"] = d.epsilon, out["b_close"] = d.b_close, out["rho_bar"] = d.rho_bar;
+        out["herd_clearance"] = d.herd_clearance, out["n_d_min"] = d.n_d_min;
+        return out;
+      });
+  m.def("derive", &derive, "scenario"_a, "The plan's quantities (given or by the documented rules).");
+  m.def("broken_assumptions", &broken_assumptions, "scenario"_a, "derived"_a,
+        "Every assumption of the paper that the scenario breaks, one sentence each.");
+  m.def(
+      "run",
+      [](const Scenario& scenario, bool record) {
+        Simulator sim(scenario);  // validates
+        Recording rec;
+        RunSummary summary;
+        {
+          py::gil_scoped_release release;
+          summary = sim.run(record ? &rec : nullptr);
+        }
+        return py::make_tuple(summary_dict(summary), record ? py::object(recording_dict(std::move(rec))) : py::none());
+      },
+      "scenario"_a, "record"_a = true,
+      "Run the closed loop: (summary dict, dict of arrays or None). The GIL is released while it runs.");
+  py::class_<Simulator>(m, "Simulator", "Step-by-step access to the closed loop.")
+      .def(py::init<Scenario>(), "scenario"_a)
+      .def("step", &Simulator::step, "One step; False once the run has ended.")
+      .def_property_readonly("time", &Simulator::time)
+      .def_property_readonly("phase", &Simulator::phase)
+      .def_property_readonly("outcome", [](const Simulator& s) { return std::string(outcome_name(s.outcome())); })
+      .def_property_readonly("attacker_positions", [](const Simulator& s) { return s.state().attacker_r; })
+      .def_property_readonly("attacker_velocities", [](const Simulator& s) { return s.state().attacker_v; })
+      .def_property_readonly("defender_positions", [](const Simulator& s) { return s.state().defender_r; })
+      .def_property_readonly("defender_velocities", [](const Simulator& s) { return s.state().defender_v; })
+      .def_property_readonly("derived", &Simulator::derived);
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
@@ -554,4 +712,5 @@ PYBIND11_MODULE(_core, m) {
   py::register_exception<ParameterError>(m, "ParameterError", PyExc_ValueError);
   bind_params(m);
   bind_blocks(m);
+  bind_simulation(m);
 }

@@ -76,6 +76,7 @@ void HerdingParams::validate(std::string_view name) const {
   check::positive(join(name, "k_herd_position"), k_herd_position);
   check::positive(join(name, "max_accel_herd"), max_accel_herd);
   obstacle.validate(join(name, "obstacle"));
+  protected_area.validate(join(name, "protected_area"));
 }
 
 }  // namespace stringnet

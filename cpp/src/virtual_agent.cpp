@@ -1,5 +1,7 @@
 #include "stringnet/virtual_agent.hpp"
 
+#include <algorithm>
+
 namespace stringnet {
 
 MovingPoint contour_agent(const Superellipse& s, const MovingPoint& self) {
@@ -21,6 +23,13 @@ Vec2 blended_avoidance(const Potential& p, const Doublet& blend_range, double de
   const double sigma = blend(blend_range, delta);
   if (sigma == 0.0) return Vec2::Zero();
   return sigma * potential_control(p, self, other);
+}
+
+Vec2 clamped_avoidance(const Potential& p, double sigma, double s, const Vec2& n, const Vec2& v_self,
+                       const Vec2& v_boundary) {
+  if (sigma == 0.0) return Vec2::Zero();
+  const double R = std::max(s, p.R_hat + 1e-3 * p.R_tilde);
+  return sigma * (-p.zeta * (v_self - v_boundary) - p.mu * potential_derivative(p, R) * n);
 }
 
 }  // namespace stringnet

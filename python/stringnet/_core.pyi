@@ -83,6 +83,7 @@ class HerdingParams(_Struct):
     k_herd_position: float
     max_accel_herd: float
     obstacle: ObstacleAvoidance
+    protected_area: PairAvoidance
     def __init__(self, **fields: Any) -> None: ...
 
 class StringNetParams(_Struct):

@@ -56,8 +56,8 @@ struct FlockingParams {
   double defender_sensing_radius = 150.0;  // rho_a^s for defenders [m]
   double string_sensing_radius = 300.0;    // sensing radius for strings [m]
   Potential neighbor{6.0, 30.0, 10.0, 0.1};                  // V_ai^ai' over G_a
-  PairAvoidance defender{{8.4, 66.0, 0.5, 0.5}, {61.0, 66.0}};  // eq. att_flock_control2
-  PairAvoidance string{{8.4, 76.0, 0.5, 0.5}, {61.0, 66.0}};    // eq. att_flock_control3
+  PairAvoidance defender{{8.4, 66.0, 50.0, 0.5}, {61.0, 66.0}};  // eq. att_flock_control2
+  PairAvoidance string{{8.4, 76.0, 50.0, 0.5}, {61.0, 66.0}};    // eq. att_flock_control3
   ObstacleAvoidance obstacle{{6.0, 38.0, 1.5, 2.0}, 1.0, {2.0, 16.0}};  // beta-agents
 
   // Besides each field's own rule: neighbor.R_hat >= 2 radius, obstacle.clearance >=
@@ -112,14 +112,18 @@ struct FormationParams {
   void validate(std::string_view name = "FormationParams") const;
 };
 
-// The herding virtual agent of eq. (def_des_control3) and Theorem 2.
+// The herding virtual agent of eq. (def_des_control3) and Theorem 2. Its obstacles
+// and the protected area are grown by the formation's footprint rho_sn + rho_d plus
+// Theorem 2's overshoot rho_bar, so Theorem 2's safety condition holds by construction.
 struct HerdingParams {
   double k_herd_position = 0.02;  // k1 of eq. def_des_control3 [1/s^2]
   double max_accel_herd = 6.3;    // u_md^h < u_ma [m/s^2] (0.7 u_ma)
-  // delta-agents of the virtual agent on the obstacles. Theorem 2 asks the formation
-  // (radius rho_sn + rho_d) plus the overshoot rho_bar to stay clear:
-  // clearance + R^ > rho_sn + rho_d + rho_bar; 70 m suits the reference rho_sn = 68 m.
-  ObstacleAvoidance obstacle{{5.0, 40.0, 1.0, 1.0}, 70.0, {2.0, 16.0}};
+  // delta-agents on the obstacles' contours; `clearance` is the margin added to the
+  // footprint rho_sn + rho_d + rho_bar [m].
+  ObstacleAvoidance obstacle{{5.0, 40.0, 2.0, 1.0}, 2.0, {2.0, 16.0}};
+  // delta-agent on the circle around r_p of radius rho_p + rho_sn + rho_d + rho_bar,
+  // blended over the distance to that circle [m].
+  PairAvoidance protected_area{{5.0, 40.0, 2.0, 1.0}, {10.0, 30.0}};
 
   void validate(std::string_view name = "HerdingParams") const;
 };

@@ -38,4 +38,15 @@ MovingPoint circle_agent(const Circle& c, const MovingPoint& self);
 Vec2 blended_avoidance(const Potential& p, const Doublet& blend_range, double delta,
                        const MovingPoint& self, const MovingPoint& other);
 
+// The avoidance term toward a virtual boundary (a string, the connectivity circle, the
+// herding virtual agent's grown obstacles) that an agent may be pushed onto or across:
+//   sigma [ -zeta (v_self - v_boundary) - mu V'(max(s, R^ + 1e-3 R~)) n ],
+// with s the signed distance from the boundary point along n (the unit normal toward
+// the agent's side). Where s > R^ this is exactly sigma u_p (the gradient of V is
+// V'(R) n at the nearest point); at or inside R^ the repulsion stays at its value at
+// R^ + 1e-3 R~ instead of becoming undefined, so a boundary can be overrun (an escape)
+// but never yields NaN.
+Vec2 clamped_avoidance(const Potential& p, double sigma, double s, const Vec2& n, const Vec2& v_self,
+                       const Vec2& v_boundary);
+
 }  // namespace stringnet

@@ -1,0 +1,77 @@
+// The defenders' three phases (Herding section): gathering on a semicircle across
+// the attackers' expected path, StringNet formation around them, and herding the
+// closed net to the safe area behind a virtual agent.
+//
+// Phases and strings change only between steps (update()); controls() computes the
+// defenders' and the virtual agent's inputs from the state at the start of a step.
+// Defenders sense attackers only inside Z_d^s: the ACoM estimate (r_ac, v_ac) is the
+// mean of the attackers sensed now, and the last estimate is held when none are.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <vector>
+
+#include "stringnet/flocking.hpp"
+#include "stringnet/params.hpp"
+#include "stringnet/scenario.hpp"
+#include "stringnet/world.hpp"
+
+namespace stringnet {
+
+enum class Phase { Idle = 0, Gathering = 1, Formation = 2, Herding = 3 };
+
+struct PhaseTimes {
+  std::optional<double> detected, gathered, net_closed, herded;
+};
+
+class Defense {
+ public:
+  Defense(const Scenario& s, const Derived& d, const World& w);
+
+  // Between steps: sense, then change phase and form strings (state at time t).
+  void update(double t, const SwarmState& s, const Vec2& herd_r, const Vec2& herd_v, bool* herd_started);
+
+  // Inputs for the coming step: defenders (N_d x 2, saturated at u_md) and the
+  // virtual agent's u_df (zero outside herding).
+  void controls(const SwarmState& s, const Vec2& herd_r, const Vec2& herd_v, Points& u_def, Vec2& u_herd) const;
+
+  Phase phase() const { return phase_; }
+  const PhaseTimes& times() const { return times_; }
+  // Strings in role order: edge k joins roles k and k + 1 (mod N_d).
+  const std::vector<bool>& edges() const { return edges_; }
+  // role_of_slot()[k]: the defender (scenario index) playing role D_{k+1}.
+  const std::vector<int>& roles() const { return roles_; }
+  std::vector<StringEdge> strings() const;
+  bool net_closed() const;
+  Vec2 acom() const { return r_ac_; }
+  Vec2 acom_velocity() const { return v_ac_; }
+  Vec2 gathering_center() const { return r_df_g_; }
+  double path_heading() const { return theta_ac_; }
+  const std::vector<Vec2>& expected_path() const { return path_; }
+
+  // Where role k should be now (slot, polygon place or herding place) and how it moves.
+  Vec2 place(int role, const Vec2& herd_r) const;
+
+ private:
+  void sense(const SwarmState& s);
+  void plan_gathering(const SwarmState& s);
+  double angle(int role) const;
+  Vec2 collision_avoidance(int j, const SwarmState& s) const;
+
+  const Scenario& scenario_;
+  const Derived& derived_;
+  const World& world_;
+  Phase phase_ = Phase::Idle;
+  PhaseTimes times_;
+  int nd_;
+  std::vector<bool> edges_;
+  std::vector<int> roles_;
+  Vec2 r_ac_ = Vec2::Zero(), v_ac_ = Vec2::Zero();
+  bool sensed_ever_ = false;
+  Vec2 r_df_g_ = Vec2::Zero();
+  double theta_ac_ = 0.0;
+  std::vector<Vec2> path_;
+};
+
+}  // namespace stringnet

@@ -1,0 +1,93 @@
+// A defence scenario: the world (protected area P, safe area S, rectangular
+// obstacles), the agents' initial states, every controller's parameters, and the
+// defenders' plan (the StringNet geometry), with the rules that derive the plan's
+// quantities when a scenario does not give them.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "stringnet/params.hpp"
+#include "stringnet/superellipse.hpp"
+#include "stringnet/types.hpp"
+
+namespace stringnet {
+
+struct Disc {
+  Vec2 center = Vec2::Zero();
+  double radius = 1.0;
+};
+
+enum class Integrator { RK4 = 0, Euler = 1, Exact = 2 };
+
+// Time stepping: controls are computed at the start of each step and held over it.
+struct SimulationParams {
+  double dt = 0.01;           // [s]
+  double duration = 600.0;    // [s]
+  Integrator integrator = Integrator::RK4;  // rk4 (default), euler, or exact (zero-order hold)
+  int record_every = 1;       // keep every k-th step in the result (the last step always)
+
+  void validate(std::string_view name = "simulation") const;
+};
+
+// The defenders' plan. Unset quantities are derived (derive() documents each rule);
+// given ones are checked against the paper's inequalities.
+struct StrategyParams {
+  std::optional<double> rho_ac;          // attackers' connectivity radius [m]
+  std::optional<double> tracking_bound;  // b_d [m]; unset: Theorem 1
+  std::optional<double> rho_sn;          // StringNet radius [m]
+  std::optional<double> rho_sn_max;      // largest formation footprint that passes [m]
+  std::optional<double> rho_df_s;        // gathering semicircle radius [m]
+  std::optional<double> rho_df_g;        // distance of the gathering center from r_p [m]
+  std::optional<double> d_ac_max;        // ACoM travel during StringNet formation [m]
+  std::optional<double> epsilon;         // ||r_df^g - r_ac|| < epsilon starts the formation [m]
+  double b_close = 5.0;  // a defender within b_close of its place counts as there (strings, phases) [m]
+
+  // Each given quantity positive and finite (the paper's inequalities: Scenario::validate).
+  void validate(std::string_view name = "strategy") const;
+};
+
+struct Scenario {
+  SimulationParams simulation;
+  StringNetParams params;
+  Disc protected_area;  // P
+  Disc safe_area;       // S
+  std::vector<Rectangle> obstacles;
+  Points attacker_positions, attacker_velocities;
+  Points defender_positions, defender_velocities;
+  double sensing_radius = 1.0;  // rho_d^s of Z_d^s around r_p [m]
+  StrategyParams strategy;
+
+  // Numeric rules and geometry, naming the scenario key: ParameterError.
+  void validate() const;
+};
+
+// The plan's quantities in use, given or derived.
+struct Derived {
+  double v_ma = 0, v_md = 0;    // top speeds u/C_d [m/s]
+  double rho_ac = 0;
+  double b_d_theorem = 0;       // Theorem 1's bound
+  double b_d = 0;               // in use
+  double rho_sn = 0, rho_sn_max = 0, rho_df_s = 0, rho_df_g = 0, d_ac_max = 0, epsilon = 0, b_close = 0;
+  double rho_bar = 0;           // Theorem 2
+  double herd_clearance = 0;    // virtual agent's contour clearance: rho_sn + rho_d + rho_bar + margin
+  int n_d_min = 0;              // 0: no StringNet fits (rho_sn_max <= rho_ac + 2 b_d)
+};
+
+// Rules (v_ma = u_ma/C_d, v_md = u_md/C_d, N_a attackers, N_d defenders):
+//   rho_ac     = max(initial spread about the ACoM, (R^_aa + R~_aa) sqrt(N_a) / 2) + R^_aa
+//   b_d        = Theorem 1 with the formation gains, c0 and disturbance bound
+//   rho_sn     = rho_ac + b_d + formation.connectivity.blend.hi
+//   rho_sn_max = min(rho_s - rho_d, half the smallest gap between two obstacles)
+//   rho_df_s   = rho_sn
+//   d_ac_max   = 2 v_ma (largest arc a defender travels from its slot to its polygon place) / v_md
+//   rho_df_g   = rho_p + d_ac_max + rho_sn + rho_d + rho_bar + herding.protected_area.blend.hi
+//   epsilon    = (rho_df_s - rho_ac) / 2
+Derived derive(const Scenario& s);
+
+// Every assumption of the paper that the scenario breaks, one sentence each.
+std::vector<std::string> broken_assumptions(const Scenario& s, const Derived& d);
+
+}  // namespace stringnet

@@ -1,0 +1,92 @@
+// The closed loop: attackers flocking toward P, defenders gathering, closing the
+// StringNet and herding it to S, stepped at a fixed dt.
+//
+// Each step: the controls are computed from the state at its start and held; the
+// dynamics are integrated; then the events are judged on the new state and on the
+// sweep of the step, in this order: collision, escaped, breached, herded; and only
+// then may phases and strings change. A collision is judged before any potential is
+// evaluated, so no run produces NaN or infinity.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "stringnet/defense.hpp"
+#include "stringnet/metrics.hpp"
+#include "stringnet/scenario.hpp"
+#include "stringnet/world.hpp"
+
+namespace stringnet {
+
+enum class Outcome { Running = -1, Collision = 0, Escaped = 1, Breached = 2, Herded = 3, Timeout = 4 };
+
+const char* outcome_name(Outcome o);
+
+// What a run keeps: every record_every-th step (and the first and last), flattened
+// row-major: positions are [step][agent][xy].
+struct Recording {
+  int n_attackers = 0, n_defenders = 0;
+  std::vector<double> time;
+  std::vector<double> attacker_r, attacker_v, attacker_u;
+  std::vector<double> defender_r, defender_v, defender_u;
+  std::vector<double> acom, herd;    // [step][xy]: ACoM estimate, virtual agent
+  std::vector<double> ratios;        // [step][5]
+  std::vector<std::uint8_t> phase;   // Phase per step
+  std::vector<std::uint8_t> strings; // [step][N_d]: edge k joins roles k and k + 1
+  std::size_t steps() const { return time.size(); }
+};
+
+struct RunSummary {
+  Outcome outcome = Outcome::Running;
+  std::string reason;
+  double t_final = 0.0;
+  long steps = 0;  // steps integrated
+  PhaseTimes phase_times;
+  std::array<double, 5> max_ratios{};
+  int attackers_in_safe_area = 0;
+  std::vector<int> roles;  // roles[k]: defender playing D_{k+1}
+  Vec2 gathering_center = Vec2::Zero();
+  double path_heading = 0.0;
+  std::vector<Vec2> expected_path;
+  double wall_seconds = 0.0;
+};
+
+class Simulator {
+ public:
+  // Validates the scenario (ParameterError naming the key) and sets up t = 0.
+  explicit Simulator(Scenario scenario);
+
+  // One step; returns false once the run has ended (an event or the duration).
+  bool step();
+  // Steps until the end, recording if `record` is set.
+  RunSummary run(Recording* record);
+
+  const Scenario& scenario() const { return scenario_; }
+  const Derived& derived() const { return derived_; }
+  double time() const { return t_; }
+  const SwarmState& state() const { return state_; }
+  Phase phase() const { return defense_.phase(); }
+  Outcome outcome() const { return summary_.outcome; }
+  const RunSummary& summary() const { return summary_; }
+
+ private:
+  void judge(const SwarmState& before, const std::vector<StringEdge>& strings);
+  void record_into(Recording& rec) const;
+
+  Scenario scenario_;
+  Derived derived_;
+  World world_;
+  Defense defense_;
+  SwarmState state_;
+  Vec2 herd_r_ = Vec2::Zero(), herd_v_ = Vec2::Zero();
+  Points u_att_, u_def_;
+  Vec2 u_herd_ = Vec2::Zero();
+  NeighborGrid grid_;
+  std::array<double, 5> ratios_{};
+  double t_ = 0.0;
+  long step_index_ = 0, total_steps_ = 0;
+  RunSummary summary_;
+};
+
+}  // namespace stringnet

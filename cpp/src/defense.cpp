@@ -1,0 +1,220 @@
+#include "stringnet/defense.hpp"
+
+#include <cmath>
+
+#include "stringnet/assignment.hpp"
+#include "stringnet/path.hpp"
+#include "stringnet/vector_ops.hpp"
+#include "stringnet/virtual_agent.hpp"
+
+namespace stringnet {
+namespace {
+
+Vec2 unit(double theta) { return {std::cos(theta), std::sin(theta)}; }
+
+// Finite-time tracker of eq. (def_control1) without u_col: tracks (xi, eta, eta').
+Vec2 finite_time(const FiniteTimeParams& p, double drag, const Vec2& r, const Vec2& v, const Vec2& xi,
+                 const Vec2& eta, const Vec2& eta_dot) {
+  return drag * v - p.k_ft_velocity * sig(v - eta, p.alpha_velocity) -
+         p.k_ft_position * sig(r - xi, p.alpha_position()) + eta_dot;
+}
+
+}  // namespace
+
+Defense::Defense(const Scenario& s, const Derived& d, const World& w)
+    : scenario_(s), derived_(d), world_(w), nd_(static_cast<int>(s.defender_positions.rows())) {
+  edges_.assign(static_cast<std::size_t>(nd_), false);
+  roles_.resize(static_cast<std::size_t>(nd_));
+  for (int k = 0; k < nd_; ++k) roles_[static_cast<std::size_t>(k)] = k;
+}
+
+void Defense::sense(const SwarmState& s) {
+  Vec2 sum_r = Vec2::Zero(), sum_v = Vec2::Zero();
+  int count = 0;
+  for (Eigen::Index i = 0; i < s.attacker_r.rows(); ++i) {
+    if ((s.attacker_r.row(i).transpose() - world_.protected_area.center).norm() > scenario_.sensing_radius) continue;
+    sum_r += s.attacker_r.row(i).transpose();
+    sum_v += s.attacker_v.row(i).transpose();
+    ++count;
+  }
+  if (count == 0) return;  // hold the last estimate
+  r_ac_ = sum_r / count;
+  v_ac_ = sum_v / count;
+  sensed_ever_ = true;
+}
+
+void Defense::plan_gathering(const SwarmState& s) {
+  const Vec2 r_p = world_.protected_area.center;
+  // The attackers keep their clearance plus the beta-potential's safety distance.
+  const double margin = scenario_.params.attackers.obstacle.clearance + scenario_.params.attackers.obstacle.potential.R_hat;
+  path_ = shortest_path(r_ac_, r_p, world_.obstacles, margin);
+  const PathPoint entry = last_entry(path_, r_p, derived_.rho_df_g);
+  if (entry.found) {
+    r_df_g_ = entry.point;
+    theta_ac_ = std::atan2(entry.direction.y(), entry.direction.x());
+  } else {  // the ACoM is already within rho_df^g: gather on the line toward it
+    const Vec2 away = (r_ac_ - r_p).norm() > 0 ? Vec2((r_ac_ - r_p).normalized()) : Vec2(Vec2::UnitX());
+    r_df_g_ = r_p + derived_.rho_df_g * away;
+    theta_ac_ = std::atan2(-away.y(), -away.x());
+  }
+  // Slots by least total travel distance (Hungarian), not by index.
+  Eigen::MatrixXd cost(nd_, nd_);
+  for (int j = 0; j < nd_; ++j)
+    for (int k = 0; k < nd_; ++k) cost(j, k) = (s.defender_r.row(j).transpose() - place(k, Vec2::Zero())).norm();
+  const std::vector<int> slot_of = min_cost_assignment(cost);
+  for (int j = 0; j < nd_; ++j) roles_[static_cast<std::size_t>(slot_of[static_cast<std::size_t>(j)])] = j;
+}
+
+double Defense::angle(int role) const {
+  const double theta_g = theta_ac_ - M_PI / 2;  // theta_df^{g*}; theta_df^{s*} = theta_df^{g*}
+  if (phase_ == Phase::Gathering || phase_ == Phase::Idle) return theta_g + M_PI * role / (nd_ - 1);
+  return theta_g + M_PI * (2.0 * role + 1.0) / nd_;
+}
+
+Vec2 Defense::place(int role, const Vec2& herd_r) const {
+  switch (phase_) {
+    case Phase::Formation: return r_ac_ + derived_.rho_sn * unit(angle(role));
+    case Phase::Herding: return herd_r + derived_.rho_sn * unit(angle(role));
+    default: return r_df_g_ + derived_.rho_df_s * unit(angle(role));
+  }
+}
+
+std::vector<StringEdge> Defense::strings() const {
+  std::vector<StringEdge> out;
+  for (int k = 0; k < nd_; ++k)
+    if (edges_[static_cast<std::size_t>(k)])
+      out.emplace_back(roles_[static_cast<std::size_t>(k)], roles_[static_cast<std::size_t>((k + 1) % nd_)]);
+  return out;
+}
+
+bool Defense::net_closed() const {
+  for (bool e : edges_)
+    if (!e) return false;
+  return nd_ > 0;
+}
+
+void Defense::update(double t, const SwarmState& s, const Vec2& herd_r, const Vec2& /*herd_v*/, bool* herd_started) {
+  *herd_started = false;
+  sense(s);
+  if (phase_ == Phase::Idle && sensed_ever_) {
+    times_.detected = t;
+    phase_ = Phase::Gathering;
+    plan_gathering(s);
+  }
+  if (phase_ == Phase::Idle || phase_ == Phase::Herding) return;
+
+  std::vector<bool> close(static_cast<std::size_t>(nd_));
+  bool all_close = true;
+  for (int k = 0; k < nd_; ++k) {
+    const int j = roles_[static_cast<std::size_t>(k)];
+    close[static_cast<std::size_t>(k)] = (s.defender_r.row(j).transpose() - place(k, herd_r)).norm() <= derived_.b_close;
+    all_close = all_close && close[static_cast<std::size_t>(k)];
+  }
+  if (phase_ == Phase::Gathering) {
+    for (int k = 0; k + 1 < nd_; ++k)
+      if (close[static_cast<std::size_t>(k)] && close[static_cast<std::size_t>(k + 1)]) edges_[static_cast<std::size_t>(k)] = true;
+    if (all_close && (r_df_g_ - r_ac_).norm() < derived_.epsilon) {
+      for (int k = 0; k + 1 < nd_; ++k) edges_[static_cast<std::size_t>(k)] = true;
+      times_.gathered = t;
+      phase_ = Phase::Formation;
+    }
+    return;
+  }
+  // Formation: the closing string, then herding once every defender is in place.
+  if (close[static_cast<std::size_t>(nd_ - 1)] && close[0] && !edges_[static_cast<std::size_t>(nd_ - 1)]) {
+    edges_[static_cast<std::size_t>(nd_ - 1)] = true;
+    times_.net_closed = t;
+  }
+  if (net_closed() && all_close) {
+    phase_ = Phase::Herding;
+    *herd_started = true;  // the caller sets r_df = r_ac, v_df = v_ac
+  }
+}
+
+Vec2 Defense::collision_avoidance(int j, const SwarmState& s) const {
+  const DefenderParams& p = scenario_.params.defenders;
+  const MovingPoint self{s.defender_r.row(j).transpose(), s.defender_v.row(j).transpose()};
+  Vec2 u = Vec2::Zero();
+  for (Eigen::Index k = 0; k < s.defender_r.rows(); ++k) {
+    if (k == j) continue;
+    const MovingPoint other{s.defender_r.row(k).transpose(), s.defender_v.row(k).transpose()};
+    const double R = (self.position - other.position).norm();
+    u += blended_avoidance(p.defender.potential, p.defender.blend, R, self, other);
+  }
+  for (const auto& contour : world_.defender_contours) {
+    const Doublet levels = contour_levels(contour, p.obstacle.level_offsets);
+    const double E = contour.distance(self.position);
+    if (!(E < levels.hi)) continue;
+    u += blend(levels, E) * potential_control(p.obstacle.potential, self, contour_agent(contour, self));
+  }
+  return u;
+}
+
+void Defense::controls(const SwarmState& s, const Vec2& herd_r, const Vec2& herd_v, Points& u_def, Vec2& u_herd) const {
+  const StringNetParams& P = scenario_.params;
+  const double drag = P.environment.drag;
+  u_def.setZero(nd_, 2);
+  u_herd.setZero();
+  if (phase_ == Phase::Herding) {
+    // Virtual agent, eq. (def_des_control3): toward r_s, around grown obstacles and P.
+    const HerdingParams& h = P.herding;
+    const MovingPoint self{herd_r, herd_v};
+    Vec2 u = -h.k_herd_position * (herd_r - world_.safe_area.center);
+    for (const auto& contour : world_.herd_contours) {
+      const Doublet levels = contour_levels(contour, h.obstacle.level_offsets);
+      const double E = contour.distance(herd_r);
+      if (!(E < levels.hi)) continue;
+      const ContourPoint q = contour.project(herd_r);
+      const double dist = (herd_r - q.point).norm();
+      const double signed_distance = q.inside ? -dist : dist;
+      const Vec2 v_q = herd_v.dot(q.tangent) * q.tangent;
+      u += clamped_avoidance(h.obstacle.potential, blend(levels, E), signed_distance, q.normal, herd_v, v_q);
+    }
+    const Circle footprint{world_.protected_area.center,
+                           world_.protected_area.radius + derived_.rho_sn + P.defenders.radius + derived_.rho_bar,
+                           Vec2::Zero()};
+    const double s_p = (herd_r - footprint.center).norm() - footprint.radius;
+    const double sigma_p = blend(h.protected_area.blend, s_p);
+    if (sigma_p > 0.0) {
+      const MovingPoint delta = circle_agent(footprint, self);
+      const Vec2 n = (herd_r - footprint.center).norm() > 0 ? Vec2((herd_r - footprint.center).normalized()) : Vec2(Vec2::UnitX());
+      u += clamped_avoidance(h.protected_area.potential, sigma_p, s_p, n, herd_v, delta.velocity);
+    }
+    u_herd = saturate(u, h.max_accel_herd);
+  }
+  for (int k = 0; k < nd_; ++k) {
+    const int j = roles_[static_cast<std::size_t>(k)];
+    const Vec2 r = s.defender_r.row(j).transpose(), v = s.defender_v.row(j).transpose();
+    Vec2 u = Vec2::Zero();
+    switch (phase_) {
+      case Phase::Idle:
+        u = drag * v - P.finite_time.k_ft_velocity * sig(v, P.finite_time.alpha_velocity);  // hold still
+        break;
+      case Phase::Gathering:
+        u = finite_time(P.finite_time, drag, r, v, place(k, herd_r), Vec2::Zero(), Vec2::Zero());
+        break;
+      case Phase::Formation: {
+        // eq. (def_control2): linear tracking of the polygon around the ACoM, plus the
+        // delta-agent on the boundary of the attackers' connectivity region.
+        const FormationParams& f = P.formation;
+        u = drag * v - f.k_sn_velocity * (v - v_ac_) - f.k_sn_position * (r - place(k, herd_r));
+        const Circle region{r_ac_, derived_.rho_ac, v_ac_};
+        const double s_c = (r - r_ac_).norm() - derived_.rho_ac;
+        const double sigma_c = blend(f.connectivity.blend, s_c);
+        if (sigma_c > 0.0) {
+          const MovingPoint delta = circle_agent(region, {r, v});
+          const Vec2 n = (r - r_ac_).norm() > 0 ? Vec2((r - r_ac_).normalized()) : Vec2(Vec2::UnitX());
+          u += clamped_avoidance(f.connectivity.potential, sigma_c, s_c, n, v, delta.velocity);
+        }
+        break;
+      }
+      case Phase::Herding:
+        u = finite_time(P.finite_time, drag, r, v, place(k, herd_r), herd_v, u_herd - drag * herd_v);
+        break;
+    }
+    if (phase_ != Phase::Idle) u += collision_avoidance(j, s);
+    u_def.row(j) = saturate(u, P.defenders.max_accel).transpose();
+  }
+}
+
+}  // namespace stringnet

@@ -1,0 +1,284 @@
+#include "stringnet/scenario.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "stringnet/bounds.hpp"
+#include "stringnet/path.hpp"
+#include "stringnet/validate.hpp"
+
+namespace stringnet {
+namespace {
+
+std::string indexed(const std::string& key, Eigen::Index i) { return key + "[" + std::to_string(i) + "]"; }
+
+void check_points(const std::string& key, const Points& p) {
+  for (Eigen::Index i = 0; i < p.rows(); ++i) {
+    check::finite(indexed(key, i) + "[0]", p(i, 0));
+    check::finite(indexed(key, i) + "[1]", p(i, 1));
+  }
+}
+
+void check_disc(const std::string& key, const Disc& d) {
+  check::finite(key + ".center[0]", d.center.x());
+  check::finite(key + ".center[1]", d.center.y());
+  check::positive(key + ".radius", d.radius);
+}
+
+// Distance from a point to an axis-aligned rectangle (0 inside).
+double distance_to(const Rectangle& r, const Vec2& p) {
+  const double dx = std::max(std::abs(p.x() - r.center.x()) - r.width / 2, 0.0);
+  const double dy = std::max(std::abs(p.y() - r.center.y()) - r.height / 2, 0.0);
+  return std::hypot(dx, dy);
+}
+
+double gap(const Rectangle& a, const Rectangle& b) {
+  const double dx = std::max(std::abs(a.center.x() - b.center.x()) - (a.width + b.width) / 2, 0.0);
+  const double dy = std::max(std::abs(a.center.y() - b.center.y()) - (a.height + b.height) / 2, 0.0);
+  return std::hypot(dx, dy);
+}
+
+[[noreturn]] void geometry_error(const std::string& key, const std::string& rule) {
+  throw ParameterError(key + ": " + rule);
+}
+
+void check_start_clear(const std::string& key, const Points& p, const std::vector<Rectangle>& obstacles,
+                       const ObstacleAvoidance& term) {
+  for (std::size_t k = 0; k < obstacles.size(); ++k) {
+    const Superellipse c = Superellipse::around(obstacles[k], term.clearance);
+    for (Eigen::Index i = 0; i < p.rows(); ++i) {
+      const Vec2 r = p.row(i).transpose();
+      if (c.distance(r) <= c.level || (r - c.project(r).point).norm() <= term.potential.R_hat) {
+        std::ostringstream rule;
+        rule << "must start outside obstacles[" << k << "]'s safety contour (clearance " << term.clearance
+             << " m, then R_hat " << term.potential.R_hat << " m)";
+        geometry_error(indexed(key, i), rule.str());
+      }
+    }
+  }
+}
+
+void check_pairs(const std::string& key_a, const Points& a, const std::string& key_b, const Points& b, double R_hat,
+                 bool same) {
+  for (Eigen::Index i = 0; i < a.rows(); ++i)
+    for (Eigen::Index j = same ? i + 1 : 0; j < b.rows(); ++j)
+      if ((a.row(i) - b.row(j)).norm() <= R_hat) {
+        std::ostringstream rule;
+        rule << "starts within the safety distance R_hat = " << R_hat << " m of " << indexed(key_b, j);
+        geometry_error(indexed(key_a, i), rule.str());
+      }
+}
+
+}  // namespace
+
+void SimulationParams::validate(std::string_view name) const {
+  check::positive(check::join(name, "dt"), dt);
+  check::positive(check::join(name, "duration"), duration);
+  check::greater_equal(check::join(name, "duration"), duration, check::join(name, "dt"), dt);
+  check::less_equal(check::join(name, "duration") + " / dt", duration / dt, "1e9 steps", 1e9);
+  if (record_every < 1) throw ParameterError(check::join(name, "record_every") + ": must be at least 1");
+}
+
+void StrategyParams::validate(std::string_view name) const {
+  for (const auto& [key, v] : {std::pair{"rho_ac", rho_ac}, {"tracking_bound", tracking_bound}, {"rho_sn", rho_sn},
+                               {"rho_sn_max", rho_sn_max}, {"rho_df_s", rho_df_s}, {"rho_df_g", rho_df_g},
+                               {"d_ac_max", d_ac_max}, {"epsilon", epsilon}})
+    if (v) check::positive(check::join(name, key), *v);
+  check::positive(check::join(name, "b_close"), b_close);
+}
+
+void Scenario::validate() const {
+  simulation.validate("simulation");
+  strategy.validate("strategy");
+  params.validate("");
+  check_disc("protected_area", protected_area);
+  check_disc("safe_area", safe_area);
+  for (std::size_t k = 0; k < obstacles.size(); ++k) {
+    const std::string key = "obstacles[" + std::to_string(k) + "]";
+    check::finite(key + ".center[0]", obstacles[k].center.x());
+    check::finite(key + ".center[1]", obstacles[k].center.y());
+    check::positive(key + ".size[0]", obstacles[k].width);
+    check::positive(key + ".size[1]", obstacles[k].height);
+  }
+  if (attacker_positions.rows() < 1) throw ParameterError("attackers.positions: must list at least one attacker");
+  if (defender_positions.rows() < 2) throw ParameterError("defenders.positions: must list at least two defenders");
+  if (attacker_velocities.rows() != attacker_positions.rows())
+    throw ParameterError("attackers.velocities: must have one row per attacker");
+  if (defender_velocities.rows() != defender_positions.rows())
+    throw ParameterError("defenders.velocities: must have one row per defender");
+  check_points("attackers.positions", attacker_positions);
+  check_points("attackers.velocities", attacker_velocities);
+  check_points("defenders.positions", defender_positions);
+  check_points("defenders.velocities", defender_velocities);
+  check::positive("defenders.sensing_radius", sensing_radius);
+  check::greater("defenders.sensing_radius", sensing_radius, "protected_area.radius", protected_area.radius);
+
+
+  // Geometry: P and S clear of the obstacles, agents clear of obstacles and each other.
+  for (std::size_t k = 0; k < obstacles.size(); ++k) {
+    const std::string key = "obstacles[" + std::to_string(k) + "]";
+    if (distance_to(obstacles[k], protected_area.center) <= protected_area.radius)
+      geometry_error(key, "must not overlap the protected area");
+    if (distance_to(obstacles[k], safe_area.center) <= safe_area.radius)
+      geometry_error(key, "must not overlap the safe area");
+  }
+  if ((protected_area.center - safe_area.center).norm() <= protected_area.radius + safe_area.radius)
+    geometry_error("safe_area", "must not overlap the protected area");
+  check_start_clear("attackers.positions", attacker_positions, obstacles, params.attackers.obstacle);
+  check_start_clear("defenders.positions", defender_positions, obstacles, params.defenders.obstacle);
+  check_pairs("attackers.positions", attacker_positions, "attackers.positions", attacker_positions,
+              params.attackers.neighbor.R_hat, true);
+  check_pairs("defenders.positions", defender_positions, "defenders.positions", defender_positions,
+              params.defenders.defender.potential.R_hat, true);
+  check_pairs("attackers.positions", attacker_positions, "defenders.positions", defender_positions,
+              params.attackers.defender.potential.R_hat, false);
+  for (Eigen::Index i = 0; i < attacker_positions.rows(); ++i)
+    if ((attacker_positions.row(i).transpose() - protected_area.center).norm() <= protected_area.radius)
+      geometry_error(indexed("attackers.positions", i), "must start outside the protected area");
+
+  // Given plan quantities against the paper's inequalities.
+  const Derived d = derive(*this);
+  auto given = [](const std::optional<double>& v) { return v.has_value(); };
+  if (given(strategy.rho_sn) || given(strategy.rho_ac) || given(strategy.tracking_bound))
+    check::greater("strategy.rho_sn", d.rho_sn, "rho_ac + b_d", d.rho_ac + d.b_d);
+  if (given(strategy.rho_sn) || given(strategy.rho_sn_max))
+    check::less_equal("strategy.rho_sn", d.rho_sn, "rho_sn_max - b_d", d.rho_sn_max - d.b_d);
+  if (given(strategy.rho_ac) && given(strategy.rho_sn_max))
+    check::less("strategy.rho_ac", d.rho_ac, "strategy.rho_sn_max", d.rho_sn_max);
+  if (given(strategy.rho_df_g) || given(strategy.d_ac_max))
+    check::greater("strategy.rho_df_g", d.rho_df_g, "protected_area.radius + d_ac_max", protected_area.radius + d.d_ac_max);
+  if (given(strategy.rho_df_s)) {
+    const int nd = static_cast<int>(defender_positions.rows());
+    check::greater("strategy.rho_df_s", d.rho_df_s * std::sqrt(2 - 2 * std::cos(M_PI / (nd - 1))) ,
+                   "defenders.defender.blend.hi (as the semicircle's chord)", params.defenders.defender.blend.hi);
+    check::greater("strategy.rho_df_s", d.rho_df_s, "rho_ac + formation.connectivity.blend.hi",
+                   d.rho_ac + params.formation.connectivity.blend.hi);
+  }
+  if (given(strategy.rho_sn_max))
+    check::less("strategy.rho_sn_max", d.rho_sn_max, "safe_area.radius", safe_area.radius);
+  if (given(strategy.epsilon)) check::positive("strategy.epsilon", d.epsilon);
+}
+
+Derived derive(const Scenario& s) {
+  const StringNetParams& p = s.params;
+  Derived d;
+  const double drag = p.environment.drag;
+  d.v_ma = p.attackers.max_accel / drag;
+  d.v_md = p.defenders.max_accel / drag;
+  const Eigen::Index na = s.attacker_positions.rows();
+  const int nd = static_cast<int>(s.defender_positions.rows());
+
+  if (s.strategy.rho_ac) {
+    d.rho_ac = *s.strategy.rho_ac;
+  } else {
+    const Vec2 acom = s.attacker_positions.colwise().mean().transpose();
+    double spread = 0.0;
+    for (Eigen::Index i = 0; i < na; ++i) spread = std::max(spread, (s.attacker_positions.row(i).transpose() - acom).norm());
+    const double lattice = 0.5 * (p.attackers.neighbor.R_hat + p.attackers.neighbor.R_tilde) * std::sqrt(double(na));
+    d.rho_ac = std::max(spread, lattice) + p.attackers.neighbor.R_hat;
+  }
+  d.b_d_theorem = tracking_error_bound(p.formation.k_sn_position, p.formation.k_sn_velocity,
+                                       p.formation.disturbance(p.attackers.max_accel), p.formation.c0)
+                      .bound;
+  d.b_d = s.strategy.tracking_bound.value_or(d.b_d_theorem);
+  d.rho_sn = s.strategy.rho_sn.value_or(d.rho_ac + d.b_d + p.formation.connectivity.blend.hi);
+  if (s.strategy.rho_sn_max) {
+    d.rho_sn_max = *s.strategy.rho_sn_max;
+  } else {
+    d.rho_sn_max = s.safe_area.radius - p.defenders.radius;
+    for (std::size_t a = 0; a < s.obstacles.size(); ++a)
+      for (std::size_t b = a + 1; b < s.obstacles.size(); ++b)
+        d.rho_sn_max = std::min(d.rho_sn_max, 0.5 * gap(s.obstacles[a], s.obstacles[b]));
+  }
+  d.rho_df_s = s.strategy.rho_df_s.value_or(d.rho_sn);
+  d.rho_bar = herding_overshoot(p.herding.max_accel_herd, drag);
+  d.herd_clearance = d.rho_sn + p.defenders.radius + d.rho_bar + p.herding.obstacle.clearance;
+  if (s.strategy.d_ac_max) {
+    d.d_ac_max = *s.strategy.d_ac_max;
+  } else {
+    // Largest arc between a role's semicircle angle and its polygon angle.
+    double arc = 0.0;
+    for (int k = 0; k < nd; ++k) {
+      const double from = M_PI * k / std::max(nd - 1, 1), to = M_PI * (2.0 * k + 1.0) / nd;
+      arc = std::max(arc, std::abs(to - from) * std::max(d.rho_sn, d.rho_df_s) + std::abs(d.rho_sn - d.rho_df_s));
+    }
+    d.d_ac_max = 2.0 * d.v_ma * arc / d.v_md;
+  }
+  d.rho_df_g = s.strategy.rho_df_g.value_or(s.protected_area.radius + d.d_ac_max + d.rho_sn + p.defenders.radius +
+                                            d.rho_bar + p.herding.protected_area.blend.hi);
+  d.epsilon = s.strategy.epsilon.value_or(0.5 * (d.rho_df_s - d.rho_ac));
+  d.b_close = s.strategy.b_close;
+  d.n_d_min = d.rho_sn_max > d.rho_ac + 2 * d.b_d && d.rho_ac > 0 ? minimum_defenders(d.rho_ac, d.b_d, d.rho_sn_max) : 0;
+  return d;
+}
+
+std::vector<std::string> broken_assumptions(const Scenario& s, const Derived& d) {
+  std::vector<std::string> out;
+  const StringNetParams& p = s.params;
+  const int nd = static_cast<int>(s.defender_positions.rows());
+  auto say = [&](const std::string& w) { out.push_back(w); };
+  std::ostringstream m;
+  auto num = [](double x) {
+    std::ostringstream o;
+    o.precision(4);
+    o << x;
+    return o.str();
+  };
+  if (d.n_d_min == 0)
+    say("no StringNet fits: rho_sn_max = " + num(d.rho_sn_max) + " m is not above rho_ac + 2 b_d = " +
+        num(d.rho_ac + 2 * d.b_d) + " m (StringNet formation section)");
+  else if (nd < d.n_d_min)
+    say("fewer defenders (" + std::to_string(nd) + ") than N_d^min = " + std::to_string(d.n_d_min) +
+        " (StringNet formation section)");
+  if (p.defenders.max_accel <= p.attackers.max_accel)
+    say("defenders are not faster than the attackers: u_md = " + num(p.defenders.max_accel) + " <= u_ma = " +
+        num(p.attackers.max_accel) + " m/s^2");
+  if (!(d.rho_sn > d.rho_ac + d.b_d)) say("rho_sn = " + num(d.rho_sn) + " m is not above rho_ac + b_d (StringNet formation section)");
+  if (!(d.rho_sn <= d.rho_sn_max - d.b_d))
+    say("rho_sn = " + num(d.rho_sn) + " m exceeds rho_sn_max - b_d = " + num(d.rho_sn_max - d.b_d) +
+        " m: the net may not pass between the obstacles (StringNet formation section)");
+  if (!(s.safe_area.radius > d.rho_sn))
+    say("the safe area (radius " + num(s.safe_area.radius) + " m) is smaller than the StringNet (rho_sn = " + num(d.rho_sn) +
+        " m): Theorem 2 asks rho_s > rho_sn_max");
+  if (d.b_d < d.b_d_theorem)
+    say("the tracking bound b_d = " + num(d.b_d) + " m is below Theorem 1's " + num(d.b_d_theorem) + " m");
+  if (nd >= 2 && !(d.rho_df_s * std::sqrt(2 - 2 * std::cos(M_PI / (nd - 1))) > p.defenders.defender.blend.hi))
+    say("adjacent gathering slots are closer than the defenders' blending distance (Assumption 1b)");
+  if (!(d.rho_df_s > d.rho_ac + p.formation.connectivity.blend.hi))
+    say("the gathering semicircle does not clear the attackers' connectivity region (Assumption 1b)");
+  if (s.sensing_radius < d.rho_df_g + d.rho_sn)
+    say("the sensing zone (radius " + num(s.sensing_radius) + " m) does not reach beyond the gathering formation (rho_df_g + rho_sn = " +
+        num(d.rho_df_g + d.rho_sn) + " m)");
+  // Remark 1: the defenders should be in place before the attackers come within rho_df^g + rho_sn of P.
+  const Vec2 acom = s.attacker_positions.colwise().mean().transpose();
+  const double margin = p.attackers.obstacle.clearance + p.attackers.obstacle.potential.R_hat;
+  const std::vector<Vec2> path = shortest_path(acom, s.protected_area.center, s.obstacles, margin);
+  const PathPoint entry = last_entry(path, s.protected_area.center, d.rho_df_g);
+  if (entry.found) {
+    const double theta = std::atan2(entry.direction.y(), entry.direction.x()) - M_PI / 2;
+    double worst = 0.0;
+    bool slot_blocked = false;
+    for (int k = 0; k < nd; ++k) {
+      const Vec2 slot = entry.point + d.rho_df_s * Vec2(std::cos(theta + M_PI * k / (nd - 1)), std::sin(theta + M_PI * k / (nd - 1)));
+      double nearest = INFINITY;
+      for (Eigen::Index j = 0; j < s.defender_positions.rows(); ++j)
+        nearest = std::min(nearest, (s.defender_positions.row(j).transpose() - slot).norm());
+      worst = std::max(worst, nearest);
+      for (const auto& rect : s.obstacles) {
+        const Superellipse c = Superellipse::around(rect, p.defenders.obstacle.clearance);
+        if (c.distance(slot) <= c.level + p.defenders.obstacle.level_offsets.hi) slot_blocked = true;
+      }
+    }
+    if (slot_blocked) say("a gathering slot lies within an obstacle's blending zone (Assumption 1a)");
+    // Both clocks start at detection, with the attackers at the edge of Z_d^s.
+    const double attacker_time = std::max(0.0, s.sensing_radius - d.rho_df_g - d.rho_sn) / d.v_ma;
+    const double defender_time = worst / d.v_md;
+    if (defender_time > attacker_time)
+      say("the defenders may not gather before the attackers come within rho_df_g + rho_sn of P: about " +
+          num(defender_time) + " s needed, " + num(attacker_time) + " s available (Remark 1)");
+  }
+  return out;
+}
+
+}  // namespace stringnet

@@ -1,0 +1,210 @@
+"""Scenario files: TOML in, a validated core ``Scenario`` out.
+
+Required keys (lengths in metres, times in seconds)::
+
+    [simulation]      dt, duration
+    [environment]     drag
+    [protected_area]  center = [x, y], radius
+    [safe_area]       center, radius
+    [[obstacles]]     center, size = [w, h]          (zero or more)
+    [attackers]       positions = [[x, y], ...], radius, max_accel   (velocities optional)
+    [defenders]       positions, radius, max_accel, sensing_radius   (velocities optional)
+
+Every other parameter has a documented default (``stringnet.StringNetParams`` and
+friends) and is set by its name: ``[attackers] k_goal = 0.02``,
+``[attackers.defender.potential] mu = 40``, ``[formation] c0 = 0.8``,
+``[strategy] rho_sn = 120``, ``[simulation] integrator = "exact"``. Unknown keys,
+wrong types (a boolean is not a number), NaN or infinity are errors that name the
+file, the key and the rule.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import _core
+
+__all__ = ["ScenarioError", "load_scenario", "scenario_from_dict", "BUNDLED_SCENARIOS", "bundled_scenario"]
+
+BUNDLED_SCENARIOS = Path(__file__).parent / "scenarios"
+
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be run: the message names the file, the key and the rule."""
+
+
+def bundled_scenario(name: str = "cdc2019") -> Path:
+    """Path of a scenario shipped with the package (``cdc2019``, ``copter``, ...)."""
+    path = BUNDLED_SCENARIOS / f"{name}.toml"
+    if not path.is_file():
+        raise ScenarioError(f"{name}: no such bundled scenario (have: {', '.join(p.stem for p in BUNDLED_SCENARIOS.glob('*.toml'))})")
+    return path
+
+
+def load_scenario(path: str | Path) -> _core.Scenario:
+    """Read and validate a scenario file."""
+    path = Path(path)
+    try:
+        with path.open("rb") as f:
+            data = tomllib.load(f)
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: no such file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
+    return scenario_from_dict(data, source=str(path))
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+class _Reader:
+    def __init__(self, source: str):
+        self.source = source
+
+    def fail(self, key: str, rule: str) -> None:
+        raise ScenarioError(f"{self.source}: {key}: {rule}")
+
+    def table(self, data: dict, key: str) -> dict:
+        if key not in data:
+            self.fail(key, "missing (required)")
+        value = data[key]
+        if not isinstance(value, dict):
+            self.fail(key, "must be a table")
+        return value
+
+    def number(self, value: Any, key: str) -> float:
+        if not _is_number(value):
+            self.fail(key, f"must be a number, got {type(value).__name__} {value!r}")
+        if not math.isfinite(value):
+            self.fail(key, f"must be finite, got {value}")
+        return float(value)
+
+    def required(self, table: dict, section: str, name: str) -> Any:
+        if name not in table:
+            self.fail(f"{section}.{name}", "missing (required)")
+        return table[name]
+
+    def point(self, value: Any, key: str) -> list[float]:
+        if not isinstance(value, list) or len(value) != 2:
+            self.fail(key, "must be a pair [x, y]")
+        return [self.number(v, f"{key}[{i}]") for i, v in enumerate(value)]
+
+    def points(self, value: Any, key: str) -> np.ndarray:
+        if not isinstance(value, list):
+            self.fail(key, "must be a list of [x, y] pairs")
+        rows = [self.point(v, f"{key}[{i}]") for i, v in enumerate(value)]
+        return np.array(rows, dtype=float).reshape(len(rows), 2)
+
+    def fill(self, target: Any, values: dict, prefix: str, skip: set[str] = frozenset()) -> None:
+        """Set the fields of a core parameter struct from a (nested) table, by name."""
+        fields = type(target).fields
+        for name, value in values.items():
+            key = f"{prefix}.{name}"
+            if name in skip:
+                continue
+            if name not in fields:
+                self.fail(key, f"unknown key (known: {', '.join(sorted(set(fields) | skip))})")
+            current = getattr(target, name)
+            if hasattr(type(current), "fields"):
+                if not isinstance(value, dict):
+                    self.fail(key, "must be a table")
+                self.fill(current, value, key)
+            elif isinstance(current, _core.Integrator):
+                if value not in _core.Integrator.__members__:
+                    self.fail(key, f"must be one of {', '.join(_core.Integrator.__members__)}, got {value!r}")
+                setattr(target, name, _core.Integrator.__members__[value])
+            elif isinstance(current, int) and not isinstance(current, bool) and name == "record_every":
+                if not isinstance(value, int) or isinstance(value, bool):
+                    self.fail(key, f"must be an integer, got {value!r}")
+                setattr(target, name, value)
+            else:
+                setattr(target, name, self.number(value, key))
+
+
+SECTIONS = {"simulation", "environment", "protected_area", "safe_area", "obstacles", "attackers", "defenders",
+            "finite_time", "formation", "herding", "strategy", "name", "description"}
+
+
+def scenario_from_dict(data: dict, source: str = "<scenario>") -> _core.Scenario:
+    """Build and validate a scenario from the parsed contents of a scenario file."""
+    rd = _Reader(source)
+    for key in data:
+        if key not in SECTIONS:
+            rd.fail(key, f"unknown section (known: {', '.join(sorted(SECTIONS))})")
+    for key in ("name", "description"):
+        if key in data and not isinstance(data[key], str):
+            rd.fail(key, "must be a string")
+    s = _core.Scenario()
+    params = _core.StringNetParams()
+
+    sim = rd.table(data, "simulation")
+    for name in ("dt", "duration"):
+        rd.required(sim, "simulation", name)
+    simulation = _core.SimulationParams()
+    rd.fill(simulation, sim, "simulation")
+    s.simulation = simulation
+
+    env = rd.table(data, "environment")
+    rd.required(env, "environment", "drag")
+    rd.fill(params.environment, env, "environment")
+
+    for area in ("protected_area", "safe_area"):
+        table = rd.table(data, area)
+        for key in table:
+            if key not in ("center", "radius"):
+                rd.fail(f"{area}.{key}", "unknown key (known: center, radius)")
+        disc = _core.Disc(rd.point(rd.required(table, area, "center"), f"{area}.center"),
+                          rd.number(rd.required(table, area, "radius"), f"{area}.radius"))
+        setattr(s, area, disc)
+
+    obstacles = data.get("obstacles", [])
+    if not isinstance(obstacles, list) or not all(isinstance(o, dict) for o in obstacles):
+        rd.fail("obstacles", "must be an array of tables ([[obstacles]])")
+    rects = []
+    for k, ob in enumerate(obstacles):
+        key = f"obstacles[{k}]"
+        for name in ob:
+            if name not in ("center", "size"):
+                rd.fail(f"{key}.{name}", "unknown key (known: center, size)")
+        center = rd.point(rd.required(ob, key, "center"), f"{key}.center")
+        w, h = rd.point(rd.required(ob, key, "size"), f"{key}.size")
+        for i, v in enumerate((w, h)):
+            if v <= 0:
+                rd.fail(f"{key}.size[{i}]", f"must be positive, got {v:g}")
+        rects.append(_core.Rectangle(center, w, h))
+    s.obstacles = rects
+
+    agents = {}
+    for side, struct, extra in (("attackers", params.attackers, ()), ("defenders", params.defenders, ("sensing_radius",))):
+        table = rd.table(data, side)
+        for name in ("positions", "radius", "max_accel", *extra):
+            rd.required(table, side, name)
+        positions = rd.points(table["positions"], f"{side}.positions")
+        velocities = rd.points(table["velocities"], f"{side}.velocities") if "velocities" in table else np.zeros_like(positions)
+        if len(velocities) != len(positions):
+            rd.fail(f"{side}.velocities", f"must have one row per position ({len(positions)}), got {len(velocities)}")
+        rd.fill(struct, table, side, skip={"positions", "velocities", *extra})
+        agents[side] = (positions, velocities, table)
+    s.attacker_positions, s.attacker_velocities = agents["attackers"][0], agents["attackers"][1]
+    s.defender_positions, s.defender_velocities = agents["defenders"][0], agents["defenders"][1]
+    s.sensing_radius = rd.number(agents["defenders"][2]["sensing_radius"], "defenders.sensing_radius")
+
+    for section in ("finite_time", "formation", "herding"):
+        if section in data:
+            rd.fill(getattr(params, section), rd.table(data, section), section)
+    strategy = _core.StrategyParams()
+    if "strategy" in data:
+        rd.fill(strategy, rd.table(data, "strategy"), "strategy")
+    s.strategy = strategy
+    s.params = params
+    try:
+        s.validate()
+    except ValueError as exc:
+        raise ScenarioError(f"{source}: {exc}") from None
+    return s

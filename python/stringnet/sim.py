@@ -1,0 +1,69 @@
+"""Running a scenario: ``simulate(scenario)`` returns NumPy arrays and a summary."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import _core
+
+__all__ = ["SimulationResult", "simulate", "RATIO_NAMES", "PHASE_NAMES"]
+
+RATIO_NAMES = ("dd", "ad", "aa", "ao", "do")
+PHASE_NAMES = ("idle", "gathering", "formation", "herding")
+
+
+@dataclass
+class SimulationResult:
+    """A run's arrays (one row per recorded step) and its summary.
+
+    ``ratios[:, k]`` are the critical ratios Delta of the Simulations section in the
+    order of ``RATIO_NAMES``; ``strings[:, k]`` says whether the string joining roles
+    k and k + 1 (mod N_d) exists, ``summary["roles"][k]`` being the defender that plays
+    role D_{k+1}. Controls at a step are those applied over the step that ended there.
+    """
+
+    time: np.ndarray
+    attacker_positions: np.ndarray
+    attacker_velocities: np.ndarray
+    attacker_controls: np.ndarray
+    defender_positions: np.ndarray
+    defender_velocities: np.ndarray
+    defender_controls: np.ndarray
+    acom: np.ndarray
+    virtual_agent: np.ndarray
+    ratios: np.ndarray
+    phase: np.ndarray
+    strings: np.ndarray
+    summary: dict = field(default_factory=dict)
+
+    ARRAYS = ("time", "attacker_positions", "attacker_velocities", "attacker_controls", "defender_positions",
+              "defender_velocities", "defender_controls", "acom", "virtual_agent", "ratios", "phase", "strings")
+
+    @property
+    def attacker_control_norms(self) -> np.ndarray:
+        return np.linalg.norm(self.attacker_controls, axis=2)
+
+    @property
+    def defender_control_norms(self) -> np.ndarray:
+        return np.linalg.norm(self.defender_controls, axis=2)
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        return {name: getattr(self, name) for name in self.ARRAYS}
+
+    def save_npz(self, path: str | Path) -> None:
+        np.savez_compressed(path, **self.arrays(), roles=np.asarray(self.summary["roles"], dtype=np.int64))
+
+
+def simulate(scenario: _core.Scenario, record: bool = True) -> SimulationResult:
+    """Run the closed loop in the C++ core (the GIL is released meanwhile)."""
+    derived = _core.derive(scenario)
+    warnings = list(_core.broken_assumptions(scenario, derived))
+    summary, arrays = _core.run(scenario, record)
+    summary["warnings"] = warnings
+    summary["derived"] = derived.as_dict()
+    if arrays is None:
+        arrays = {name: np.empty(0) for name in SimulationResult.ARRAYS}
+    return SimulationResult(**arrays, summary=summary)
