@@ -49,6 +49,7 @@ if(STRINGNET_BUILD_PYTHON)
   pybind11_add_module(_core cpp/bindings/module.cpp)
   target_link_libraries(_core PRIVATE stringnet_core)
   install(TARGETS _core LIBRARY DESTINATION stringnet)
+  install(DIRECTORY scenarios/ DESTINATION stringnet/scenarios FILES_MATCHING PATTERN "*.toml")
 endif()
 
 if(STRINGNET_BUILD_TESTS)

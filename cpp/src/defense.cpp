@@ -141,11 +141,10 @@ Vec2 Defense::collision_avoidance(int j, const SwarmState& s) const {
     const double R = (self.position - other.position).norm();
     u += blended_avoidance(p.defender.potential, p.defender.blend, R, self, other);
   }
-  for (const auto& contour : world_.defender_contours) {
-    const Doublet levels = contour_levels(contour, p.obstacle.level_offsets);
-    const double E = contour.distance(self.position);
-    if (!(E < levels.hi)) continue;
-    u += blend(levels, E) * potential_control(p.obstacle.potential, self, contour_agent(contour, self));
+  for (const auto& zone : world_.defender_zones) {
+    double E;
+    if (!zone.active(self.position, &E)) continue;
+    u += blend(zone.levels, E) * potential_control(p.obstacle.potential, self, contour_agent(zone.contour, self));
   }
   return u;
 }
@@ -160,15 +159,14 @@ void Defense::controls(const SwarmState& s, const Vec2& herd_r, const Vec2& herd
     const HerdingParams& h = P.herding;
     const MovingPoint self{herd_r, herd_v};
     Vec2 u = -h.k_herd_position * (herd_r - world_.safe_area.center);
-    for (const auto& contour : world_.herd_contours) {
-      const Doublet levels = contour_levels(contour, h.obstacle.level_offsets);
-      const double E = contour.distance(herd_r);
-      if (!(E < levels.hi)) continue;
-      const ContourPoint q = contour.project(herd_r);
+    for (const auto& zone : world_.herd_zones) {
+      double E;
+      if (!zone.active(herd_r, &E)) continue;
+      const ContourPoint q = zone.contour.project(herd_r);
       const double dist = (herd_r - q.point).norm();
       const double signed_distance = q.inside ? -dist : dist;
       const Vec2 v_q = herd_v.dot(q.tangent) * q.tangent;
-      u += clamped_avoidance(h.obstacle.potential, blend(levels, E), signed_distance, q.normal, herd_v, v_q);
+      u += clamped_avoidance(h.obstacle.potential, blend(zone.levels, E), signed_distance, q.normal, herd_v, v_q);
     }
     const Circle footprint{world_.protected_area.center,
                            world_.protected_area.radius + derived_.rho_sn + P.defenders.radius + derived_.rho_bar,

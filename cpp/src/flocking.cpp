@@ -19,11 +19,10 @@ void attacker_controls(const FlockingParams& p, double drag, const World& world,
       if (j == i) return;
       total += potential_control(p.neighbor, self, {s.attacker_r.row(j).transpose(), s.attacker_v.row(j).transpose()});
     });
-    for (const auto& contour : world.attacker_contours) {
-      const Doublet levels = contour_levels(contour, p.obstacle.level_offsets);
-      const double E = contour.distance(self.position);
-      if (!(E < levels.hi)) continue;
-      total += blend(levels, E) * potential_control(p.obstacle.potential, self, contour_agent(contour, self));
+    for (const auto& zone : world.attacker_zones) {
+      double E;
+      if (!zone.active(self.position, &E)) continue;
+      total += blend(zone.levels, E) * potential_control(p.obstacle.potential, self, contour_agent(zone.contour, self));
     }
     // u^d: defenders inside the sensing zone.
     for (Eigen::Index j = 0; j < nd; ++j) {

@@ -1,7 +1,6 @@
 #include "stringnet/metrics.hpp"
 
 #include <cmath>
-#include <sstream>
 
 #include "stringnet/virtual_agent.hpp"
 
@@ -17,23 +16,20 @@ void flag(Safety& out, const std::string& what) {
   }
 }
 
-// Obstacle ratio xi^m / E of a point and the contour's own collision test.
-void check_contours(const std::vector<Superellipse>& contours, const ObstacleAvoidance& term, const Vec2& r,
-                    const char* who, Eigen::Index index, double& ratio, Safety& out) {
-  for (std::size_t k = 0; k < contours.size(); ++k) {
-    const Superellipse& c = contours[k];
-    const double E = c.distance(r);
+// Obstacle ratio xi^m / E over the obstacles whose term is active (the paper's
+// N^o: sigma > 0), and the contour's own collision test.
+void check_zones(const std::vector<ObstacleZone>& zones, const Potential& potential, const Vec2& r, const char* who,
+                 Eigen::Index index, double& ratio, Safety& out) {
+  for (std::size_t k = 0; k < zones.size(); ++k) {
+    double E;
+    if (!zones[k].active(r, &E)) continue;
+    const Superellipse& c = zones[k].contour;
     const double rk = E > 0.0 ? std::min(c.level / E, kRatioCap) : kRatioCap;
     ratio = std::max(ratio, rk);
-    std::ostringstream what;
-    if (rk >= 1.0) {
-      what << who << ' ' << index << " inside the safety contour of obstacle " << k;
-      flag(out, what.str());
-    } else if (E < c.level + term.level_offsets.hi &&
-               (r - c.project(r).point).norm() <= term.potential.R_hat) {
-      what << who << ' ' << index << " within R_hat of obstacle " << k << "'s contour";
-      flag(out, what.str());
-    }
+    if (rk >= 1.0)
+      flag(out, std::string(who) + ' ' + std::to_string(index) + " inside the safety contour of obstacle " + std::to_string(k));
+    else if ((r - c.project(r).point).norm() <= potential.R_hat)
+      flag(out, std::string(who) + ' ' + std::to_string(index) + " within R_hat of obstacle " + std::to_string(k) + "'s contour");
   }
 }
 
@@ -77,11 +73,11 @@ Safety assess(const StringNetParams& p, const World& world, const SwarmState& s,
     if (ratio >= 1.0) flag(out, "attackers " + std::to_string(std::min(i, who)) + " and " + std::to_string(std::max(i, who)));
   }
   for (Eigen::Index i = 0; i < na; ++i)
-    check_contours(world.attacker_contours, p.attackers.obstacle, s.attacker_r.row(i).transpose(), "attacker", i,
-                   out.ratios[kAO], out);
+    check_zones(world.attacker_zones, p.attackers.obstacle.potential, s.attacker_r.row(i).transpose(), "attacker", i,
+                out.ratios[kAO], out);
   for (Eigen::Index j = 0; j < nd; ++j)
-    check_contours(world.defender_contours, p.defenders.obstacle, s.defender_r.row(j).transpose(), "defender", j,
-                   out.ratios[kDO], out);
+    check_zones(world.defender_zones, p.defenders.obstacle.potential, s.defender_r.row(j).transpose(), "defender", j,
+                out.ratios[kDO], out);
   return out;
 }
 

@@ -33,10 +33,19 @@ double distance_to(const Rectangle& r, const Vec2& p) {
   return std::hypot(dx, dy);
 }
 
-double gap(const Rectangle& a, const Rectangle& b) {
-  const double dx = std::max(std::abs(a.center.x() - b.center.x()) - (a.width + b.width) / 2, 0.0);
-  const double dy = std::max(std::abs(a.center.y() - b.center.y()) - (a.height + b.height) / 2, 0.0);
-  return std::hypot(dx, dy);
+// Distance from the segment [p, q] to a rectangle (0 if it meets it).
+double segment_distance(const Vec2& p, const Vec2& q, const Rectangle& r) {
+  const Rectangle closed{r.center, r.width * (1 + 1e-12), r.height * (1 + 1e-12)};
+  if (segment_hits_rectangle(p, q, closed) || distance_to(r, p) == 0.0) return 0.0;
+  double best = std::min(distance_to(r, p), distance_to(r, q));
+  const Vec2 d = q - p;
+  for (double sx : {-1.0, 1.0})
+    for (double sy : {-1.0, 1.0}) {
+      const Vec2 c = r.center + Vec2(sx * r.width / 2, sy * r.height / 2);
+      const double t = d.squaredNorm() > 0 ? std::clamp((c - p).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+      best = std::min(best, (p + t * d - c).norm());
+    }
+  return best;
 }
 
 [[noreturn]] void geometry_error(const std::string& key, const std::string& rule) {
@@ -183,14 +192,6 @@ Derived derive(const Scenario& s) {
                       .bound;
   d.b_d = s.strategy.tracking_bound.value_or(d.b_d_theorem);
   d.rho_sn = s.strategy.rho_sn.value_or(d.rho_ac + d.b_d + p.formation.connectivity.blend.hi);
-  if (s.strategy.rho_sn_max) {
-    d.rho_sn_max = *s.strategy.rho_sn_max;
-  } else {
-    d.rho_sn_max = s.safe_area.radius - p.defenders.radius;
-    for (std::size_t a = 0; a < s.obstacles.size(); ++a)
-      for (std::size_t b = a + 1; b < s.obstacles.size(); ++b)
-        d.rho_sn_max = std::min(d.rho_sn_max, 0.5 * gap(s.obstacles[a], s.obstacles[b]));
-  }
   d.rho_df_s = s.strategy.rho_df_s.value_or(d.rho_sn);
   d.rho_bar = herding_overshoot(p.herding.max_accel_herd, drag);
   d.herd_clearance = d.rho_sn + p.defenders.radius + d.rho_bar + p.herding.obstacle.clearance;
@@ -207,6 +208,19 @@ Derived derive(const Scenario& s) {
   }
   d.rho_df_g = s.strategy.rho_df_g.value_or(s.protected_area.radius + d.d_ac_max + d.rho_sn + p.defenders.radius +
                                             d.rho_bar + p.herding.protected_area.blend.hi);
+  if (s.strategy.rho_sn_max) {
+    d.rho_sn_max = *s.strategy.rho_sn_max;
+  } else {
+    // The widest formation that fits in S and passes along the straight herding route,
+    // from the expected gathering center to r_s.
+    d.rho_sn_max = s.safe_area.radius - p.defenders.radius;
+    const Vec2 acom = s.attacker_positions.colwise().mean().transpose();
+    const double margin = p.attackers.obstacle.clearance + p.attackers.obstacle.potential.R_hat;
+    const PathPoint entry = last_entry(shortest_path(acom, s.protected_area.center, s.obstacles, margin),
+                                       s.protected_area.center, d.rho_df_g);
+    for (const auto& rect : s.obstacles)
+      d.rho_sn_max = std::min(d.rho_sn_max, segment_distance(entry.point, s.safe_area.center, rect) - p.defenders.radius);
+  }
   d.epsilon = s.strategy.epsilon.value_or(0.5 * (d.rho_df_s - d.rho_ac));
   d.b_close = s.strategy.b_close;
   d.n_d_min = d.rho_sn_max > d.rho_ac + 2 * d.b_d && d.rho_ac > 0 ? minimum_defenders(d.rho_ac, d.b_d, d.rho_sn_max) : 0;

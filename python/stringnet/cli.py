@@ -1,18 +1,98 @@
-"""The ``stringnet`` command line."""
+"""The ``stringnet`` command line.
+
+    stringnet run [SCENARIO] [--out DIR] [--animate]   simulate (default: the bundled paper scenario)
+    stringnet params [SCENARIO]                        the plan's derived parameters and broken assumptions
+    stringnet bench                                    steps per second and real-time factors
+    stringnet bounds                                   Theorem 1's b_d and N_d^min for the default parameters
+
+Bad input is one line on stderr and exit status 2.
+"""
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
+from pathlib import Path
 
 import numpy as np
 
 from . import StringNetParams, herding_overshoot, minimum_defenders, tracking_error_bound
+from .scenario import ScenarioError, bundled_scenario, load_scenario
 
-# Example geometry for `stringnet bounds` until scenarios derive it: the attackers'
-# connectivity radius of REFERENCE_VALUES.md and a 300 m formation footprint.
+# Example geometry for `stringnet bounds`: the attackers' connectivity radius of
+# REFERENCE_VALUES.md and a 300 m formation footprint.
 DEFAULT_RHO_AC = 54.0
 DEFAULT_RHO_SN_MAX = 300.0
+
+
+def _scenario_path(arg: str | None) -> Path:
+    return Path(arg) if arg else bundled_scenario("cdc2019")
+
+
+def _fmt(t):
+    return "-" if t is None else f"{t:8.2f} s"
+
+
+def _run(args: argparse.Namespace) -> int:
+    from .sim import simulate
+
+    path = _scenario_path(args.scenario)
+    scenario = load_scenario(path)
+    result = simulate(scenario)
+    s = result.summary
+    print(f"scenario: {path}")
+    for warning in s["warnings"]:
+        print(f"warning: {warning}")
+    times = s["phase_times"]
+    print("phase timeline:")
+    print(f"  attackers detected, gathering  {_fmt(times['detected'])}")
+    print(f"  gathered, StringNet formation  {_fmt(times['gathered'])}")
+    print(f"  net closed, herding            {_fmt(times['net_closed'])}")
+    print(f"  herded into the safe area      {_fmt(times['herded'])}")
+    ratios = ", ".join(f"{k} {v:.3f}" for k, v in s["max_ratios"].items())
+    print(f"max critical ratios: {ratios}")
+    print(f"outcome: {s['outcome']} at t = {s['t_final']:.2f} s ({s['reason']}); "
+          f"{s['steps']} steps in {s['wall_seconds']:.3f} s")
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        summary = {key: s[key] for key in ("outcome", "reason", "t_final", "phase_times", "max_ratios",
+                                           "attackers_in_safe_area", "steps", "wall_seconds", "warnings", "derived",
+                                           "roles", "gathering_center", "path_heading", "expected_path")}
+        summary["scenario"] = str(path)
+        (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+        result.save_npz(out / "trajectory.npz")
+        from .plot import animate, plot_metrics, plot_paths
+
+        plot_paths(result, scenario, out / "paths.png")
+        plot_metrics(result, scenario, out / "metrics.png")
+        written = ["summary.json", "trajectory.npz", "paths.png", "metrics.png"]
+        if args.animate:
+            written.append(animate(result, scenario, out / "animation.gif").name)
+        print(f"wrote {', '.join(written)} to {out}")
+    return 0
+
+
+def _params(args: argparse.Namespace) -> int:
+    from . import _core
+
+    path = _scenario_path(args.scenario)
+    scenario = load_scenario(path)
+    derived = _core.derive(scenario)
+    print(f"scenario: {path}")
+    for key, value in derived.as_dict().items():
+        print(f"  {key:15s} {value:12.4f}" if isinstance(value, float) else f"  {key:15s} {value:12d}")
+    for warning in _core.broken_assumptions(scenario, derived):
+        print(f"warning: {warning}")
+    return 0
+
+
+def _bench(args: argparse.Namespace) -> int:
+    from .bench import run_benchmarks
+
+    run_benchmarks(seconds=args.seconds, sizes=args.sizes)
+    return 0
 
 
 def _bounds(args: argparse.Namespace) -> int:
@@ -37,8 +117,20 @@ def _bounds(args: argparse.Namespace) -> int:
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="stringnet", description=__doc__)
+    parser = argparse.ArgumentParser(prog="stringnet", description="StringNet herding of an adversarial swarm.")
     sub = parser.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="simulate a scenario (default: the bundled paper scenario)")
+    run.add_argument("scenario", nargs="?", help="scenario TOML file")
+    run.add_argument("--out", help="write summary.json, trajectory.npz, paths.png and metrics.png here")
+    run.add_argument("--animate", action="store_true", help="also write animation.gif (needs --out)")
+    run.set_defaults(run=_run)
+    params = sub.add_parser("params", help="print the derived parameters and the paper's assumptions a scenario breaks")
+    params.add_argument("scenario", nargs="?", help="scenario TOML file")
+    params.set_defaults(run=_params)
+    bench = sub.add_parser("bench", help="steps per second for the paper scenario and for large swarms")
+    bench.add_argument("--seconds", type=float, default=20.0, help="simulated seconds per swarm-size case")
+    bench.add_argument("--sizes", type=int, nargs="*", default=[16, 64, 256, 1024], help="swarm sizes")
+    bench.set_defaults(run=_bench)
     bounds = sub.add_parser("bounds", help="print Theorem 1's b_d and N_d^min for the default parameters")
     bounds.add_argument("--rho-ac", type=float, default=DEFAULT_RHO_AC, help="attackers' connectivity radius [m]")
     bounds.add_argument("--rho-sn-max", type=float, default=DEFAULT_RHO_SN_MAX, help="largest formation footprint that passes [m]")
@@ -48,10 +140,16 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = _parser().parse_args(argv)
+    parser = _parser()
+    args = parser.parse_args(argv)
+    if getattr(args, "animate", False) and not args.out:
+        parser.error("--animate needs --out DIR")
     try:
         return args.run(args)
-    except ValueError as exc:  # bad input: one line, exit status 2
+    except ValueError as exc:  # ScenarioError and ParameterError: one line, exit status 2
+        print(f"stringnet {args.command}: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
         print(f"stringnet {args.command}: {exc}", file=sys.stderr)
         return 2
 

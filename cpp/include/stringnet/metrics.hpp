@@ -14,7 +14,8 @@
 
 namespace stringnet {
 
-// Ratios in the paper's order: dd (R^_dd / R), ad, aa, ao (xi^m / E), do.
+// Ratios in the paper's order: dd (R^_dd / R), ad, aa, ao (xi^m / E over the obstacles
+// whose avoidance term is active, the paper's N^o), do; 0 where no pair is in range.
 // E <= 0 (at the rectangle itself) is reported as kRatioCap, never infinity.
 enum RatioIndex { kDD = 0, kAD = 1, kAA = 2, kAO = 3, kDO = 4 };
 constexpr double kRatioCap = 1e6;

@@ -58,7 +58,7 @@ struct FlockingParams {
   Potential neighbor{6.0, 30.0, 10.0, 0.1};                  // V_ai^ai' over G_a
   PairAvoidance defender{{8.4, 66.0, 50.0, 0.5}, {61.0, 66.0}};  // eq. att_flock_control2
   PairAvoidance string{{8.4, 76.0, 50.0, 0.5}, {61.0, 66.0}};    // eq. att_flock_control3
-  ObstacleAvoidance obstacle{{6.0, 38.0, 1.5, 2.0}, 1.0, {2.0, 16.0}};  // beta-agents
+  ObstacleAvoidance obstacle{{6.0, 38.0, 45.0, 2.0}, 1.0, {2.0, 16.0}};  // beta-agents
 
   // Besides each field's own rule: neighbor.R_hat >= 2 radius, obstacle.clearance >=
   // radius, and each blended term's upper blending distance within its sensing radius.
@@ -71,7 +71,7 @@ struct DefenderParams {
   double radius = 0.5;      // rho_d <= rho_a [m]
   double max_accel = 18.4;  // u_md [m/s^2]
   PairAvoidance defender{{5.0, 20.0, 0.5, 0.3}, {12.0, 19.0}};            // V_dj^dj'
-  ObstacleAvoidance obstacle{{5.0, 38.0, 1.0, 0.08}, 1.0, {2.0, 16.0}};  // delta-agents
+  ObstacleAvoidance obstacle{{5.0, 38.0, 50.0, 0.5}, 1.0, {2.0, 16.0}};  // delta-agents
 
   // Besides each field's own rule: defender.R_hat >= 2 radius, obstacle.clearance >= radius.
   void validate(std::string_view name = "DefenderParams") const;

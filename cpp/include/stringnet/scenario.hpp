@@ -80,7 +80,8 @@ struct Derived {
 //   rho_ac     = max(initial spread about the ACoM, (R^_aa + R~_aa) sqrt(N_a) / 2) + R^_aa
 //   b_d        = Theorem 1 with the formation gains, c0 and disturbance bound
 //   rho_sn     = rho_ac + b_d + formation.connectivity.blend.hi
-//   rho_sn_max = min(rho_s - rho_d, half the smallest gap between two obstacles)
+//   rho_sn_max = min(rho_s, clearance of the straight herding route from the expected
+//                gathering center to r_s from every obstacle) - rho_d
 //   rho_df_s   = rho_sn
 //   d_ac_max   = 2 v_ma (largest arc a defender travels from its slot to its polygon place) / v_md
 //   rho_df_g   = rho_p + d_ac_max + rho_sn + rho_d + rho_bar + herding.protected_area.blend.hi
