@@ -631,6 +631,7 @@ void bind_simulation(py::module_& m) {
       .field("d_ac_max", &StrategyParams::d_ac_max, "ACoM travel during formation [m]")
       .field("epsilon", &StrategyParams::epsilon, "formation starts when ||r_df^g - r_ac|| < epsilon [m]")
       .field("b_close", &StrategyParams::b_close, "in-place tolerance for strings and phases [m]")
+      .field("replan_period", &StrategyParams::replan_period, "re-planning period of the expected path while gathering [s]")
       .finish();
   py::class_<Disc>(m, "Disc", "A disc: the protected or the safe area.")
       .def(py::init([](const Vec2& c, double r) { return Disc{c, r}; }), "center"_a, "radius"_a)

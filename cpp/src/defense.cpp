@@ -1,5 +1,6 @@
 #include "stringnet/defense.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "stringnet/assignment.hpp"
@@ -41,9 +42,13 @@ void Defense::sense(const SwarmState& s) {
   r_ac_ = sum_r / count;
   v_ac_ = sum_v / count;
   sensed_ever_ = true;
+  spread_ = 0.0;
+  for (Eigen::Index i = 0; i < s.attacker_r.rows(); ++i)
+    if ((s.attacker_r.row(i).transpose() - world_.protected_area.center).norm() <= scenario_.sensing_radius)
+      spread_ = std::max(spread_, (s.attacker_r.row(i).transpose() - r_ac_).norm());
 }
 
-void Defense::plan_gathering(const SwarmState& s) {
+void Defense::plan_path() {
   const Vec2 r_p = world_.protected_area.center;
   // The attackers keep their clearance plus the beta-potential's safety distance.
   const double margin = scenario_.params.attackers.obstacle.clearance + scenario_.params.attackers.obstacle.potential.R_hat;
@@ -57,6 +62,9 @@ void Defense::plan_gathering(const SwarmState& s) {
     r_df_g_ = r_p + derived_.rho_df_g * away;
     theta_ac_ = std::atan2(-away.y(), -away.x());
   }
+}
+
+void Defense::assign_slots(const SwarmState& s) {
   // Slots by least total travel distance (Hungarian), not by index.
   Eigen::MatrixXd cost(nd_, nd_);
   for (int j = 0; j < nd_; ++j)
@@ -99,7 +107,13 @@ void Defense::update(double t, const SwarmState& s, const Vec2& herd_r, const Ve
   if (phase_ == Phase::Idle && sensed_ever_) {
     times_.detected = t;
     phase_ = Phase::Gathering;
-    plan_gathering(s);
+    plan_path();
+    assign_slots(s);
+    last_plan_ = t;
+  } else if (phase_ == Phase::Gathering && t - last_plan_ >= scenario_.strategy.replan_period - 1e-9 &&
+             (r_ac_ - r_df_g_).norm() > derived_.rho_df_s + derived_.rho_ac) {
+    plan_path();  // roles stay: strings may already join them
+    last_plan_ = t;
   }
   if (phase_ == Phase::Idle || phase_ == Phase::Herding) return;
 
@@ -113,7 +127,9 @@ void Defense::update(double t, const SwarmState& s, const Vec2& herd_r, const Ve
   if (phase_ == Phase::Gathering) {
     for (int k = 0; k + 1 < nd_; ++k)
       if (close[static_cast<std::size_t>(k)] && close[static_cast<std::size_t>(k + 1)]) edges_[static_cast<std::size_t>(k)] = true;
-    if (all_close && (r_df_g_ - r_ac_).norm() < derived_.epsilon) {
+    // The paper's trigger, plus its standing assumption made a condition: every sensed
+    // attacker within the connectivity region (a straggler would be left outside the net).
+    if (all_close && (r_df_g_ - r_ac_).norm() < derived_.epsilon && spread_ <= derived_.rho_ac) {
       for (int k = 0; k + 1 < nd_; ++k) edges_[static_cast<std::size_t>(k)] = true;
       times_.gathered = t;
       phase_ = Phase::Formation;

@@ -95,6 +95,7 @@ void StrategyParams::validate(std::string_view name) const {
                                {"d_ac_max", d_ac_max}, {"epsilon", epsilon}})
     if (v) check::positive(check::join(name, key), *v);
   check::positive(check::join(name, "b_close"), b_close);
+  check::positive(check::join(name, "replan_period"), replan_period);
 }
 
 void Scenario::validate() const {
@@ -221,7 +222,7 @@ Derived derive(const Scenario& s) {
     for (const auto& rect : s.obstacles)
       d.rho_sn_max = std::min(d.rho_sn_max, segment_distance(entry.point, s.safe_area.center, rect) - p.defenders.radius);
   }
-  d.epsilon = s.strategy.epsilon.value_or(0.5 * (d.rho_df_s - d.rho_ac));
+  d.epsilon = s.strategy.epsilon.value_or(d.rho_df_s - p.attackers.defender.potential.R_hat);
   d.b_close = s.strategy.b_close;
   d.n_d_min = d.rho_sn_max > d.rho_ac + 2 * d.b_d && d.rho_ac > 0 ? minimum_defenders(d.rho_ac, d.b_d, d.rho_sn_max) : 0;
   return d;

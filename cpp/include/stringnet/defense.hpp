@@ -6,6 +6,9 @@
 // defenders' and the virtual agent's inputs from the state at the start of a step.
 // Defenders sense attackers only inside Z_d^s: the ACoM estimate (r_ac, v_ac) is the
 // mean of the attackers sensed now, and the last estimate is held when none are.
+// The StringNet formation starts as the paper says (every defender in its slot and
+// ||r_df^g - r_ac|| < epsilon) once, in addition, every sensed attacker is within
+// rho_ac of r_ac: the paper assumes it, and a straggler would be left outside the net.
 #pragma once
 
 #include <array>
@@ -55,7 +58,8 @@ class Defense {
 
  private:
   void sense(const SwarmState& s);
-  void plan_gathering(const SwarmState& s);
+  void plan_path();  // r_df^g and theta_ac* from the ACoM estimate
+  void assign_slots(const SwarmState& s);
   double angle(int role) const;
   Vec2 collision_avoidance(int j, const SwarmState& s) const;
 
@@ -69,8 +73,10 @@ class Defense {
   std::vector<int> roles_;
   Vec2 r_ac_ = Vec2::Zero(), v_ac_ = Vec2::Zero();
   bool sensed_ever_ = false;
+  double spread_ = 0.0;  // largest distance of a sensed attacker from r_ac
   Vec2 r_df_g_ = Vec2::Zero();
   double theta_ac_ = 0.0;
+  double last_plan_ = 0.0;
   std::vector<Vec2> path_;
 };
 

@@ -44,6 +44,10 @@ struct StrategyParams {
   std::optional<double> d_ac_max;        // ACoM travel during StringNet formation [m]
   std::optional<double> epsilon;         // ||r_df^g - r_ac|| < epsilon starts the formation [m]
   double b_close = 5.0;  // a defender within b_close of its place counts as there (strings, phases) [m]
+  // While gathering, the expected path is re-planned from the current ACoM every
+  // replan_period until the attackers reach the semicircle (||r_ac - r_df^g|| <=
+  // rho_df_s + rho_ac): the flock need not take the path first predicted [s].
+  double replan_period = 1.0;
 
   // Each given quantity positive and finite (the paper's inequalities: Scenario::validate).
   void validate(std::string_view name = "strategy") const;
@@ -85,7 +89,8 @@ struct Derived {
 //   rho_df_s   = rho_sn
 //   d_ac_max   = 2 v_ma (largest arc a defender travels from its slot to its polygon place) / v_md
 //   rho_df_g   = rho_p + d_ac_max + rho_sn + rho_d + rho_bar + herding.protected_area.blend.hi
-//   epsilon    = (rho_df_s - rho_ac) / 2
+//   epsilon    = rho_df_s - R^_ad: the ACoM inside the semicircle's circle (attackers pressed
+//                against the semicircle keep their center short of r_df^g)
 Derived derive(const Scenario& s);
 
 // Every assumption of the paper that the scenario breaks, one sentence each.

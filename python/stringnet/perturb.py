@@ -1,0 +1,44 @@
+"""Seeded variants of a scenario: the swarm moved, rotated and turned."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import _core
+
+__all__ = ["seeded_variant"]
+
+
+def _copy(scenario: _core.Scenario) -> _core.Scenario:
+    out = _core.Scenario()
+    for name in ("simulation", "params", "protected_area", "safe_area", "obstacles", "attacker_positions",
+                 "attacker_velocities", "defender_positions", "defender_velocities", "sensing_radius", "strategy"):
+        setattr(out, name, getattr(scenario, name))
+    return out
+
+
+def seeded_variant(scenario: _core.Scenario, seed: int, acom_radius: float = 200.0, heading_deg: float = 30.0,
+                   rotate: bool = True) -> _core.Scenario:
+    """A copy of `scenario` whose attackers' center of mass starts uniformly in a disc of
+    `acom_radius` around the original, the swarm rotated about it by a uniform angle and
+    the attackers' velocities turned by a uniform angle within +-`heading_deg`. The
+    result is validated (ValueError if the variant starts in a collision)."""
+    rng = np.random.default_rng(seed)
+    r = acom_radius * math.sqrt(rng.uniform())
+    phi = rng.uniform(0.0, 2.0 * math.pi)
+    shift = r * np.array([math.cos(phi), math.sin(phi)])
+    angle = rng.uniform(0.0, 2.0 * math.pi) if rotate else 0.0
+    turn = math.radians(rng.uniform(-heading_deg, heading_deg))
+
+    def rotation(a: float) -> np.ndarray:
+        return np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
+
+    pos = np.asarray(scenario.attacker_positions)
+    acom = pos.mean(axis=0)
+    out = _copy(scenario)
+    out.attacker_positions = (pos - acom) @ rotation(angle).T + acom + shift
+    out.attacker_velocities = np.asarray(scenario.attacker_velocities) @ rotation(turn).T
+    out.validate()
+    return out
