@@ -22,4 +22,6 @@ def test_every_binding_is_covered_by_a_test():
     text = "\n".join(p.read_text() for p in here.glob("test_*.py") if p.name != pathlib.Path(__file__).name)
     missing = sorted(name for name in public if not re.search(rf"\b{re.escape(name)}\b", text))
     assert not missing, f"bindings without a test: {missing}"
-    assert set(stringnet.__all__) == public - {"_buffer_address"}
+    python_api = {"seeded_variant", "ScenarioError", "bundled_scenario", "load_scenario", "scenario_from_dict",
+                  "SimulationResult", "simulate"}
+    assert set(stringnet.__all__) == (public - {"_buffer_address"}) | python_api

@@ -12,7 +12,10 @@
 #include <string>
 #include <vector>
 
+#include "stringnet/assignment.hpp"
 #include "stringnet/barrier.hpp"
+#include "stringnet/integrator.hpp"
+#include "stringnet/path.hpp"
 #include "stringnet/blend.hpp"
 #include "stringnet/bounds.hpp"
 #include "stringnet/params.hpp"
@@ -679,6 +682,41 @@ void bind_simulation(py::module_& m) {
   m.def("derive", &derive, "scenario"_a, "The plan's quantities (given or by the documented rules).");
   m.def("broken_assumptions", &broken_assumptions, "scenario"_a, "derived"_a,
         "Every assumption of the paper that the scenario breaks, one sentence each.");
+  m.def(
+      "integrate",
+      [](Integrator method, double drag, double dt, const py::object& r_obj, const py::object& v_obj,
+         const py::object& u_obj) {
+        const PointsArg r_arg = points("r", r_obj), v_arg = points("v", v_obj), u_arg = points("u", u_obj);
+        require_rows("v", v_arg.view, "r", r_arg.view.rows());
+        require_rows("u", u_arg.view, "r", r_arg.view.rows());
+        check::positive("dt", dt);
+        check::positive("drag", drag);
+        Points r = r_arg.view, v = v_arg.view;
+        const Points u = u_arg.view;
+        integrate(method, drag, dt, r, v, u);
+        return py::make_tuple(r, v);
+      },
+      "method"_a, "drag"_a, "dt"_a, "r"_a, "v"_a, "u"_a,
+      "One step of r' = v, v' = u - C_d v with u held: (r, v) after dt.");
+  m.def(
+      "crosses_string",
+      [](const Vec2& a0, const Vec2& a1, const Vec2& p0, const Vec2& p1, const Vec2& q0, const Vec2& q1) {
+        return crosses_string(a0, a1, p0, p1, q0, q1);
+      },
+      "attacker_start"_a, "attacker_end"_a, "end0_start"_a, "end0_end"_a, "end1_start"_a, "end1_end"_a,
+      "Does the attacker's center cross the string while all three points move linearly over the step?");
+  m.def("min_cost_assignment", &min_cost_assignment, "cost"_a, "Column for each row of a square cost matrix, least total.");
+  m.def(
+      "shortest_path",
+      [](const Vec2& start, const Vec2& goal, const std::vector<Rectangle>& obstacles, double margin) {
+        check::non_negative("margin", margin);
+        Points out;
+        const auto path = shortest_path(start, goal, obstacles, margin);
+        out.resize(static_cast<Eigen::Index>(path.size()), 2);
+        for (std::size_t k = 0; k < path.size(); ++k) out.row(static_cast<Eigen::Index>(k)) = path[k].transpose();
+        return out;
+      },
+      "start"_a, "goal"_a, "obstacles"_a, "margin"_a, "Shortest path around the rectangles grown by margin, (K, 2).");
   m.def(
       "run",
       [](const Scenario& scenario, bool record) {

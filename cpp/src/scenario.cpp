@@ -221,6 +221,7 @@ Derived derive(const Scenario& s) {
                                        s.protected_area.center, d.rho_df_g);
     for (const auto& rect : s.obstacles)
       d.rho_sn_max = std::min(d.rho_sn_max, segment_distance(entry.point, s.safe_area.center, rect) - p.defenders.radius);
+    d.rho_sn_max = std::max(d.rho_sn_max, 0.0);
   }
   d.epsilon = s.strategy.epsilon.value_or(d.rho_df_s - p.attackers.defender.potential.R_hat);
   d.b_close = s.strategy.b_close;

@@ -152,10 +152,11 @@ RunSummary Simulator::run(Recording* rec) {
     rec->n_defenders = static_cast<int>(state_.defender_r.rows());
     record_into(*rec);  // t = 0: controls not yet computed (zeros)
   }
+  long recorded = 0;
   while (step()) {
-    if (rec && step_index_ % every == 0) record_into(*rec);
+    if (rec && step_index_ % every == 0) record_into(*rec), recorded = step_index_;
   }
-  if (rec && step_index_ % every != 0) record_into(*rec);
+  if (rec && recorded != step_index_) record_into(*rec);  // the final step, always
   summary_.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   summary_.t_final = t_;
   summary_.steps = step_index_;

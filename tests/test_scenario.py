@@ -1,0 +1,158 @@
+"""Scenario files: required keys, defaults by name, and clear errors."""
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import stringnet as sn
+from scenario_helpers import modified, paper_dict
+
+
+def test_bundled_paper_scenario_loads_at_reference_scale():
+    s = sn.load_scenario(sn.bundled_scenario())
+    assert s.attacker_positions.shape == (4, 2) and s.defender_positions.shape == (5, 2)
+    assert len(s.obstacles) >= 3
+    assert s.params.attackers.radius == s.params.defenders.radius == 0.5
+    assert s.protected_area.radius == 45.0
+    assert s.simulation.dt == 0.01 and s.simulation.integrator == sn.Integrator.rk4
+    start = np.linalg.norm(s.attacker_positions.mean(axis=0) - s.protected_area.center)
+    assert 1000 < start < 2000
+
+
+def test_every_parameter_is_overridable_by_name():
+    def mod(d):
+        d["attackers"]["k_goal"] = 0.02
+        d["attackers"]["defender"] = {"potential": {"mu": 40.0}, "blend": {"lo": 60.0}}
+        d["formation"] = {"c0": 0.8, "disturbance_bound": 9.0}
+        d["finite_time"] = {"alpha_velocity": 0.8}
+        d["herding"] = {"max_accel_herd": 5.0, "obstacle": {"clearance": 4.0}}
+        d["strategy"] = {"b_close": 3.0, "tracking_bound": 40.0, "replan_period": 2.0}
+        d["simulation"]["integrator"] = "exact"
+        d["simulation"]["record_every"] = 10
+    s = modified(mod)
+    assert s.params.attackers.k_goal == 0.02
+    assert s.params.attackers.defender.potential.mu == 40.0 and s.params.attackers.defender.blend.lo == 60.0
+    assert s.params.attackers.defender.potential.R_hat == 8.4  # untouched siblings keep their defaults
+    assert s.params.formation.c0 == 0.8 and s.params.formation.disturbance_bound == 9.0
+    assert s.params.finite_time.alpha_velocity == 0.8
+    assert s.params.herding.max_accel_herd == 5.0 and s.params.herding.obstacle.clearance == 4.0
+    assert s.strategy.b_close == 3.0 and s.strategy.tracking_bound == 40.0 and s.strategy.replan_period == 2.0
+    assert s.simulation.integrator == sn.Integrator.exact and s.simulation.record_every == 10
+    assert sn.derive(s).b_d == 40.0
+
+
+def _drop(section, key=None):
+    def mod(d):
+        if key is None:
+            del d[section]
+        else:
+            del d[section][key]
+    return mod
+
+
+@pytest.mark.parametrize(
+    "mod, message",
+    [
+        (_drop("simulation"), r"test\.toml: simulation: missing \(required\)"),
+        (_drop("simulation", "dt"), r"test\.toml: simulation\.dt: missing"),
+        (_drop("defenders", "sensing_radius"), r"defenders\.sensing_radius: missing"),
+        (_drop("attackers", "max_accel"), r"attackers\.max_accel: missing"),
+        (_drop("safe_area", "center"), r"safe_area\.center: missing"),
+        (lambda d: d.update(extra={"a": 1}), r"test\.toml: extra: unknown section"),
+        (lambda d: d["attackers"].update(speed=3), r"attackers\.speed: unknown key"),
+        (lambda d: d["attackers"].update(defender={"potential": {"nu": 1}}), r"attackers\.defender\.potential\.nu: unknown key"),
+        (lambda d: d["obstacles"][0].update(angle=3), r"obstacles\[0\]\.angle: unknown key"),
+        (lambda d: d["environment"].update(drag=True), r"environment\.drag: must be a number, got bool True"),
+        (lambda d: d["attackers"].update(radius="0.5"), r"attackers\.radius: must be a number, got str"),
+        (lambda d: d["simulation"].update(dt=math.nan), r"simulation\.dt: must be finite, got nan"),
+        (lambda d: d["safe_area"].update(radius=math.inf), r"safe_area\.radius: must be finite, got inf"),
+        (lambda d: d["defenders"].update(radius=-0.5), r"defenders\.radius = -0\.5: must be positive"),
+        (lambda d: d["attackers"].update(radius=-1.0), r"attackers\.radius = -1: must be positive"),
+        (lambda d: d["protected_area"].update(radius=0.0), r"protected_area\.radius = 0: must be positive"),
+        (lambda d: d["obstacles"][1].update(size=[-3.0, 4.0]), r"obstacles\[1\]\.size\[0\]: must be positive"),
+        (lambda d: d["simulation"].update(integrator="leapfrog"), r"simulation\.integrator: must be one of rk4, euler, exact"),
+        (lambda d: d["attackers"]["positions"].__setitem__(0, [1150.0, 520.0]),
+         r"attackers\.positions\[0\]: must start outside obstacles\[0\]'s safety contour"),
+        (lambda d: d["attackers"]["positions"].__setitem__(1, [1503.0, 422.0]),
+         r"attackers\.positions\[0\]: starts within the safety distance R_hat = 6 m of attackers\.positions\[1\]"),
+        (lambda d: d["defenders"]["positions"].__setitem__(1, [61.0, -38.0]),
+         r"defenders\.positions\[0\]: starts within the safety distance"),
+        (lambda d: d["obstacles"].append({"center": [0.0, 60.0], "size": [40.0, 40.0]}),
+         r"obstacles\[3\]: must not overlap the protected area"),
+        (lambda d: d["obstacles"].append({"center": [-500.0, 1250.0], "size": [40.0, 40.0]}),
+         r"obstacles\[3\]: must not overlap the safe area"),
+        (lambda d: d["attackers"].update(velocities=[[0.0, 0.0]]), r"attackers\.velocities: must have one row per position"),
+        (lambda d: d["defenders"].update(positions=[[0.0, 100.0]]), r"defenders\.positions: must list at least two defenders"),
+        (lambda d: d["defenders"].update(radius=0.7), r"defenders\.radius = 0\.7: must be at most attackers\.radius"),
+        (lambda d: d.update(strategy={"rho_sn": 60.0}), r"strategy\.rho_sn = 60: must be greater than rho_ac \+ b_d"),
+        (lambda d: d.update(strategy={"rho_df_g": 100.0}), r"strategy\.rho_df_g = 100: must be greater than protected_area\.radius \+ d_ac_max"),
+        (lambda d: d.update(finite_time={"alpha_velocity": 1.5}), r"finite_time\.alpha_velocity = 1\.5: must be in the open interval"),
+    ],
+)
+def test_bad_scenarios_raise_value_error_naming_file_key_and_rule(mod, message):
+    with pytest.raises(ValueError, match=message):
+        modified(mod)
+
+
+def test_bad_file_exits_2_with_one_line(tmp_path):
+    text = sn.bundled_scenario().read_text().replace("drag = 1.5", "drag = true")
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text)
+    proc = subprocess.run([sys.executable, "-m", "stringnet", "run", str(bad)], capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
+    assert f"{bad}: environment.drag: must be a number, got bool True" in proc.stderr
+    missing = subprocess.run([sys.executable, "-m", "stringnet", "params", str(tmp_path / "none.toml")], capture_output=True, text=True)
+    assert missing.returncode == 2 and "no such file" in missing.stderr
+    (tmp_path / "broken.toml").write_text("[simulation\n")
+    broken = subprocess.run([sys.executable, "-m", "stringnet", "run", str(tmp_path / "broken.toml")], capture_output=True, text=True)
+    assert broken.returncode == 2 and "not valid TOML" in broken.stderr and "Traceback" not in broken.stderr
+
+
+def test_assumptions_broken_are_warnings_not_errors():
+    few = modified(lambda d: d["defenders"].update(positions=d["defenders"]["positions"][:3]))
+    warnings = sn.broken_assumptions(few, sn.derive(few))
+    assert any("fewer defenders (3) than N_d^min = 5" in w for w in warnings)
+    slow = modified(lambda d: (d["defenders"].update(max_accel=6.0), d.update(herding={"max_accel_herd": 4.0})))
+    assert any("defenders are not faster than the attackers" in w for w in sn.broken_assumptions(slow, sn.derive(slow)))
+    paper = sn.load_scenario(sn.bundled_scenario())
+    assert sn.broken_assumptions(paper, sn.derive(paper)) == []
+
+
+def test_derived_parameters_follow_their_documented_rules():
+    s = sn.load_scenario(sn.bundled_scenario())
+    d = sn.derive(s)
+    p = s.params
+    pos = s.attacker_positions
+    spread = np.linalg.norm(pos - pos.mean(axis=0), axis=1).max()
+    lattice = 0.5 * (p.attackers.neighbor.R_hat + p.attackers.neighbor.R_tilde) * math.sqrt(len(pos))
+    assert d.rho_ac == pytest.approx(max(spread, lattice) + p.attackers.neighbor.R_hat)
+    tb = sn.tracking_error_bound(p.formation.k_sn_position, p.formation.k_sn_velocity, 2 * p.attackers.max_accel, p.formation.c0)
+    assert d.b_d == pytest.approx(tb.bound) and d.b_d_theorem == pytest.approx(tb.bound)
+    assert d.rho_sn == pytest.approx(d.rho_ac + d.b_d + p.formation.connectivity.blend.hi)
+    assert d.rho_ac + d.b_d < d.rho_sn <= d.rho_sn_max - d.b_d  # the paper's inequality
+    assert d.rho_df_s == d.rho_sn and d.rho_df_g > s.protected_area.radius + d.d_ac_max
+    assert d.rho_bar == pytest.approx(sn.herding_overshoot(p.herding.max_accel_herd, p.environment.drag))
+    assert d.n_d_min == sn.minimum_defenders(d.rho_ac, d.b_d, d.rho_sn_max) <= len(s.defender_positions)
+    assert d.v_ma == pytest.approx(6.0) and d.epsilon == pytest.approx(d.rho_df_s - p.attackers.defender.potential.R_hat)
+    assert set(d.as_dict()) >= {"rho_ac", "rho_sn", "rho_sn_max", "rho_df_g", "rho_df_s", "d_ac_max", "b_d", "n_d_min"}
+
+
+def test_scenario_objects_and_struct_bindings():
+    s = sn.Scenario()
+    assert isinstance(s.simulation, sn.SimulationParams) and isinstance(s.strategy, sn.StrategyParams)
+    assert sn.StrategyParams().rho_ac is None  # derived unless given
+    disc = sn.Disc([1.0, 2.0], 3.0)
+    assert disc.radius == 3.0 and list(disc.center) == [1.0, 2.0]
+    with pytest.raises(ValueError, match="SimulationParams.dt = 0: must be positive"):
+        sn.SimulationParams(dt=0.0)
+    with pytest.raises(ValueError, match="StrategyParams.b_close = -1"):
+        sn.StrategyParams(b_close=-1.0)
+    with pytest.raises(ValueError, match="attackers.positions: must list at least one attacker"):
+        s.validate()
+    with pytest.raises(sn.ScenarioError, match="nope: no such bundled scenario"):
+        sn.bundled_scenario("nope")
+    assert paper_dict()["name"] == "cdc2019"

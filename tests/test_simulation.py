@@ -1,0 +1,149 @@
+"""The closed loop end to end: the paper scenario, its variants, every outcome."""
+
+import numpy as np
+import pytest
+
+import stringnet as sn
+from stringnet.plot import net_snapshots
+from scenario_helpers import modified
+
+
+@pytest.fixture(scope="module")
+def paper():
+    scenario = sn.load_scenario(sn.bundled_scenario())
+    return scenario, sn.simulate(scenario)
+
+
+def test_paper_scenario_is_herded_safely_with_phases_in_order(paper):
+    scenario, result = paper
+    s = result.summary
+    assert s["outcome"] == "herded", s["reason"]
+    assert all(v < 1 for v in s["max_ratios"].values()), s["max_ratios"]
+    times = s["phase_times"]
+    assert 0 < times["detected"] < times["gathered"] < times["net_closed"] <= times["herded"] == s["t_final"]
+    assert s["attackers_in_safe_area"] == 4 and s["warnings"] == []
+    assert s["steps"] == len(result.time) - 1
+
+
+def test_data_behind_the_paths_figure(paper):
+    scenario, result = paper
+    ra, rd = result.attacker_positions, result.defender_positions
+    # Every attacker ends inside S, inside the closed net, and never entered P.
+    assert np.all(np.linalg.norm(ra[-1] - scenario.safe_area.center, axis=1) <= scenario.safe_area.radius)
+    assert np.all(np.linalg.norm(ra - scenario.protected_area.center, axis=2) > scenario.protected_area.radius)
+    assert result.strings[-1].all()
+    roles = result.summary["roles"]
+    polygon = rd[-1][roles]
+    from matplotlib.path import Path
+
+    assert Path(polygon).contains_points(ra[-1]).all()
+    # The net is drawn closed at the last snapshot and open before the formation.
+    snaps = net_snapshots(result)
+    assert result.strings[snaps[-1]].all() and not result.strings[snaps[0]].all()
+    # The flock passed an obstacle with its beta-agent terms active (sigma > 0: E < xi^m + 16).
+    zones = [sn.Superellipse.around(o, scenario.params.attackers.obstacle.clearance) for o in scenario.obstacles]
+    active = [np.any(z.distance(ra.reshape(-1, 2)) < z.level + scenario.params.attackers.obstacle.level_offsets.hi) for z in zones]
+    assert any(active)
+    # The phases follow each other in order: idle, gathering, formation, herding.
+    assert np.all(np.diff(result.phase.astype(int)) >= 0) and set(np.unique(result.phase)) == {0, 1, 2, 3}
+
+
+def test_data_behind_the_metrics_figure(paper):
+    scenario, result = paper
+    assert result.ratios.shape == (len(result.time), 5)
+    assert np.all(np.isfinite(result.ratios)) and result.ratios.max() < 1
+    np.testing.assert_allclose(result.ratios.max(axis=0), list(result.summary["max_ratios"].values()))
+    # Inputs are bounded by each side's own limit.
+    assert result.attacker_control_norms.max() <= scenario.params.attackers.max_accel * (1 + 1e-12)
+    assert result.defender_control_norms.max() <= scenario.params.defenders.max_accel * (1 + 1e-12)
+    for name in result.ARRAYS:
+        a = getattr(result, name)
+        assert len(a) == len(result.time)
+        if a.dtype.kind == "f":
+            assert np.all(np.isfinite(a)), name
+    # Delta_a^a recomputed independently from the positions.
+    ra = result.attacker_positions
+    d = np.linalg.norm(ra[:, :, None] - ra[:, None, :], axis=3) + np.eye(ra.shape[1])[None] * 1e9
+    np.testing.assert_allclose(result.ratios[:, 2], scenario.params.attackers.neighbor.R_hat / d.min(axis=(1, 2)), rtol=1e-12)
+
+
+def test_two_runs_are_bit_identical():
+    scenario = sn.load_scenario(sn.bundled_scenario())
+    a, b = sn.simulate(scenario), sn.simulate(scenario)
+    for name in a.ARRAYS:
+        assert np.array_equal(getattr(a, name), getattr(b, name)), name
+    assert a.summary["t_final"] == b.summary["t_final"]
+
+
+def test_twenty_seeded_variants_are_herded():
+    base = sn.load_scenario(sn.bundled_scenario())
+    outcomes = []
+    for seed in range(20):
+        variant = sn.seeded_variant(base, seed, acom_radius=200.0, heading_deg=30.0)
+        shift = np.linalg.norm(variant.attacker_positions.mean(axis=0) - base.attacker_positions.mean(axis=0))
+        assert shift <= 200.0
+        summary, _ = sn.run(variant, False)
+        outcomes.append((seed, summary["outcome"], summary["reason"]))
+        assert max(summary["max_ratios"].values()) < 1
+    assert all(o == "herded" for _, o, _ in outcomes), outcomes
+
+
+def _outcome(mod):
+    scenario = modified(mod)
+    result = sn.simulate(scenario, record=False)
+    return result.summary
+
+
+def test_too_few_defenders_lose_the_swarm():
+    s = _outcome(lambda d: d["defenders"].update(positions=d["defenders"]["positions"][:2]))
+    assert s["outcome"] in {"breached", "escaped"}, s
+    assert any("fewer defenders (2) than N_d^min" in w for w in s["warnings"])
+
+
+def test_slow_defenders_let_the_attackers_breach():
+    s = _outcome(lambda d: (d["defenders"].update(max_accel=3.0), d.update(herding={"max_accel_herd": 2.0})))
+    assert s["outcome"] == "breached" and "entered the protected area" in s["reason"]
+    assert s["phase_times"]["net_closed"] is None
+    assert any("defenders are not faster than the attackers" in w for w in s["warnings"])
+
+
+def test_attackers_that_barely_respect_strings_escape():
+    s = _outcome(lambda d: d["attackers"].update(string={"potential": {"mu": 0.05}}))
+    assert s["outcome"] == "escaped" and "crossed the string" in s["reason"]
+    assert s["phase_times"]["gathered"] is not None
+
+
+def test_weak_obstacle_avoidance_is_a_collision():
+    def mod(d):
+        d["attackers"]["obstacle"] = {"potential": {"mu": 0.01, "zeta": 0.0}}
+        d["attackers"]["positions"] = [[1400, 250], [1430, 270], [1410, 215], [1445, 235]]
+        d["attackers"]["velocities"] = [[-6, 0]] * 4
+    s = _outcome(mod)
+    assert s["outcome"] == "collision" and "obstacle" in s["reason"]
+    assert all(np.isfinite(v) for v in s["max_ratios"].values())
+
+
+def test_a_short_duration_is_a_timeout():
+    s = _outcome(lambda d: d["simulation"].update(duration=120.0))
+    assert s["outcome"] == "timeout" and s["t_final"] == pytest.approx(120.0)
+
+
+def test_stepping_by_hand_matches_run():
+    scenario = modified(lambda d: d["simulation"].update(duration=60.0))
+    sim = sn.Simulator(scenario)
+    while sim.step():
+        pass
+    result = sn.simulate(scenario)
+    assert sim.outcome == result.summary["outcome"] == "timeout"
+    np.testing.assert_array_equal(sim.attacker_positions, result.attacker_positions[-1])
+    np.testing.assert_array_equal(sim.defender_velocities, result.defender_velocities[-1])
+    assert sim.phase == sn.Phase.gathering and sim.time == pytest.approx(60.0)
+    np.testing.assert_array_equal(sim.attacker_velocities, result.attacker_velocities[-1])
+    np.testing.assert_array_equal(sim.defender_positions, result.defender_positions[-1])
+    assert isinstance(sim.derived, sn.Derived)
+
+
+def test_integrators_agree_on_the_outcome():
+    for method in ("exact", "euler"):
+        s = _outcome(lambda d: d["simulation"].update(integrator=method))
+        assert s["outcome"] == "herded", (method, s["reason"])
