@@ -2,7 +2,8 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One gtest executable per block.
-foreach(block blend vector_ops potential superellipse virtual_agent barrier bounds params)
+foreach(block blend vector_ops potential superellipse virtual_agent barrier bounds params
+              grid path assignment integrator metrics)
   add_executable(test_${block} test_${block}.cpp)
   target_link_libraries(test_${block} PRIVATE stringnet_core GTest::gtest_main)
   target_include_directories(test_${block} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
