@@ -7,7 +7,9 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
 #include <cmath>
+#include <thread>
 #include <memory>
 #include <string>
 #include <vector>
@@ -636,6 +638,11 @@ void bind_simulation(py::module_& m) {
       .field("b_close", &StrategyParams::b_close, "in-place tolerance for strings and phases [m]")
       .field("replan_period", &StrategyParams::replan_period, "re-planning period of the expected path while gathering [s]")
       .finish();
+  StructBinder<SensingParams>(m, "SensingParams", "Gaussian errors on the attacker states the defenders sense.")
+      .field("position_noise", &SensingParams::position_noise, "standard deviation [m]")
+      .field("velocity_noise", &SensingParams::velocity_noise, "standard deviation [m/s]")
+      .field("seed", &SensingParams::seed, "the noise generator's seed")
+      .finish();
   py::class_<Disc>(m, "Disc", "A disc: the protected or the safe area.")
       .def(py::init([](const Vec2& c, double r) { return Disc{c, r}; }), "center"_a, "radius"_a)
       .def_readwrite("center", &Disc::center)
@@ -652,6 +659,7 @@ void bind_simulation(py::module_& m) {
       .def_readwrite("defender_positions", &Scenario::defender_positions)
       .def_readwrite("defender_velocities", &Scenario::defender_velocities)
       .def_readwrite("sensing_radius", &Scenario::sensing_radius)
+      .def_readwrite("sensing", &Scenario::sensing)
       .def_readwrite("strategy", &Scenario::strategy)
       .def("validate", &Scenario::validate, "ValueError naming the scenario key and the rule.");
   py::class_<Derived>(m, "Derived", "The plan's quantities in use, given or derived.")
@@ -731,6 +739,47 @@ void bind_simulation(py::module_& m) {
       },
       "scenario"_a, "record"_a = true,
       "Run the closed loop: (summary dict, dict of arrays or None). The GIL is released while it runs.");
+  m.def(
+      "run_batch",
+      [](const std::vector<Scenario>& scenarios, int threads) {
+        if (threads < 1) throw py::value_error("threads: must be at least 1");
+        std::vector<RunSummary> summaries(scenarios.size());
+        std::vector<std::string> errors(scenarios.size());
+        {
+          py::gil_scoped_release release;
+          std::atomic<std::size_t> next{0};
+          auto work = [&] {
+            for (std::size_t k; (k = next.fetch_add(1)) < scenarios.size();) {
+              try {
+                Simulator sim(scenarios[k]);
+                summaries[k] = sim.run(nullptr);
+              } catch (const std::exception& e) {
+                errors[k] = e.what();
+              }
+            }
+          };
+          std::vector<std::thread> pool;
+          const int n = std::min<int>(threads, static_cast<int>(scenarios.size()));
+          for (int t = 1; t < n; ++t) pool.emplace_back(work);
+          work();
+          for (auto& th : pool) th.join();
+        }
+        py::list out;
+        for (std::size_t k = 0; k < scenarios.size(); ++k) {
+          if (!errors[k].empty()) {
+            py::dict d;
+            d["outcome"] = py::none();
+            d["error"] = errors[k];
+            out.append(d);
+          } else {
+            out.append(summary_dict(summaries[k]));
+          }
+        }
+        return out;
+      },
+      "scenarios"_a, "threads"_a = 1,
+      "Run many scenarios in one call on `threads` threads with the GIL released; a run that raises gives "
+      "{'outcome': None, 'error': message}.");
   py::class_<Simulator>(m, "Simulator", "Step-by-step access to the closed loop.")
       .def(py::init<Scenario>(), "scenario"_a)
       .def("step", &Simulator::step, "One step; False once the run has ended.")

@@ -23,29 +23,42 @@ Vec2 finite_time(const FiniteTimeParams& p, double drag, const Vec2& r, const Ve
 }  // namespace
 
 Defense::Defense(const Scenario& s, const Derived& d, const World& w)
-    : scenario_(s), derived_(d), world_(w), nd_(static_cast<int>(s.defender_positions.rows())) {
+    : scenario_(s), derived_(d), world_(w), nd_(static_cast<int>(s.defender_positions.rows())), noise_(s.sensing.seed) {
   edges_.assign(static_cast<std::size_t>(nd_), false);
   roles_.resize(static_cast<std::size_t>(nd_));
   for (int k = 0; k < nd_; ++k) roles_[static_cast<std::size_t>(k)] = k;
 }
 
+double Defense::gaussian() {
+  // 53-bit uniforms in (0, 1]; std::normal_distribution's draws differ between libraries.
+  const double u1 = (static_cast<double>(noise_() >> 11) + 1.0) * 0x1.0p-53;
+  const double u2 = static_cast<double>(noise_() >> 11) * 0x1.0p-53;
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
 void Defense::sense(const SwarmState& s) {
+  const SensingParams& noise = scenario_.sensing;
+  const bool noisy = noise.position_noise > 0.0 || noise.velocity_noise > 0.0;
+  sensed_r_.clear();
   Vec2 sum_r = Vec2::Zero(), sum_v = Vec2::Zero();
-  int count = 0;
   for (Eigen::Index i = 0; i < s.attacker_r.rows(); ++i) {
-    if ((s.attacker_r.row(i).transpose() - world_.protected_area.center).norm() > scenario_.sensing_radius) continue;
-    sum_r += s.attacker_r.row(i).transpose();
-    sum_v += s.attacker_v.row(i).transpose();
-    ++count;
+    Vec2 r = s.attacker_r.row(i).transpose(), v = s.attacker_v.row(i).transpose();
+    if ((r - world_.protected_area.center).norm() > scenario_.sensing_radius) continue;
+    if (noisy) {
+      r += noise.position_noise * Vec2(gaussian(), gaussian());
+      v += noise.velocity_noise * Vec2(gaussian(), gaussian());
+    }
+    sensed_r_.push_back(r);
+    sum_r += r;
+    sum_v += v;
   }
-  if (count == 0) return;  // hold the last estimate
+  if (sensed_r_.empty()) return;  // hold the last estimate
+  const double count = static_cast<double>(sensed_r_.size());
   r_ac_ = sum_r / count;
   v_ac_ = sum_v / count;
   sensed_ever_ = true;
   spread_ = 0.0;
-  for (Eigen::Index i = 0; i < s.attacker_r.rows(); ++i)
-    if ((s.attacker_r.row(i).transpose() - world_.protected_area.center).norm() <= scenario_.sensing_radius)
-      spread_ = std::max(spread_, (s.attacker_r.row(i).transpose() - r_ac_).norm());
+  for (const Vec2& r : sensed_r_) spread_ = std::max(spread_, (r - r_ac_).norm());
 }
 
 void Defense::plan_path() {
@@ -212,8 +225,11 @@ void Defense::controls(const SwarmState& s, const Vec2& herd_r, const Vec2& herd
         // delta-agent on the boundary of the attackers' connectivity region.
         const FormationParams& f = P.formation;
         u = drag * v - f.k_sn_velocity * (v - v_ac_) - f.k_sn_position * (r - place(k, herd_r));
-        const Circle region{r_ac_, derived_.rho_ac, v_ac_};
-        const double s_c = (r - r_ac_).norm() - derived_.rho_ac;
+        // The connectivity region: rho_ac, or the sensed swarm's actual extent if it is
+        // larger, so that a defender closing the net never sweeps into an attacker.
+        const double region_radius = std::max(derived_.rho_ac, spread_);
+        const Circle region{r_ac_, region_radius, v_ac_};
+        const double s_c = (r - r_ac_).norm() - region_radius;
         const double sigma_c = blend(f.connectivity.blend, s_c);
         if (sigma_c > 0.0) {
           const MovingPoint delta = circle_agent(region, {r, v});

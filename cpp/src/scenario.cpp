@@ -98,8 +98,14 @@ void StrategyParams::validate(std::string_view name) const {
   check::positive(check::join(name, "replan_period"), replan_period);
 }
 
+void SensingParams::validate(std::string_view name) const {
+  check::non_negative(check::join(name, "position_noise"), position_noise);
+  check::non_negative(check::join(name, "velocity_noise"), velocity_noise);
+}
+
 void Scenario::validate() const {
   simulation.validate("simulation");
+  sensing.validate("sensing");
   strategy.validate("strategy");
   params.validate("");
   check_disc("protected_area", protected_area);

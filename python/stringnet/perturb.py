@@ -14,7 +14,7 @@ __all__ = ["seeded_variant"]
 def _copy(scenario: _core.Scenario) -> _core.Scenario:
     out = _core.Scenario()
     for name in ("simulation", "params", "protected_area", "safe_area", "obstacles", "attacker_positions",
-                 "attacker_velocities", "defender_positions", "defender_velocities", "sensing_radius", "strategy"):
+                 "attacker_velocities", "defender_positions", "defender_velocities", "sensing_radius", "sensing", "strategy"):
         setattr(out, name, getattr(scenario, name))
     return out
 

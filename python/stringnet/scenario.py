@@ -13,7 +13,8 @@ Required keys (lengths in metres, times in seconds)::
 Every other parameter has a documented default (``stringnet.StringNetParams`` and
 friends) and is set by its name: ``[attackers] k_goal = 0.02``,
 ``[attackers.defender.potential] mu = 40``, ``[formation] c0 = 0.8``,
-``[strategy] rho_sn = 120``, ``[simulation] integrator = "exact"``. Unknown keys,
+``[strategy] rho_sn = 120``, ``[simulation] integrator = "exact"``,
+``[sensing] position_noise = 5, seed = 7`` (Gaussian errors on what the defenders sense). Unknown keys,
 wrong types (a boolean is not a number), NaN or infinity are errors that name the
 file, the key and the rule.
 """
@@ -119,16 +120,16 @@ class _Reader:
                 if value not in _core.Integrator.__members__:
                     self.fail(key, f"must be one of {', '.join(_core.Integrator.__members__)}, got {value!r}")
                 setattr(target, name, _core.Integrator.__members__[value])
-            elif isinstance(current, int) and not isinstance(current, bool) and name == "record_every":
-                if not isinstance(value, int) or isinstance(value, bool):
-                    self.fail(key, f"must be an integer, got {value!r}")
+            elif isinstance(current, int) and not isinstance(current, bool):
+                if not isinstance(value, int) or isinstance(value, bool) or value < 0:
+                    self.fail(key, f"must be a non-negative integer, got {value!r}")
                 setattr(target, name, value)
             else:
                 setattr(target, name, self.number(value, key))
 
 
 SECTIONS = {"simulation", "environment", "protected_area", "safe_area", "obstacles", "attackers", "defenders",
-            "finite_time", "formation", "herding", "strategy", "name", "description"}
+            "finite_time", "formation", "herding", "strategy", "sensing", "name", "description"}
 
 
 def scenario_from_dict(data: dict, source: str = "<scenario>") -> _core.Scenario:
@@ -198,6 +199,10 @@ def scenario_from_dict(data: dict, source: str = "<scenario>") -> _core.Scenario
     for section in ("finite_time", "formation", "herding"):
         if section in data:
             rd.fill(getattr(params, section), rd.table(data, section), section)
+    sensing = _core.SensingParams()
+    if "sensing" in data:
+        rd.fill(sensing, rd.table(data, "sensing"), "sensing")
+    s.sensing = sensing
     strategy = _core.StrategyParams()
     if "strategy" in data:
         rd.fill(strategy, rd.table(data, "strategy"), "strategy")

@@ -13,6 +13,7 @@
 
 #include <array>
 #include <optional>
+#include <random>
 #include <vector>
 
 #include "stringnet/flocking.hpp"
@@ -58,6 +59,7 @@ class Defense {
 
  private:
   void sense(const SwarmState& s);
+  double gaussian();  // standard normal from noise_ (Box-Muller: the same draws everywhere)
   void plan_path();  // r_df^g and theta_ac* from the ACoM estimate
   void assign_slots(const SwarmState& s);
   double angle(int role) const;
@@ -74,6 +76,8 @@ class Defense {
   Vec2 r_ac_ = Vec2::Zero(), v_ac_ = Vec2::Zero();
   bool sensed_ever_ = false;
   double spread_ = 0.0;  // largest distance of a sensed attacker from r_ac
+  std::mt19937_64 noise_;
+  std::vector<Vec2> sensed_r_;  // this step's sensed attacker positions
   Vec2 r_df_g_ = Vec2::Zero();
   double theta_ac_ = 0.0;
   double last_plan_ = 0.0;

@@ -96,7 +96,10 @@ struct FormationParams {
   double k_sn_position = 1.5;  // k1 of eq. def_control2 [1/s^2]
   double k_sn_velocity = 1.0;  // k2 of eq. def_control2 [1/s]
   // delta-agent on the boundary of the attackers' connectivity region
-  PairAvoidance connectivity{{2.0, 10.0, 0.5, 0.3}, {4.0, 8.0}};
+  // The tracker pulls a closing defender straight at its place, through the swarm if
+  // that is shorter: the repulsion must beat k_sn_position times a net diameter, so mu
+  // is in the thousands (tested on nets down to rho_sn = 65 m).
+  PairAvoidance connectivity{{2.0, 20.0, 1500.0, 2.0}, {5.0, 20.0}};
   // Theorem 1 (Khalil's Lemma 9.2) with Q = I: 0 < c0 < 1 trades the bound b_d
   // against the convergence rate (1 - c0) c3 / (2 c2).
   double c0 = 0.9;

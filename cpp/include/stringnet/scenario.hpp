@@ -4,6 +4,7 @@
 // quantities when a scenario does not give them.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -53,6 +54,17 @@ struct StrategyParams {
   void validate(std::string_view name = "strategy") const;
 };
 
+// What the defenders' sensors add to the attacker states they sense inside Z_d^s:
+// independent zero-mean Gaussian errors per axis, drawn from a generator seeded with
+// `seed` (the same seed, the same run). Zero standard deviations: exact sensing.
+struct SensingParams {
+  double position_noise = 0.0;  // standard deviation [m]
+  double velocity_noise = 0.0;  // standard deviation [m/s]
+  std::uint64_t seed = 0;
+
+  void validate(std::string_view name = "sensing") const;
+};
+
 struct Scenario {
   SimulationParams simulation;
   StringNetParams params;
@@ -62,6 +74,7 @@ struct Scenario {
   Points attacker_positions, attacker_velocities;
   Points defender_positions, defender_velocities;
   double sensing_radius = 1.0;  // rho_d^s of Z_d^s around r_p [m]
+  SensingParams sensing;
   StrategyParams strategy;
 
   // Numeric rules and geometry, naming the scenario key: ParameterError.
