@@ -51,6 +51,7 @@ if(STRINGNET_BUILD_PYTHON)
   target_link_libraries(_core PRIVATE stringnet_core Threads::Threads)
   install(TARGETS _core LIBRARY DESTINATION stringnet)
   install(DIRECTORY scenarios/ DESTINATION stringnet/scenarios FILES_MATCHING PATTERN "*.toml")
+  install(DIRECTORY campaigns/ DESTINATION stringnet/campaigns FILES_MATCHING PATTERN "*.toml")
 endif()
 
 if(STRINGNET_BUILD_TESTS)

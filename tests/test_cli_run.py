@@ -34,9 +34,9 @@ def test_params_prints_the_plan(capsys):
 
 
 def test_bench_prints_figures(capsys):
-    assert main(["bench", "--seconds", "0.5", "--sizes", "16"]) == 0
+    assert main(["bench", "--seconds", "0.5", "--sizes", "16", "--campaign-runs", "8"]) == 0
     out = capsys.readouterr().out
-    assert "steps/s" in out and "16 attackers" in out
+    assert "steps/s" in out and "16 attackers" in out and "parallel efficiency" in out
 
 
 def test_animate_needs_out():

@@ -147,3 +147,45 @@ def test_integrators_agree_on_the_outcome():
     for method in ("exact", "euler"):
         s = _outcome(lambda d: d["simulation"].update(integrator=method))
         assert s["outcome"] == "herded", (method, s["reason"])
+
+
+def test_run_batch_equals_single_runs_and_reports_errors():
+    base = sn.load_scenario(sn.bundled_scenario())
+    variants = [sn.seeded_variant(base, seed) for seed in range(4)]
+    batch = sn.run_batch(variants, threads=2)
+    for v, b in zip(variants, batch):
+        single, _ = sn.run(v, False)
+        assert b["outcome"] == single["outcome"] and b["t_final"] == single["t_final"]
+        assert b["max_ratios"] == single["max_ratios"]
+    broken = sn.Scenario()  # no attackers: its run raises inside the batch
+    out = sn.run_batch([variants[0], broken], threads=2)
+    assert out[0]["outcome"] == batch[0]["outcome"]
+    assert out[1]["outcome"] is None and "at least one attacker" in out[1]["error"]
+    with pytest.raises(ValueError, match="threads"):
+        sn.run_batch(variants, threads=0)
+
+
+def test_sensing_noise_is_seeded_and_changes_what_the_defenders_see():
+    def noisy(seed, sigma=8.0):
+        return modified(lambda d: d.update(sensing={"position_noise": sigma, "velocity_noise": 0.5, "seed": seed}))
+    a1, a2, b = sn.simulate(noisy(1)), sn.simulate(noisy(1)), sn.simulate(noisy(2))
+    assert np.array_equal(a1.acom, a2.acom) and np.array_equal(a1.defender_positions, a2.defender_positions)
+    assert not np.array_equal(a1.acom, b.acom)
+    scenario = modified()
+    exact = sn.simulate(scenario)
+
+    def all_sensed(result):  # steps with every attacker in Z_d^s (the last step is judged, not sensed)
+        inside = np.linalg.norm(result.attacker_positions - scenario.protected_area.center, axis=2) <= scenario.sensing_radius
+        mask = inside.all(axis=1)
+        mask[-1] = False
+        return mask
+
+    m = all_sensed(a1)
+    error = np.linalg.norm(a1.acom[m] - a1.attacker_positions[m].mean(axis=1), axis=1)
+    assert 0 < np.median(error) < 3 * 8.0 / np.sqrt(4)  # the mean of 4 noisy positions
+    m = all_sensed(exact)
+    np.testing.assert_allclose(exact.acom[m], exact.attacker_positions[m].mean(axis=1), rtol=0, atol=1e-9)
+    params = sn.SensingParams(position_noise=1.0, seed=3)
+    assert params.velocity_noise == 0.0
+    with pytest.raises(ValueError, match="position_noise = -1: must be non-negative"):
+        sn.SensingParams(position_noise=-1.0)

@@ -160,3 +160,100 @@ def tracking_error_bound(
 ) -> TrackingBound: ...
 def herding_overshoot(max_accel_herd: float, drag: float) -> float: ...
 def _buffer_address(points: Points) -> int: ...
+
+class Integrator:
+    rk4: ClassVar[Integrator]
+    euler: ClassVar[Integrator]
+    exact: ClassVar[Integrator]
+
+class Phase:
+    idle: ClassVar[Phase]
+    gathering: ClassVar[Phase]
+    formation: ClassVar[Phase]
+    herding: ClassVar[Phase]
+
+class SimulationParams(_Struct):
+    dt: float
+    duration: float
+    integrator: Integrator
+    record_every: int
+    def __init__(self, **fields: Any) -> None: ...
+
+class StrategyParams(_Struct):
+    rho_ac: float | None
+    tracking_bound: float | None
+    rho_sn: float | None
+    rho_sn_max: float | None
+    rho_df_s: float | None
+    rho_df_g: float | None
+    d_ac_max: float | None
+    epsilon: float | None
+    b_close: float
+    replan_period: float
+    def __init__(self, **fields: Any) -> None: ...
+
+class SensingParams(_Struct):
+    position_noise: float
+    velocity_noise: float
+    seed: int
+    def __init__(self, **fields: Any) -> None: ...
+
+class Disc:
+    center: FloatArray
+    radius: float
+    def __init__(self, center: npt.ArrayLike, radius: float) -> None: ...
+
+class Scenario:
+    simulation: SimulationParams
+    params: StringNetParams
+    protected_area: Disc
+    safe_area: Disc
+    obstacles: list[Rectangle]
+    attacker_positions: FloatArray
+    attacker_velocities: FloatArray
+    defender_positions: FloatArray
+    defender_velocities: FloatArray
+    sensing_radius: float
+    sensing: SensingParams
+    strategy: StrategyParams
+    def validate(self) -> None: ...
+
+class Derived:
+    v_ma: float
+    v_md: float
+    rho_ac: float
+    b_d_theorem: float
+    b_d: float
+    rho_sn: float
+    rho_sn_max: float
+    rho_df_s: float
+    rho_df_g: float
+    d_ac_max: float
+    epsilon: float
+    b_close: float
+    rho_bar: float
+    herd_clearance: float
+    n_d_min: int
+    def as_dict(self) -> dict[str, float]: ...
+
+class Simulator:
+    def __init__(self, scenario: Scenario) -> None: ...
+    def step(self) -> bool: ...
+    time: float
+    phase: Phase
+    outcome: str
+    attacker_positions: FloatArray
+    attacker_velocities: FloatArray
+    defender_positions: FloatArray
+    defender_velocities: FloatArray
+    derived: Derived
+
+def derive(scenario: Scenario) -> Derived: ...
+def broken_assumptions(scenario: Scenario, derived: Derived) -> list[str]: ...
+def run(scenario: Scenario, record: bool = True) -> tuple[dict[str, Any], dict[str, np.ndarray] | None]: ...
+def run_batch(scenarios: list[Scenario], threads: int = 1) -> list[dict[str, Any]]: ...
+def integrate(method: Integrator, drag: float, dt: float, r: Points, v: Points, u: Points) -> tuple[FloatArray, FloatArray]: ...
+def crosses_string(attacker_start: npt.ArrayLike, attacker_end: npt.ArrayLike, end0_start: npt.ArrayLike,
+                   end0_end: npt.ArrayLike, end1_start: npt.ArrayLike, end1_end: npt.ArrayLike) -> bool: ...
+def min_cost_assignment(cost: npt.ArrayLike) -> list[int]: ...
+def shortest_path(start: npt.ArrayLike, goal: npt.ArrayLike, obstacles: list[Rectangle], margin: float) -> FloatArray: ...

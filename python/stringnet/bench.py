@@ -26,7 +26,45 @@ def swarm(n: int, center: np.ndarray, spacing: float) -> np.ndarray:
     return pts - pts.mean(axis=0) + center
 
 
-def run_benchmarks(seconds: float = 20.0, sizes=(16, 64, 256, 1024)) -> list[dict]:
+CAMPAIGN = """
+[campaign]
+name = "throughput"
+base = "cdc2019"
+runs_per_cell = {runs}
+master_seed = 1
+[perturb]
+acom_radius = 200.0
+heading_deg = 30.0
+rotate = true
+[grid]
+"strategy.b_close" = [5.0]
+"""
+
+
+def campaign_throughput(runs: int = 32, workers: int | None = None) -> dict:
+    """Runs per minute of seeded variants of the paper scenario: one after another in
+    this process, then as a campaign on the local pool; the parallel efficiency is the
+    pool's rate over `workers` times the single-run rate."""
+    import os
+    import tempfile
+    from pathlib import Path
+
+    from .campaign import execute_runs, load_campaign, run_campaign
+
+    workers = workers or os.cpu_count() or 1
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "throughput.toml"
+        path.write_text(CAMPAIGN.format(runs=runs))
+        campaign = load_campaign(path)
+        start = time.perf_counter()
+        execute_runs(campaign.spec(), campaign.runs()[: max(4, runs // 4)])
+        single = max(4, runs // 4) / (time.perf_counter() - start) * 60
+        res = run_campaign(campaign, Path(tmp) / "out", workers=workers, progress=False)
+        pool = res["ran"] / res["elapsed"] * 60
+    return {"single": single, "pool": pool, "workers": workers, "efficiency": pool / (workers * single)}
+
+
+def run_benchmarks(seconds: float = 20.0, sizes=(16, 64, 256, 1024), campaign_runs: int = 0) -> list[dict]:
     rows = []
     base = load_scenario(bundled_scenario("cdc2019"))
     summary, _ = _core.run(base, False)
@@ -50,4 +88,8 @@ def run_benchmarks(seconds: float = 20.0, sizes=(16, 64, 256, 1024)) -> list[dic
     print(f"{'case':38s} {'steps':>8s} {'steps/s':>10s} {'x real time':>12s}")
     for r in rows:
         print(f"{r['case']:38s} {r['steps']:8d} {r['steps'] / r['wall']:10.0f} {r['sim'] / r['wall']:12.1f}")
+    if campaign_runs:
+        t = campaign_throughput(campaign_runs)
+        print(f"campaign of {campaign_runs} paper-scenario variants: single run {t['single']:.0f} runs/min, "
+              f"local pool of {t['workers']}: {t['pool']:.0f} runs/min, parallel efficiency {100 * t['efficiency']:.0f} %")
     return rows

@@ -3,6 +3,7 @@
     stringnet run [SCENARIO] [--out DIR] [--animate]   simulate (default: the bundled paper scenario)
     stringnet params [SCENARIO]                        the plan's derived parameters and broken assumptions
     stringnet bench                                    steps per second and real-time factors
+    stringnet sweep CAMPAIGN [--workers N] [--dask ADDRESS|local] [--out DIR]   a seeded Monte Carlo campaign
     stringnet bounds                                   Theorem 1's b_d and N_d^min for the default parameters
 
 Bad input is one line on stderr and exit status 2.
@@ -91,7 +92,46 @@ def _params(args: argparse.Namespace) -> int:
 def _bench(args: argparse.Namespace) -> int:
     from .bench import run_benchmarks
 
-    run_benchmarks(seconds=args.seconds, sizes=args.sizes)
+    run_benchmarks(seconds=args.seconds, sizes=args.sizes, campaign_runs=args.campaign_runs)
+    return 0
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from .campaign import bundled_campaign, load_campaign, run_campaign
+
+    path = Path(args.campaign) if Path(args.campaign).suffix == ".toml" or Path(args.campaign).exists() else bundled_campaign(args.campaign)
+    campaign = load_campaign(path)
+    if args.dask and args.dask != "local":
+        from .campaign import connect_dask
+
+        client, _ = connect_dask(args.dask, args.workers)  # fail before any run if it does not answer
+        client.close()
+    out = Path(args.out or f"sweep-{campaign.name}")
+    total = len(campaign.cells) * campaign.runs_per_cell
+    where = f"Dask ({args.dask})" if args.dask else f"{args.workers or __import__('os').cpu_count()} local worker(s)"
+    print(f"campaign {campaign.name}: {len(campaign.cells)} cells x {campaign.runs_per_cell} runs = {total} runs on {where}; out: {out}", flush=True)
+    try:
+        res = run_campaign(campaign, out, workers=args.workers, dask=args.dask, batch=args.batch, threads=args.threads,
+                           progress=not args.quiet)
+    except KeyboardInterrupt:
+        from .campaign import read_journal
+
+        done = len(read_journal(out / "journal.jsonl"))
+        print(f"interrupted: {done}/{total} runs are in {out / 'journal.jsonl'}; the same command resumes", file=sys.stderr)
+        return 130
+    ran, elapsed = res["ran"], res["elapsed"]
+    if ran:
+        workers = 1 if args.dask else (args.workers or __import__("os").cpu_count() or 1)
+        print(f"ran {ran} runs in {elapsed:.1f} s: {60 * ran / elapsed:.0f} runs/min; "
+              f"core busy {res['busy']:.1f} s ({100 * res['busy'] / (elapsed * workers):.0f} % of {workers} worker(s))")
+    else:
+        print("nothing to run: every run is in the journal")
+    for cell in res["cell_summaries"]:
+        values = ", ".join(f"{k} = {cell[k]}" for k in campaign.grid)
+        rate = "-" if cell["success_rate"] is None else f"{cell['success_rate']:.2f}"
+        print(f"  {values}: herded {cell['herded']}/{cell['runs']} = {rate} "
+              f"[{cell['wilson_low']:.2f}, {cell['wilson_high']:.2f}]")
+    print(f"wrote results.csv, cells.csv, summary.json, success_rate.png, herding_times.png to {out}")
     return 0
 
 
@@ -130,7 +170,17 @@ def _parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="steps per second for the paper scenario and for large swarms")
     bench.add_argument("--seconds", type=float, default=20.0, help="simulated seconds per swarm-size case")
     bench.add_argument("--sizes", type=int, nargs="*", default=[16, 64, 256, 1024], help="swarm sizes")
+    bench.add_argument("--campaign-runs", type=int, default=64, help="runs for the campaign throughput figure (0: skip)")
     bench.set_defaults(run=_bench)
+    sweep = sub.add_parser("sweep", help="run a seeded Monte Carlo campaign (resumes from its journal)")
+    sweep.add_argument("campaign", help="campaign TOML file, or the name of a bundled campaign")
+    sweep.add_argument("--workers", type=int, default=None, help="local worker processes (default: every core)")
+    sweep.add_argument("--dask", default=None, metavar="ADDRESS|local", help="run on a Dask scheduler, or a LocalCluster")
+    sweep.add_argument("--out", default=None, help="output directory (default: sweep-NAME)")
+    sweep.add_argument("--batch", type=int, default=1, help="runs per task")
+    sweep.add_argument("--threads", type=int, default=1, help="core threads per task (the GIL is released)")
+    sweep.add_argument("--quiet", action="store_true", help="no progress bar")
+    sweep.set_defaults(run=_sweep)
     bounds = sub.add_parser("bounds", help="print Theorem 1's b_d and N_d^min for the default parameters")
     bounds.add_argument("--rho-ac", type=float, default=DEFAULT_RHO_AC, help="attackers' connectivity radius [m]")
     bounds.add_argument("--rho-sn-max", type=float, default=DEFAULT_RHO_SN_MAX, help="largest formation footprint that passes [m]")
@@ -144,6 +194,9 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if getattr(args, "animate", False) and not args.out:
         parser.error("--animate needs --out DIR")
+    for name in ("workers", "batch", "threads"):
+        if getattr(args, name, None) is not None and getattr(args, name) < 1:
+            parser.error(f"--{name} must be at least 1")
     try:
         return args.run(args)
     except ValueError as exc:  # ScenarioError and ParameterError: one line, exit status 2

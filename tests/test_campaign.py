@@ -1,0 +1,199 @@
+"""Campaigns: determinism on every executor, no lost work, the bundled frontier."""
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+import stringnet as sn
+from stringnet.campaign import (CampaignError, bundled_campaign, build_scenario, load_campaign, read_journal,
+                                run_campaign, wilson_interval)
+
+SMALL = """
+[campaign]
+name = "small"
+base = "cdc2019"
+runs_per_cell = {runs}
+master_seed = 7
+
+[overrides]
+"simulation.duration" = {duration}
+
+[perturb]
+acom_radius = 150.0
+heading_deg = 20.0
+rotate = true
+speed = [4.0, 6.0]
+swarm_scale = [0.9, 1.1]
+defender_jitter = 5.0
+obstacle_jitter = 5.0
+
+[grid]
+n_defenders = [3, 5]
+noise = [0.0, 4.0]
+"""
+
+
+def small(tmp_path, runs=2, duration=150.0, name="small.toml"):
+    path = tmp_path / name
+    path.write_text(SMALL.format(runs=runs, duration=duration))
+    return path
+
+
+def table(out: Path) -> list[dict]:
+    with (out / "results.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    for r in rows:
+        r.pop("wall_seconds")
+    return rows
+
+
+def test_wilson_interval_by_hand():
+    # 8 of 10: center (0.8 + 1.92/10) / 1.384, half 1.96 sqrt(0.016 + 0.0096) / 1.384
+    lo, hi = wilson_interval(8, 10)
+    assert lo == pytest.approx(0.4902, abs=1e-4) and hi == pytest.approx(0.9433, abs=1e-4)
+    assert wilson_interval(0, 12) == pytest.approx((0.0, 0.2425), abs=1e-4)
+    assert wilson_interval(12, 12) == pytest.approx((0.7575, 1.0), abs=1e-4)
+
+
+def test_runs_have_stable_ids_and_seeds(tmp_path):
+    a, b = load_campaign(small(tmp_path)), load_campaign(small(tmp_path))
+    assert [r["run_id"] for r in a.runs()] == ["c000-r000", "c000-r001", "c001-r000", "c001-r001", "c002-r000",
+                                               "c002-r001", "c003-r000", "c003-r001"]
+    assert a.runs() == b.runs()
+    assert len({r["seed"] for r in a.runs()}) == 8
+    run = a.runs()[3]  # c001: n_defenders = 3, noise = 4
+    values = {k: run[k] for k in a.grid}
+    s1, s2 = build_scenario(a.spec(), values, run["seed"]), build_scenario(a.spec(), values, run["seed"])
+    assert (s1.attacker_positions == s2.attacker_positions).all() and s1.sensing.seed == run["seed"]
+    assert s1.sensing.position_noise == 4.0 and len(s1.defender_positions) == 3
+    other = build_scenario(a.spec(), values, a.runs()[2]["seed"])
+    assert not (other.attacker_positions == s1.attacker_positions).all()
+
+
+def test_the_same_campaign_gives_identical_tables_on_the_pool_and_on_dask(tmp_path):
+    campaign = load_campaign(small(tmp_path))
+    run_campaign(campaign, tmp_path / "pool1", workers=2, progress=False)
+    run_campaign(campaign, tmp_path / "pool2", workers=2, batch=3, progress=False)
+    run_campaign(campaign, tmp_path / "serial", workers=1, threads=2, batch=4, progress=False)
+    run_campaign(campaign, tmp_path / "dask", workers=2, dask="local", progress=False)
+    reference = table(tmp_path / "pool1")
+    assert len(reference) == 8 and [r["run_id"] for r in reference] == sorted(r["run_id"] for r in reference)
+    for other in ("pool2", "serial", "dask"):
+        assert table(tmp_path / other) == reference, other
+    assert {r["outcome"] for r in reference} <= {"herded", "timeout", "breached", "escaped", "collision"}
+
+
+def test_a_killed_campaign_resumes_without_rerunning_finished_runs(tmp_path):
+    path = small(tmp_path, runs=6, duration=300.0)
+    out = tmp_path / "killed"
+    cmd = [sys.executable, "-m", "stringnet", "sweep", str(path), "--out", str(out), "--workers", "2", "--quiet"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    journal = out / "journal.jsonl"
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        if journal.exists() and len(journal.read_bytes().splitlines()) >= 5:
+            break
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    before = read_journal(journal)
+    assert 5 <= len(before) < 24, len(before)
+    with journal.open("ab") as f:  # a torn last line, as a kill mid-write leaves it
+        f.write(b'{"run_id": "c003-r005", "outco')
+    resumed = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert resumed.returncode == 0, resumed.stderr
+    lines = [json.loads(line) for line in journal.read_bytes().splitlines()]
+    ids = [row["run_id"] for row in lines]
+    assert len(ids) == len(set(ids)) == 24  # nothing ran twice
+    assert all(lines[k] == before[ids[k]] for k in range(len(before)))  # the finished runs were kept as they were
+    fresh = tmp_path / "fresh"
+    run_campaign(load_campaign(path), fresh, workers=2, progress=False)
+    assert table(out) == table(fresh)
+
+
+def test_a_run_that_fails_is_recorded_and_the_campaign_goes_on(tmp_path):
+    # Squeezing the swarm below a fifth of its size starts attackers within R_hat of each other.
+    text = SMALL.format(runs=3, duration=100.0).replace("swarm_scale = [0.9, 1.1]", "swarm_scale = [0.02, 0.6]")
+    path = tmp_path / "wide.toml"
+    path.write_text(text)
+    res = run_campaign(load_campaign(path), tmp_path / "wide", workers=2, progress=False)
+    rows = res["table"]
+    assert len(rows) == 12
+    errors = [r for r in rows if r["outcome"] == "error"]
+    assert errors and all("starts within the safety distance" in r["error"] for r in errors)
+    assert any(r["outcome"] != "error" for r in rows)
+
+
+@pytest.fixture(scope="module")
+def frontier(tmp_path_factory):
+    out = tmp_path_factory.mktemp("frontier")
+    campaign = load_campaign(bundled_campaign("frontier"))
+    assert len(campaign.cells) * campaign.runs_per_cell <= 200
+    return run_campaign(campaign, out, progress=False)
+
+
+def _cell(cells, **values):
+    (match,) = [c for c in cells if all(c[k] == v for k, v in values.items())]
+    return match
+
+
+def test_bundled_campaign_shows_where_the_method_breaks(frontier):
+    cells = frontier["cell_summaries"]
+    n_min = _cell(cells, n_defenders=5, speed_ratio=1.5)["n_d_min"]
+    assert n_min == 3
+    enough, short = _cell(cells, n_defenders=n_min, speed_ratio=1.5), _cell(cells, n_defenders=n_min - 1, speed_ratio=1.5)
+    assert enough["success_rate"] > short["success_rate"] and enough["wilson_low"] > short["wilson_high"]
+    fast, slow = _cell(cells, n_defenders=5, speed_ratio=1.5), _cell(cells, n_defenders=5, speed_ratio=0.8)
+    assert fast["success_rate"] > slow["success_rate"] and fast["wilson_low"] > slow["wilson_high"]
+    for c in cells:
+        assert sum(c["outcomes"].values()) == c["runs"] == 12
+        if c["herded"]:
+            assert c["herding_time_median"] <= c["herding_time_p90"]
+    for name in ("results.csv", "cells.csv", "summary.json", "success_rate.png", "herding_times.png"):
+        assert frontier["results"].with_name(name).exists()
+
+
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        (lambda t: t.replace('noise = [0.0, 4.0]', 'warp_factor = [1, 2]'), "grid.warp_factor: unknown parameter"),
+        (lambda t: t.replace('noise = [0.0, 4.0]', '"attackers.no_such" = [1.0]'), "grid.attackers.no_such: unknown parameter"),
+        (lambda t: t[: t.index("[grid]")], "grid: is empty"),
+        (lambda t: t.replace("n_defenders = [3, 5]", "n_defenders = []"), "grid.n_defenders: must be a non-empty list"),
+        (lambda t: t.replace("runs_per_cell = 2", "runs_per_cell = -1"), "campaign.runs_per_cell: must be at least 1, got -1"),
+        (lambda t: t.replace("n_defenders = [3, 5]", "n_defenders = [3, -5]"), "grid.n_defenders: must list integers of at least 2"),
+        (lambda t: t.replace("acom_radius = 150.0", "acom_radius = -1.0"), "perturb.acom_radius: must be a non-negative number"),
+        (lambda t: t.replace("[perturb]", "[perturb]\nwobble = 1"), "perturb.wobble: unknown key"),
+        (lambda t: t.replace('"simulation.duration"', '"simulation.durration"'), "overrides (on cdc2019.toml)"),
+    ],
+)
+def test_bad_campaigns_exit_2_before_any_run(tmp_path, edit, message):
+    path = tmp_path / "bad.toml"
+    path.write_text(edit(SMALL.format(runs=2, duration=100.0)))
+    proc = subprocess.run([sys.executable, "-m", "stringnet", "sweep", str(path), "--out", str(tmp_path / "o")],
+                          capture_output=True, text=True)
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
+    assert message in proc.stderr
+    assert not (tmp_path / "o" / "journal.jsonl").exists()
+
+
+def test_a_scheduler_that_does_not_answer_exits_2(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "stringnet", "sweep", str(small(tmp_path)), "--out", str(tmp_path / "o"),
+                           "--dask", "tcp://127.0.0.1:9"], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2
+    assert "the scheduler does not answer" in proc.stderr and proc.stderr.count("\n") == 1
+    assert not (tmp_path / "o").exists()
+
+
+def test_campaign_errors_are_value_errors(tmp_path):
+    assert issubclass(CampaignError, ValueError)
+    with pytest.raises(CampaignError, match="no such file"):
+        load_campaign(tmp_path / "none.toml")
