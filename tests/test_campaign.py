@@ -197,3 +197,13 @@ def test_campaign_errors_are_value_errors(tmp_path):
     assert issubclass(CampaignError, ValueError)
     with pytest.raises(CampaignError, match="no such file"):
         load_campaign(tmp_path / "none.toml")
+
+
+def test_a_running_scheduler_is_used_by_address(tmp_path):
+    from distributed import LocalCluster
+
+    campaign = load_campaign(small(tmp_path, runs=1))
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        res = run_campaign(campaign, tmp_path / "remote", dask=cluster.scheduler_address, progress=False)
+    run_campaign(campaign, tmp_path / "pool", workers=2, progress=False)
+    assert res["ran"] == 4 and table(tmp_path / "remote") == table(tmp_path / "pool")
