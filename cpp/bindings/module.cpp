@@ -84,6 +84,14 @@ MovingPoint row(const PointsIn& r, const PointsIn& v, Eigen::Index i) {
   return {r.row(i).transpose(), v.row(i).transpose()};
 }
 
+// An (n, 2) array whose row i is f(i).
+template <class F>
+Points map_rows(Eigen::Index n, F&& f) {
+  Points out(n, 2);
+  for (Eigen::Index i = 0; i < n; ++i) out.row(i) = f(i).transpose();
+  return out;
+}
+
 // Binds a parameter struct: fields (def_readwrite), keyword construction that
 // rejects unknown names and validates, repr, as_dict and validate().
 template <class T>
@@ -260,9 +268,7 @@ void bind_blocks(py::module_& m) {
         const PointsIn& x = x_arg.view;
         check::positive("alpha", alpha);
         require_finite("x", x);
-        Points out(x.rows(), 2);
-        for (Eigen::Index i = 0; i < x.rows(); ++i) out.row(i) = sig(x.row(i).transpose(), alpha).transpose();
-        return out;
+        return map_rows(x.rows(), [&](Eigen::Index i) { return Vec2(sig(x.row(i).transpose(), alpha)); });
       },
       "x"_a, "alpha"_a, "sig^alpha(x) = x ||x||^(alpha-1) per row; 0 at x = 0.");
   m.def(
@@ -272,9 +278,7 @@ void bind_blocks(py::module_& m) {
         const PointsIn& u = u_arg.view;
         check::non_negative("u_max", u_max);
         require_finite("u", u);
-        Points out(u.rows(), 2);
-        for (Eigen::Index i = 0; i < u.rows(); ++i) out.row(i) = saturate(u.row(i).transpose(), u_max).transpose();
-        return out;
+        return map_rows(u.rows(), [&](Eigen::Index i) { return Vec2(saturate(u.row(i).transpose(), u_max)); });
       },
       "u"_a, "u_max"_a, "min(u_max, ||u||) u / ||u|| per row; 0 at u = 0.");
 
@@ -303,10 +307,7 @@ void bind_blocks(py::module_& m) {
         require_rows("r_j", r_j, "r_i", r_i.rows());
         require_finite("r_i", r_i);
         require_finite("r_j", r_j);
-        Points out(r_i.rows(), 2);
-        for (Eigen::Index i = 0; i < r_i.rows(); ++i)
-          out.row(i) = potential_gradient(p, r_i.row(i).transpose(), r_j.row(i).transpose()).transpose();
-        return out;
+        return map_rows(r_i.rows(), [&](Eigen::Index i) { return Vec2(potential_gradient(p, r_i.row(i).transpose(), r_j.row(i).transpose())); });
       },
       "potential"_a, "r_i"_a, "r_j"_a, "grad_{r_i} V(||r_i - r_j||) per row.");
   m.def(
@@ -327,9 +328,7 @@ void bind_blocks(py::module_& m) {
         require_rows("v_j", v_j, "r_i", n);
         for (auto [name, a] : {std::pair<const char*, const PointsIn*>{"r_i", &r_i}, {"v_i", &v_i}, {"r_j", &r_j}, {"v_j", &v_j}})
           require_finite(name, *a);
-        Points out(n, 2);
-        for (Eigen::Index i = 0; i < n; ++i) out.row(i) = potential_control(p, row(r_i, v_i, i), row(r_j, v_j, i)).transpose();
-        return out;
+        return map_rows(n, [&](Eigen::Index i) { return Vec2(potential_control(p, row(r_i, v_i, i), row(r_j, v_j, i))); });
       },
       "potential"_a, "r_i"_a, "v_i"_a, "r_j"_a, "v_j"_a, "u_p = -zeta (v_i - v_j) - mu grad V per row.");
 
@@ -383,9 +382,7 @@ void bind_blocks(py::module_& m) {
             const PointsIn& r = r_arg.view;
             s.validate();
             require_finite("points", r);
-            Points out(r.rows(), 2);
-            for (Eigen::Index i = 0; i < r.rows(); ++i) out.row(i) = s.gradient(r.row(i).transpose()).transpose();
-            return out;
+            return map_rows(r.rows(), [&](Eigen::Index i) { return Vec2(s.gradient(r.row(i).transpose())); });
           },
           "points"_a, "grad E per row.")
       .def(
@@ -526,10 +523,7 @@ void bind_blocks(py::module_& m) {
         require_rows("v_j", v_j, "r_i", n);
         for (auto [name, a] : {std::pair<const char*, const PointsIn*>{"r_i", &r_i}, {"v_i", &v_i}, {"r_j", &r_j}, {"v_j", &v_j}})
           require_finite(name, *a);
-        Points out(n, 2);
-        for (Eigen::Index i = 0; i < n; ++i)
-          out.row(i) = blended_avoidance(p, d, delta[i], row(r_i, v_i, i), row(r_j, v_j, i)).transpose();
-        return out;
+        return map_rows(n, [&](Eigen::Index i) { return Vec2(blended_avoidance(p, d, delta[i], row(r_i, v_i, i), row(r_j, v_j, i))); });
       },
       "potential"_a, "blend"_a, "delta"_a, "r_i"_a, "v_i"_a, "r_j"_a, "v_j"_a,
       "sigma(delta) u_p(x_i^j) per row; the potential is not evaluated where sigma = 0.");
