@@ -1,0 +1,64 @@
+"""The bridge's frame conversions and setpoints (the first pieces of the MAVLink bridge)."""
+
+import io
+import math
+
+import numpy as np
+import pytest
+from pymavlink.dialects.v20 import ardupilotmega as mavlink
+
+from stringnet.bridge import frames, setpoints
+
+
+def test_geodetic_round_trip_and_local_scale():
+    origin = (42.2936, -83.7166, 260.0)  # Ann Arbor
+    rng = np.random.default_rng(1)
+    for enu in rng.uniform(-5000, 5000, (50, 3)) * [1, 1, 0.02]:
+        lat, lon, h = frames.enu_to_geodetic(enu, origin)
+        np.testing.assert_allclose(frames.geodetic_to_enu(lat, lon, h, origin), enu, atol=1e-6)
+    # One arc-second is M dphi north and N cos(lat) dlambda east, with the meridian and
+    # prime-vertical radii M and N of the ellipsoid at this latitude.
+    north = frames.geodetic_to_enu(origin[0] + 1 / 3600, origin[1], origin[2], origin)
+    east = frames.geodetic_to_enu(origin[0], origin[1] + 1 / 3600, origin[2], origin)
+    assert north[1] == pytest.approx(30.87, abs=0.02) and abs(north[0]) < 1e-9
+    e2 = frames.WGS84_F * (2 - frames.WGS84_F)
+    s2 = math.sin(math.radians(origin[0])) ** 2
+    N = frames.WGS84_A / math.sqrt(1 - e2 * s2)
+    M = frames.WGS84_A * (1 - e2) / (1 - e2 * s2) ** 1.5
+    arcsec = math.radians(1 / 3600)
+    assert north[1] == pytest.approx((M + origin[2]) * arcsec, rel=1e-6)
+    assert east[0] == pytest.approx((N + origin[2]) * math.cos(math.radians(origin[0])) * arcsec, rel=1e-6)
+    # The message's 1e-7 degree quantisation is the stated bound.
+    step = frames.geodetic_to_enu(origin[0] + 0.5e-7, origin[1] + 0.5e-7, origin[2], origin)
+    assert np.hypot(step[0], step[1]) <= frames.QUANTISATION_ERROR_M < 0.008
+
+
+def test_enu_ned_is_the_one_swap():
+    v = np.array([[1.0, 2.0, 3.0], [-4.0, 5.0, -6.0]])
+    np.testing.assert_array_equal(frames.enu_to_ned(v), [[2.0, 1.0, -3.0], [5.0, -4.0, 6.0]])
+    np.testing.assert_array_equal(frames.ned_to_enu(frames.enu_to_ned(v)), v)
+
+
+def test_velocity_setpoint_integrates_the_model_and_clamps():
+    limits = setpoints.VehicleLimits(speed=5.0)
+    c, T = 1.5, 0.1
+    v, u = np.array([2.0, -1.0]), np.array([3.0, 4.0])
+    ned = setpoints.velocity_setpoint(v, u, c, T, limits, altitude=10.0, target_altitude=10.0)
+    expected = v * math.exp(-c * T) + u * (1 - math.exp(-c * T)) / c
+    np.testing.assert_allclose(ned, [expected[1], expected[0], 0.0])
+    fast = setpoints.velocity_setpoint([20.0, 0.0], [50.0, 0.0], c, T, limits, 10.0, 10.0)
+    assert np.hypot(fast[0], fast[1]) == pytest.approx(5.0)
+    climb = setpoints.velocity_setpoint([0.0, 0.0], [0.0, 0.0], c, T, limits, altitude=0.0, target_altitude=20.0)
+    assert climb[2] == pytest.approx(-limits.climb)  # NED: up is negative
+    with pytest.raises(ValueError, match="VehicleLimits.speed"):
+        setpoints.VehicleLimits(speed=-1.0).validate()
+
+
+def test_the_setpoint_message_is_velocity_only_in_local_ned():
+    assert setpoints.VELOCITY_TYPE_MASK == 3527
+    mav = mavlink.MAVLink(io.BytesIO(), srcSystem=255, srcComponent=190)
+    msg = setpoints.set_position_target(mav, 1234, 3, np.array([1.0, -2.0, 0.5]))
+    decoded = mavlink.MAVLink(io.BytesIO()).decode(bytearray(msg.pack(mav)))
+    assert decoded.get_type() == "SET_POSITION_TARGET_LOCAL_NED"
+    assert decoded.coordinate_frame == mavlink.MAV_FRAME_LOCAL_NED and decoded.type_mask == 3527
+    assert (decoded.vx, decoded.vy, decoded.vz, decoded.target_system) == (1.0, -2.0, 0.5, 3)
