@@ -2,3 +2,8 @@
 
 Installed as ``stringnet.bridge``; it uses only the public ``stringnet`` API.
 """
+
+import os
+
+# MAVLink 2 for every connection this package makes (pymavlink reads this on import).
+os.environ.setdefault("MAVLINK20", "1")

@@ -1,0 +1,270 @@
+"""A MAVLink vehicle emulator that behaves like ArduCopter in GUIDED mode.
+
+It reproduces what ``ARDUCOPTER_FACTS.md`` records of ArduCopter SITL: custom modes
+(GUIDED 4, LOITER 5, RTL 6, LAND 9, BRAKE 17), a COMMAND_ACK for every command, arming
+refused during a warm-up (about 43 s of vehicle time), SET_POSITION_TARGET_LOCAL_NED
+ignored outside GUIDED, a stop after GUID_TIMEOUT (3 s) without a setpoint, a disarm
+DISARM_DELAY (10 s) after arming without a takeoff, a hold on a frame or mask it does
+not accept, velocity tracking with a first-order lag under an acceleration limit, and
+GLOBAL_POSITION_INT and LOCAL_POSITION_NED relative to its own home. Time is vehicle
+time: at ``speedup`` K it runs K times faster than the wall clock.
+
+``Copter`` is the vehicle itself (no I/O, stepped by the caller); ``serve`` puts one on a
+pymavlink connection, with fault knobs for tests.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+import time
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+from pymavlink.dialects.v20 import ardupilotmega as mavlink
+
+from .frames import enu_to_geodetic, ned_to_enu
+
+GUIDED, LOITER, RTL, LAND, BRAKE, STABILIZE = 4, 5, 6, 9, 17, 0
+MODES = {"STABILIZE": STABILIZE, "GUIDED": GUIDED, "LOITER": LOITER, "RTL": RTL, "LAND": LAND, "BRAKE": BRAKE}
+ACCEPTED_FRAMES = {mavlink.MAV_FRAME_LOCAL_NED, mavlink.MAV_FRAME_LOCAL_OFFSET_NED, mavlink.MAV_FRAME_BODY_NED,
+                   mavlink.MAV_FRAME_BODY_OFFSET_NED}
+ACCEL_IGNORE = (mavlink.POSITION_TARGET_TYPEMASK_AX_IGNORE | mavlink.POSITION_TARGET_TYPEMASK_AY_IGNORE
+                | mavlink.POSITION_TARGET_TYPEMASK_AZ_IGNORE)
+
+
+@dataclass
+class CopterParams:
+    """The parameters the emulator answers PARAM_REQUEST_READ with (ArduCopter's names, units)."""
+
+    values: dict = field(default_factory=lambda: {
+        "WPNAV_SPEED": 1000.0, "WPNAV_SPEED_UP": 250.0, "WPNAV_SPEED_DN": 150.0, "WPNAV_ACCEL": 250.0,
+        "GUID_TIMEOUT": 3.0, "DISARM_DELAY": 10.0, "LAND_SPEED": 50.0, "RTL_ALT": 1500.0})
+
+
+class Copter:
+    """ArduCopter-like kinematics and mode logic in vehicle time (seconds since boot)."""
+
+    def __init__(self, sysid: int, home: tuple[float, float, float], warmup: float = 43.0, lag: float = 0.4,
+                 params: CopterParams | None = None):
+        self.sysid = sysid
+        self.home = home
+        self.warmup = warmup
+        self.lag = lag
+        self.params = (params or CopterParams()).values
+        self.t = 0.0
+        self.mode = STABILIZE
+        self.armed = False
+        self.armed_at = 0.0
+        self.took_off = False
+        self.takeoff_alt: float | None = None
+        self.pos = np.zeros(3)  # NED from home [m]
+        self.vel = np.zeros(3)
+        self.setpoint = np.zeros(3)
+        self.setpoint_at = -math.inf
+        self.hold = False
+        self.statustext: list[str] = []
+
+    # -- state as ArduCopter reports it
+    @property
+    def altitude(self) -> float:
+        return -self.pos[2]
+
+    @property
+    def on_ground(self) -> bool:
+        return self.altitude <= 0.05
+
+    def base_mode(self) -> int:
+        flags = mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
+        return flags | (mavlink.MAV_MODE_FLAG_SAFETY_ARMED if self.armed else 0)
+
+    def global_position(self) -> tuple[float, float, float]:
+        enu = ned_to_enu(self.pos)
+        return enu_to_geodetic(enu, self.home)
+
+    # -- commands
+    def set_mode(self, mode: int) -> bool:
+        if mode not in MODES.values():
+            return False
+        self.mode = mode
+        self.hold = False
+        if mode == GUIDED:
+            self.setpoint = np.zeros(3)
+            self.setpoint_at = -math.inf
+        return True
+
+    def arm(self, arm: bool) -> tuple[bool, str]:
+        if not arm:
+            self.armed = False
+            return True, ""
+        if self.t < self.warmup:
+            return False, "PreArm: Need Position Estimate"
+        if self.mode not in (GUIDED, LOITER, STABILIZE):
+            return False, "Arm: Mode not armable"
+        self.armed, self.armed_at, self.took_off = True, self.t, False
+        return True, ""
+
+    def takeoff(self, altitude: float) -> bool:
+        if not (self.armed and self.mode == GUIDED and self.on_ground and altitude > 0):
+            return False
+        self.takeoff_alt, self.took_off = altitude, True
+        return True
+
+    def velocity_command(self, frame: int, type_mask: int, v_ned: np.ndarray) -> None:
+        if self.mode != GUIDED:
+            return  # silently ignored outside GUIDED
+        force = bool(type_mask & mavlink.POSITION_TARGET_TYPEMASK_FORCE_SET)
+        insane = not np.all(np.isfinite(v_ned)) or float(np.linalg.norm(v_ned)) > 100.0
+        if frame not in ACCEPTED_FRAMES or (force and (type_mask & ACCEL_IGNORE) != ACCEL_IGNORE) or insane:
+            self.hold, self.setpoint = True, np.zeros(3)
+            return
+        self.hold = False
+        self.takeoff_alt = None
+        self.setpoint = np.asarray(v_ned, dtype=float)
+        self.setpoint_at = self.t
+
+    # -- motion
+    def _desired_velocity(self) -> np.ndarray:
+        p = self.params
+        if not self.armed or (self.on_ground and not self.took_off):
+            return np.zeros(3)
+        if self.mode == GUIDED:
+            if self.takeoff_alt is not None:
+                # Climb, then settle on the altitude without overshoot (overdamped with the lag).
+                return np.array([0.0, 0.0, -min(p["WPNAV_SPEED_UP"] / 100.0, 0.5 * (self.takeoff_alt - self.altitude))])
+            if self.hold or self.t - self.setpoint_at > p["GUID_TIMEOUT"]:
+                return np.zeros(3)
+            return self.setpoint
+        if self.mode == LAND:
+            return np.array([0.0, 0.0, p["LAND_SPEED"] / 100.0])
+        if self.mode == RTL:
+            horizontal = -self.pos[:2]
+            dist = float(np.linalg.norm(horizontal))
+            if self.altitude < p["RTL_ALT"] / 100.0 - 0.1 and dist > 2.0:
+                return np.array([0.0, 0.0, -p["WPNAV_SPEED_UP"] / 100.0])
+            if dist > 0.5:
+                speed = min(p["WPNAV_SPEED"] / 100.0, dist)
+                return np.array([*(horizontal / dist * speed), 0.0])
+            return np.array([0.0, 0.0, p["LAND_SPEED"] / 100.0])
+        return np.zeros(3)  # LOITER, BRAKE, STABILIZE: hold position
+
+    def step(self, dt: float) -> None:
+        """Advance vehicle time by dt: the velocity follows the desired one through a
+        first-order lag, its change limited to WPNAV_ACCEL horizontally."""
+        p = self.params
+        self.t += dt
+        desired = self._desired_velocity()
+        change = (desired - self.vel) * (1.0 - math.exp(-dt / self.lag))
+        limit = p["WPNAV_ACCEL"] / 100.0 * dt
+        h = float(np.linalg.norm(change[:2]))
+        if h > limit:
+            change[:2] *= limit / h
+        change[2] = float(np.clip(change[2], -2 * limit, 2 * limit))
+        self.vel = self.vel + change
+        self.pos = self.pos + self.vel * dt
+        if self.pos[2] > 0.0:  # the ground
+            self.pos[2], self.vel[2] = 0.0, min(self.vel[2], 0.0)
+        if self.armed and self.on_ground:
+            if self.mode in (LAND, RTL) and self.took_off:
+                self.armed = False  # landed
+            elif not self.took_off and self.t - self.armed_at > p["DISARM_DELAY"]:
+                self.armed = False  # ArduCopter disarms an armed copter that did not take off
+
+
+def serve(conn, copter: Copter, speedup: float = 1.0, rate: float = 200.0, loss: float = 0.0, latency: float = 0.0,
+          silent_at: float | None = None, mode_change_at: tuple[float, int] | None = None, duration: float | None = None,
+          seed: int = 0, stop=None) -> None:
+    """Run `copter` on a pymavlink connection until `stop()` is true or `duration` of
+    vehicle time has passed. Faults: `loss` drops that fraction of the packets each way,
+    `latency` delays outgoing packets (vehicle seconds), `silent_at` stops all output from
+    that vehicle time, `mode_change_at` = (time, mode) changes mode as a pilot would."""
+    rng = random.Random(seed)
+    mav = conn.mav
+    mav.srcSystem, mav.srcComponent = copter.sysid, 1
+    intervals = {mavlink.MAVLINK_MSG_ID_HEARTBEAT: 1.0, mavlink.MAVLINK_MSG_ID_GLOBAL_POSITION_INT: 0.25}
+    last_sent: dict[int, float] = {}
+    outbox: deque = deque()
+    wall0, dt = time.monotonic(), 1.0 / rate
+    next_wall = wall0
+
+    def send(msg) -> None:
+        outbox.append((copter.t + latency, msg))
+
+    def ack(command: int, ok: bool) -> None:
+        send(mav.command_ack_encode(command, mavlink.MAV_RESULT_ACCEPTED if ok else mavlink.MAV_RESULT_FAILED))
+
+    while not (stop and stop()) and (duration is None or copter.t < duration):
+        # Receive everything waiting.
+        while True:
+            msg = conn.recv_match(blocking=False)
+            if msg is None:
+                break
+            if loss and rng.random() < loss:
+                continue
+            kind = msg.get_type()
+            target = getattr(msg, "target_system", copter.sysid)
+            if target not in (0, copter.sysid) or kind == "BAD_DATA":
+                continue
+            if kind == "COMMAND_LONG":
+                c = msg.command
+                if c == mavlink.MAV_CMD_SET_MESSAGE_INTERVAL:
+                    intervals[int(msg.param1)] = msg.param2 / 1e6 if msg.param2 > 0 else math.inf
+                    ack(c, True)
+                elif c == mavlink.MAV_CMD_DO_SET_MODE:
+                    ack(c, bool(int(msg.param1) & mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED) and copter.set_mode(int(msg.param2)))
+                elif c == mavlink.MAV_CMD_COMPONENT_ARM_DISARM:
+                    ok, text = copter.arm(msg.param1 > 0.5)
+                    if text:
+                        send(mav.statustext_encode(mavlink.MAV_SEVERITY_CRITICAL, text.encode()))
+                    ack(c, ok)
+                elif c == mavlink.MAV_CMD_NAV_TAKEOFF:
+                    ack(c, copter.takeoff(float(msg.param7)))
+                else:
+                    send(mav.command_ack_encode(c, mavlink.MAV_RESULT_UNSUPPORTED))
+            elif kind == "SET_POSITION_TARGET_LOCAL_NED":
+                copter.velocity_command(msg.coordinate_frame, msg.type_mask, np.array([msg.vx, msg.vy, msg.vz]))
+            elif kind == "PARAM_REQUEST_READ":
+                name = msg.param_id.rstrip("\x00") if isinstance(msg.param_id, str) else msg.param_id.decode().rstrip("\x00")
+                if name in copter.params:
+                    names = list(copter.params)
+                    send(mav.param_value_encode(name.encode(), float(copter.params[name]),
+                                                mavlink.MAV_PARAM_TYPE_REAL32, len(names), names.index(name)))
+        # Advance vehicle time with the wall clock.
+        now = time.monotonic()
+        while next_wall <= now:
+            copter.step(dt * speedup)
+            next_wall += dt
+        if mode_change_at and copter.t >= mode_change_at[0]:
+            copter.set_mode(mode_change_at[1])
+            mode_change_at = None
+        # Telemetry at the requested intervals.
+        boot_ms = int(copter.t * 1000) & 0xFFFFFFFF
+        for msg_id, interval in intervals.items():
+            if copter.t - last_sent.get(msg_id, -math.inf) < interval:
+                continue
+            last_sent[msg_id] = copter.t
+            if msg_id == mavlink.MAVLINK_MSG_ID_HEARTBEAT:
+                send(mav.heartbeat_encode(mavlink.MAV_TYPE_QUADROTOR, mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA,
+                                          copter.base_mode(), copter.mode, mavlink.MAV_STATE_ACTIVE))
+            elif msg_id == mavlink.MAVLINK_MSG_ID_GLOBAL_POSITION_INT:
+                lat, lon, h = copter.global_position()
+                v = copter.vel
+                send(mav.global_position_int_encode(boot_ms, int(round(lat * 1e7)), int(round(lon * 1e7)),
+                                                    int(round(h * 1000)), int(round(copter.altitude * 1000)),
+                                                    int(round(v[0] * 100)), int(round(v[1] * 100)), int(round(v[2] * 100)),
+                                                    65535))
+            elif msg_id == mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED:
+                p, v = copter.pos, copter.vel
+                send(mav.local_position_ned_encode(boot_ms, *map(float, p), *map(float, v)))
+        while outbox and outbox[0][0] <= copter.t:
+            _, msg = outbox.popleft()
+            if silent_at is not None and copter.t >= silent_at:
+                continue
+            if loss and rng.random() < loss:
+                continue
+            try:
+                conn.mav.send(msg)
+            except OSError:
+                pass  # nobody listening yet
+        time.sleep(max(0.0, min(dt, next_wall - time.monotonic())))

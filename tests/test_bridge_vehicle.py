@@ -1,0 +1,169 @@
+"""The vehicle emulator against the ArduCopter behaviours it must reproduce."""
+
+import math
+import socket
+import threading
+import time
+
+import numpy as np
+import pytest
+from pymavlink import mavutil
+from pymavlink.dialects.v20 import ardupilotmega as mavlink
+
+from stringnet.bridge import frames, setpoints
+from stringnet.bridge.vehicle import BRAKE, GUIDED, LAND, LOITER, RTL, Copter, serve
+
+HOME = (42.2936, -83.7166, 260.0)
+
+
+def run_for(copter, seconds, dt=0.01):
+    for _ in range(int(round(seconds / dt))):
+        copter.step(dt)
+
+
+def airborne(alt=10.0):
+    c = Copter(1, HOME)
+    run_for(c, 44.0)
+    assert c.set_mode(GUIDED) and c.arm(True)[0] and c.takeoff(alt)
+    run_for(c, 12.0)
+    return c
+
+
+def test_arming_is_refused_during_the_warm_up():
+    c = Copter(1, HOME)
+    run_for(c, 30.0)
+    ok, text = c.arm(True)
+    assert not ok and "Need Position Estimate" in text
+    run_for(c, 14.0)
+    assert c.arm(True)[0] and c.armed
+
+
+def test_an_armed_copter_that_does_not_take_off_disarms_after_ten_seconds():
+    c = Copter(1, HOME)
+    run_for(c, 44.0)
+    c.set_mode(GUIDED)
+    c.arm(True)
+    run_for(c, 9.5)
+    assert c.armed
+    run_for(c, 1.0)
+    assert not c.armed
+
+
+def test_takeoff_climbs_to_the_altitude_and_holds():
+    c = airborne(5.0)
+    assert c.altitude == pytest.approx(5.0, abs=0.1) and abs(c.vel[2]) < 0.05
+    run_for(c, 5.0)
+    assert c.altitude <= 5.0 + 1e-9  # no overshoot
+
+
+def test_velocity_tracking_has_a_lag_and_an_acceleration_limit():
+    c = airborne()
+    c.velocity_command(mavlink.MAV_FRAME_LOCAL_NED, setpoints.VELOCITY_TYPE_MASK, np.array([2.0, 1.0, 0.0]))
+    speeds = []
+    for _ in range(250):
+        c.step(0.01)
+        speeds.append(np.linalg.norm(c.vel[:2]))
+        c.setpoint_at = c.t  # a fresh setpoint every step
+    assert np.max(np.diff(speeds)) <= 2.5 * 0.01 + 1e-9  # WPNAV_ACCEL
+    np.testing.assert_allclose(c.vel[:2], [2.0, 1.0], atol=0.02)  # the facts: (2.00, 1.01) after 2.5 s
+
+
+def test_setpoints_are_ignored_outside_guided_and_stop_after_guid_timeout():
+    c = airborne()
+    c.set_mode(LOITER)
+    c.velocity_command(mavlink.MAV_FRAME_LOCAL_NED, setpoints.VELOCITY_TYPE_MASK, np.array([3.0, 0.0, 0.0]))
+    run_for(c, 2.0)
+    assert np.linalg.norm(c.vel[:2]) < 1e-9
+    c.set_mode(GUIDED)
+    c.velocity_command(mavlink.MAV_FRAME_LOCAL_NED, setpoints.VELOCITY_TYPE_MASK, np.array([3.0, 0.0, 0.0]))
+    run_for(c, 2.9)
+    assert c.vel[0] > 2.5
+    run_for(c, 3.0)  # no new setpoint for more than GUID_TIMEOUT
+    assert abs(c.vel[0]) < 0.05
+
+
+def test_a_bad_frame_or_force_bit_holds():
+    for frame, mask in [(mavlink.MAV_FRAME_GLOBAL, setpoints.VELOCITY_TYPE_MASK),
+                        (mavlink.MAV_FRAME_LOCAL_NED, mavlink.POSITION_TARGET_TYPEMASK_FORCE_SET)]:
+        c = airborne()
+        c.velocity_command(mavlink.MAV_FRAME_LOCAL_NED, setpoints.VELOCITY_TYPE_MASK, np.array([3.0, 0.0, 0.0]))
+        run_for(c, 2.0)
+        c.velocity_command(frame, mask, np.array([3.0, 0.0, 0.0]))
+        c.setpoint_at = c.t
+        run_for(c, 2.0)
+        assert abs(c.vel[0]) < 0.05 and c.hold
+
+
+def test_land_and_rtl_come_down_and_disarm():
+    c = airborne(5.0)
+    c.set_mode(LAND)
+    run_for(c, 15.0)
+    assert c.on_ground and not c.armed
+    c = airborne(5.0)
+    c.velocity_command(mavlink.MAV_FRAME_LOCAL_NED, setpoints.VELOCITY_TYPE_MASK, np.array([0.0, 4.0, 0.0]))
+    run_for(c, 2.5)
+    c.set_mode(RTL)
+    run_for(c, 60.0)
+    assert c.on_ground and not c.armed and np.linalg.norm(c.pos[:2]) < 1.0
+    assert c.set_mode(BRAKE) and not c.set_mode(99)
+
+
+def test_positions_are_relative_to_the_own_home():
+    c = airborne(5.0)
+    c.pos = np.array([30.0, -40.0, -5.0])  # NED
+    lat, lon, h = c.global_position()
+    np.testing.assert_allclose(frames.geodetic_to_enu(lat, lon, h, HOME), [-40.0, 30.0, 5.0], atol=1e-6)
+
+
+def free_port():
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_the_mavlink_sequence_of_the_facts_over_loopback():
+    port = free_port()
+    vehicle = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", source_system=3, dialect="ardupilotmega")
+    copter = Copter(3, HOME)
+    stop = threading.Event()
+    thread = threading.Thread(target=serve, args=(vehicle, copter), kwargs={"speedup": 20.0, "stop": stop.is_set},
+                              daemon=True)
+    thread.start()
+    gcs = mavutil.mavlink_connection(f"udpout:127.0.0.1:{port}", source_system=255, source_component=190,
+                                     dialect="ardupilotmega")
+    try:
+        gcs.mav.heartbeat_send(mavlink.MAV_TYPE_GCS, mavlink.MAV_AUTOPILOT_INVALID, 0, 0, 0)
+        hb = gcs.recv_match(type="HEARTBEAT", blocking=True, timeout=5)
+        assert hb is not None and hb.get_srcSystem() == 3
+        assert gcs.WIRE_PROTOCOL_VERSION == "2.0"
+
+        def command(cmd, *params):
+            gcs.mav.command_long_send(3, 1, cmd, 0, *params, *([0.0] * (7 - len(params))))
+            ack = gcs.recv_match(type="COMMAND_ACK", blocking=True, timeout=5)
+            assert ack is not None and ack.command == cmd
+            return ack.result
+
+        assert command(mavlink.MAV_CMD_SET_MESSAGE_INTERVAL, 33, 50000) == mavlink.MAV_RESULT_ACCEPTED
+        assert command(mavlink.MAV_CMD_DO_SET_MODE, 1, GUIDED) == mavlink.MAV_RESULT_ACCEPTED
+        assert command(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1) != mavlink.MAV_RESULT_ACCEPTED  # warm-up
+        deadline = time.monotonic() + 10
+        while command(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1) != mavlink.MAV_RESULT_ACCEPTED:
+            assert time.monotonic() < deadline
+            time.sleep(0.05)
+        assert command(mavlink.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, 0, 0, 5.0) == mavlink.MAV_RESULT_ACCEPTED
+        gcs.mav.param_request_read_send(3, 1, b"WPNAV_SPEED", -1)
+        param = gcs.recv_match(type="PARAM_VALUE", blocking=True, timeout=5)
+        assert param is not None and param.param_value == 1000.0
+        time.sleep(0.6)  # 12 s of vehicle time: at altitude
+        for _ in range(40):  # 0.4 s of wall time, 8 s of vehicle time, a setpoint every 0.2 s
+            gcs.mav.send(setpoints.set_position_target(gcs.mav, 0, 3, np.array([2.0, 1.0, 0.0])))
+            time.sleep(0.01)
+        while gcs.recv_match(blocking=False) is not None:  # drop what is queued
+            pass
+        pos = gcs.recv_match(type="GLOBAL_POSITION_INT", blocking=True, timeout=5)
+        assert pos is not None and pos.relative_alt > 4000 and pos.vx > 100  # cm/s north
+    finally:
+        stop.set()
+        thread.join(5)
+        gcs.close()
+        vehicle.close()
