@@ -106,6 +106,9 @@ class Copter:
         return True, ""
 
     def takeoff(self, altitude: float) -> bool:
+        if self.armed and self.mode == GUIDED and self.took_off and altitude > 0 and self.takeoff_alt is not None:
+            self.takeoff_alt = altitude  # a repeated takeoff (its ACK was lost): the same climb
+            return True
         if not (self.armed and self.mode == GUIDED and self.on_ground and altitude > 0):
             return False
         self.takeoff_alt, self.took_off = altitude, True
@@ -185,11 +188,32 @@ def serve(conn, copter: Copter, speedup: float = 1.0, rate: float = 200.0, loss:
     intervals = {mavlink.MAVLINK_MSG_ID_HEARTBEAT: 1.0, mavlink.MAVLINK_MSG_ID_GLOBAL_POSITION_INT: 0.25}
     last_sent: dict[int, float] = {}
     outbox: deque = deque()
+    rate = max(rate, 20.0 * speedup)  # vehicle steps of at most 0.05 s
     wall0, dt = time.monotonic(), 1.0 / rate
     next_wall = wall0
 
     def send(msg) -> None:
         outbox.append((copter.t + latency, msg))
+
+    def telemetry() -> None:
+        boot_ms = int(copter.t * 1000) & 0xFFFFFFFF
+        for msg_id, interval in intervals.items():
+            if copter.t - last_sent.get(msg_id, -math.inf) < interval - 1e-9:
+                continue
+            last_sent[msg_id] = copter.t
+            if msg_id == mavlink.MAVLINK_MSG_ID_HEARTBEAT:
+                send(mav.heartbeat_encode(mavlink.MAV_TYPE_QUADROTOR, mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA,
+                                          copter.base_mode(), copter.mode, mavlink.MAV_STATE_ACTIVE))
+            elif msg_id == mavlink.MAVLINK_MSG_ID_GLOBAL_POSITION_INT:
+                lat, lon, h = copter.global_position()
+                v = copter.vel
+                send(mav.global_position_int_encode(boot_ms, int(round(lat * 1e7)), int(round(lon * 1e7)),
+                                                    int(round(h * 1000)), int(round(copter.altitude * 1000)),
+                                                    int(round(v[0] * 100)), int(round(v[1] * 100)), int(round(v[2] * 100)),
+                                                    65535))
+            elif msg_id == mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED:
+                p, v = copter.pos, copter.vel
+                send(mav.local_position_ned_encode(boot_ms, *map(float, p), *map(float, v)))
 
     def ack(command: int, ok: bool) -> None:
         send(mav.command_ack_encode(command, mavlink.MAV_RESULT_ACCEPTED if ok else mavlink.MAV_RESULT_FAILED))
@@ -230,33 +254,16 @@ def serve(conn, copter: Copter, speedup: float = 1.0, rate: float = 200.0, loss:
                     names = list(copter.params)
                     send(mav.param_value_encode(name.encode(), float(copter.params[name]),
                                                 mavlink.MAV_PARAM_TYPE_REAL32, len(names), names.index(name)))
-        # Advance vehicle time with the wall clock.
+        # Advance vehicle time with the wall clock; telemetry at the requested intervals
+        # of vehicle time, emitted step by step so a loaded host does not thin it out.
         now = time.monotonic()
         while next_wall <= now:
             copter.step(dt * speedup)
             next_wall += dt
-        if mode_change_at and copter.t >= mode_change_at[0]:
-            copter.set_mode(mode_change_at[1])
-            mode_change_at = None
-        # Telemetry at the requested intervals.
-        boot_ms = int(copter.t * 1000) & 0xFFFFFFFF
-        for msg_id, interval in intervals.items():
-            if copter.t - last_sent.get(msg_id, -math.inf) < interval:
-                continue
-            last_sent[msg_id] = copter.t
-            if msg_id == mavlink.MAVLINK_MSG_ID_HEARTBEAT:
-                send(mav.heartbeat_encode(mavlink.MAV_TYPE_QUADROTOR, mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA,
-                                          copter.base_mode(), copter.mode, mavlink.MAV_STATE_ACTIVE))
-            elif msg_id == mavlink.MAVLINK_MSG_ID_GLOBAL_POSITION_INT:
-                lat, lon, h = copter.global_position()
-                v = copter.vel
-                send(mav.global_position_int_encode(boot_ms, int(round(lat * 1e7)), int(round(lon * 1e7)),
-                                                    int(round(h * 1000)), int(round(copter.altitude * 1000)),
-                                                    int(round(v[0] * 100)), int(round(v[1] * 100)), int(round(v[2] * 100)),
-                                                    65535))
-            elif msg_id == mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED:
-                p, v = copter.pos, copter.vel
-                send(mav.local_position_ned_encode(boot_ms, *map(float, p), *map(float, v)))
+            if mode_change_at and copter.t >= mode_change_at[0]:
+                copter.set_mode(mode_change_at[1])
+                mode_change_at = None
+            telemetry()
         while outbox and outbox[0][0] <= copter.t:
             _, msg = outbox.popleft()
             if silent_at is not None and copter.t >= silent_at:
@@ -268,3 +275,39 @@ def serve(conn, copter: Copter, speedup: float = 1.0, rate: float = 200.0, loss:
             except OSError:
                 pass  # nobody listening yet
         time.sleep(max(0.0, min(dt, next_wall - time.monotonic())))
+
+
+def main(args) -> int:
+    """`stringnet vehicle`: serve one emulated copter until terminated."""
+    import signal as _signal
+
+    from .link import BridgeInputError, check_url, read_signing_key
+    from pymavlink import mavutil
+
+    try:
+        check_url(args.listen)
+        parts = [float(x) for x in args.home.split(",")]
+        if len(parts) not in (2, 3):
+            raise ValueError
+        home = (parts[0], parts[1], parts[2] if len(parts) == 3 else 0.0)
+        mode_at = None
+        if args.mode_at:
+            t, name = args.mode_at.split(":")
+            mode_at = (float(t), MODES[name.upper()])
+        key = read_signing_key(args.signing_key) if args.signing_key else None
+    except (ValueError, KeyError, BridgeInputError) as exc:
+        print(f"stringnet vehicle: bad argument: {exc}", file=__import__("sys").stderr)
+        return 2
+    conn = mavutil.mavlink_connection(args.listen, source_system=args.sysid, source_component=1, dialect="ardupilotmega")
+    if key is not None:
+        conn.setup_signing(key, sign_outgoing=True, allow_unsigned_callback=lambda mav, msg_id: False)
+    stopping = []
+    _signal.signal(_signal.SIGTERM, lambda *a: stopping.append(1))
+    try:
+        serve(conn, Copter(args.sysid, home), speedup=args.speedup, loss=args.loss, latency=args.latency,
+              silent_at=args.silent_at, mode_change_at=mode_at, seed=args.sysid, stop=lambda: bool(stopping))
+    except KeyboardInterrupt:
+        pass
+    finally:
+        conn.close()
+    return 0

@@ -784,7 +784,35 @@ void bind_simulation(py::module_& m) {
       .def_property_readonly("attacker_velocities", [](const Simulator& s) { return s.state().attacker_v; })
       .def_property_readonly("defender_positions", [](const Simulator& s) { return s.state().defender_r; })
       .def_property_readonly("defender_velocities", [](const Simulator& s) { return s.state().defender_v; })
-      .def_property_readonly("derived", &Simulator::derived);
+      .def_property_readonly("derived", &Simulator::derived)
+      .def(
+          "set_defenders",
+          [](Simulator& s, const py::object& r, const py::object& v) {
+            const PointsArg ra = points("r", r), va = points("v", v);
+            s.set_defenders(ra.view, va.view);
+          },
+          "r"_a, "v"_a, "Replace the defenders' states (measured ones) before the next step.")
+      .def(
+          "set_attackers",
+          [](Simulator& s, const py::object& r, const py::object& v) {
+            const PointsArg ra = points("r", r), va = points("v", v);
+            s.set_attackers(ra.view, va.view);
+          },
+          "r"_a, "v"_a, "Replace the attackers' states (measured ones) before the next step.")
+      .def_property_readonly("defender_controls", [](const Simulator& s) { return s.defender_controls(); })
+      .def_property_readonly("attacker_controls", [](const Simulator& s) { return s.attacker_controls(); })
+      .def_property_readonly("ratios", [](const Simulator& s) { return s.ratios(); })
+      .def_property_readonly("reason", [](const Simulator& s) { return s.summary().reason; })
+      .def_property_readonly("strings", [](const Simulator& s) { return s.defense().edges(); })
+      .def_property_readonly("roles", [](const Simulator& s) { return s.defense().roles(); })
+      .def_property_readonly("acom", [](const Simulator& s) { return s.defense().acom(); })
+      .def("summary", [](Simulator& s) {
+        RunSummary r = s.summary();
+        r.t_final = s.time();
+        r.phase_times = s.defense().times();
+        r.roles = s.defense().roles();
+        return summary_dict(r);
+      }, "The run so far, as stringnet run reports it.");
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 
 #include "stringnet/flocking.hpp"
 #include "stringnet/integrator.hpp"
+#include "stringnet/validate.hpp"
 
 namespace stringnet {
 
@@ -46,6 +47,20 @@ Simulator::Simulator(Scenario scenario)
   summary_.max_ratios = ratios_;
   bool started = false;
   defense_.update(0.0, state_, herd_r_, herd_v_, &started);
+}
+
+void Simulator::set_defenders(const Points& r, const Points& v) {
+  if (r.rows() != state_.defender_r.rows() || v.rows() != r.rows())
+    throw ParameterError("set_defenders: one row per defender");
+  state_.defender_r = r;
+  state_.defender_v = v;
+}
+
+void Simulator::set_attackers(const Points& r, const Points& v) {
+  if (r.rows() != state_.attacker_r.rows() || v.rows() != r.rows())
+    throw ParameterError("set_attackers: one row per attacker");
+  state_.attacker_r = r;
+  state_.attacker_v = v;
 }
 
 void Simulator::judge(const SwarmState& before, const std::vector<StringEdge>& strings) {
@@ -97,7 +112,7 @@ bool Simulator::step() {
   const StringNetParams& p = scenario_.params;
   const double dt = scenario_.simulation.dt, drag = p.environment.drag;
   const std::vector<StringEdge> strings = defense_.strings();
-  attacker_controls(p.attackers, drag, world_, state_, strings, grid_, u_att_);
+  stringnet::attacker_controls(p.attackers, drag, world_, state_, strings, grid_, u_att_);
   defense_.controls(state_, herd_r_, herd_v_, u_def_, u_herd_);
 
   const SwarmState before = state_;

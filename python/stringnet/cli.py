@@ -135,6 +135,35 @@ def _sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def _bridge(args: argparse.Namespace) -> int:
+    from .bridge.runner import BridgeConfig, run_bridge
+
+    origin = None
+    if args.origin:
+        try:
+            lat, lon = (float(x) for x in args.origin.split(","))
+        except ValueError:
+            print(f"stringnet bridge: --origin {args.origin!r}: must be LAT,LON in degrees", file=sys.stderr)
+            return 2
+        origin = (lat, lon)
+    if not args.sim and not args.defenders:
+        print("stringnet bridge: --defenders URL[,URL...] is required (or --sim)", file=sys.stderr)
+        return 2
+    cfg = BridgeConfig(scenario=_scenario_path(args.scenario), defenders=(args.defenders or "").split(",") if args.defenders else [],
+                       origin=origin, altitude=args.altitude, rate=args.rate, tlog=Path(args.tlog) if args.tlog else None,
+                       signing_key=Path(args.signing_key) if args.signing_key else None, setup_signing=args.setup_signing,
+                       final_action=args.final_action, out=Path(args.out) if args.out else None, sim=args.sim,
+                       speedup=args.speedup, telemetry_timeout=args.telemetry_timeout, arm_deadline=args.arm_deadline,
+                       sim_faults=args.sim_fault or [], heartbeat_timeout=args.heartbeat_timeout)
+    return run_bridge(cfg)
+
+
+def _vehicle(args: argparse.Namespace) -> int:
+    from .bridge.vehicle import main as vehicle_main
+
+    return vehicle_main(args)
+
+
 def _bounds(args: argparse.Namespace) -> int:
     params = StringNetParams()
     params.validate()
@@ -181,6 +210,36 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--threads", type=int, default=1, help="core threads per task (the GIL is released)")
     sweep.add_argument("--quiet", action="store_true", help="no progress bar")
     sweep.set_defaults(run=_sweep)
+    bridge = sub.add_parser("bridge", help="fly the scenario's defenders on MAVLink vehicles (or emulators with --sim)")
+    bridge.add_argument("scenario", nargs="?", help="scenario TOML file (default: the bundled paper scenario)")
+    bridge.add_argument("--defenders", help="pymavlink connection strings, one per defender in the scenario's order")
+    bridge.add_argument("--attackers", default="virtual", help="virtual (default): the core simulates them")
+    bridge.add_argument("--origin", help="LAT,LON of the scenario's (0, 0) (default: the first defender)")
+    bridge.add_argument("--altitude", type=float, default=10.0, help="flight altitude above home [m]")
+    bridge.add_argument("--rate", type=float, default=10.0, help="control rate [Hz of vehicle time]")
+    bridge.add_argument("--tlog", help="record all traffic to this tlog")
+    bridge.add_argument("--signing-key", help="MAVLink 2 signing key file: 32 bytes, 64 hex characters or a passphrase")
+    bridge.add_argument("--setup-signing", action="store_true", help="send SETUP_SIGNING to the vehicles first")
+    bridge.add_argument("--final-action", default="loiter", choices=["loiter", "brake", "land", "rtl"])
+    bridge.add_argument("--out", help="write summary.json, trajectory.npz and the figures here")
+    bridge.add_argument("--sim", action="store_true", help="start one emulated vehicle per defender on loopback")
+    bridge.add_argument("--speedup", type=float, default=1.0, help="--sim: the emulators' speedup")
+    bridge.add_argument("--telemetry-timeout", type=float, default=1.0, help="stale telemetry failsafe [vehicle s]")
+    bridge.add_argument("--arm-deadline", type=float, default=90.0, help="arming retries until [vehicle s]")
+    bridge.add_argument("--heartbeat-timeout", type=float, default=10.0, help="wait this long for each HEARTBEAT [s]")
+    bridge.add_argument("--sim-fault", action="append", help=argparse.SUPPRESS)
+    bridge.set_defaults(run=_bridge)
+    vehicle = sub.add_parser("vehicle", help="an emulated ArduCopter on a MAVLink connection")
+    vehicle.add_argument("--listen", required=True, help="connection string, e.g. udpin:127.0.0.1:14550")
+    vehicle.add_argument("--sysid", type=int, required=True)
+    vehicle.add_argument("--home", required=True, help="LAT,LON[,ALT]")
+    vehicle.add_argument("--speedup", type=float, default=1.0)
+    vehicle.add_argument("--signing-key", help="accept only messages signed with this key, sign everything")
+    vehicle.add_argument("--loss", type=float, default=0.0, help="fraction of packets dropped each way")
+    vehicle.add_argument("--latency", type=float, default=0.0, help="outgoing delay [vehicle s]")
+    vehicle.add_argument("--silent-at", type=float, default=None, help="stop sending at this vehicle time [s]")
+    vehicle.add_argument("--mode-at", default=None, help="T:MODE, e.g. 80:LOITER: a pilot's mode change")
+    vehicle.set_defaults(run=_vehicle)
     bounds = sub.add_parser("bounds", help="print Theorem 1's b_d and N_d^min for the default parameters")
     bounds.add_argument("--rho-ac", type=float, default=DEFAULT_RHO_AC, help="attackers' connectivity radius [m]")
     bounds.add_argument("--rho-sn-max", type=float, default=DEFAULT_RHO_SN_MAX, help="largest formation footprint that passes [m]")

@@ -62,6 +62,16 @@ class Simulator {
   // Steps until the end, recording if `record` is set.
   RunSummary run(Recording* record);
 
+  // Replace the defenders' (or attackers') states with measured ones before the next
+  // step: the MAVLink bridge steps the loop on vehicles' telemetry. Rows must match.
+  void set_defenders(const Points& r, const Points& v);
+  void set_attackers(const Points& r, const Points& v);
+  // The inputs applied over the last step (computed from the state at its start).
+  const Points& defender_controls() const { return u_def_; }
+  const Points& attacker_controls() const { return u_att_; }
+  const Defense& defense() const { return defense_; }
+  const std::array<double, 5>& ratios() const { return ratios_; }
+
   const Scenario& scenario() const { return scenario_; }
   const Derived& derived() const { return derived_; }
   double time() const { return t_; }

@@ -1,0 +1,501 @@
+"""``stringnet bridge``: fly a scenario's defenders on MAVLink vehicles.
+
+Pre-flight (per vehicle): HEARTBEAT, distinct system ids, GLOBAL_POSITION_INT at 20 Hz
+through MAV_CMD_SET_MESSAGE_INTERVAL (ACK and measured rate checked), the GUIDED
+limits read with PARAM_REQUEST_READ, GUIDED, arming retried until a deadline of vehicle
+time, a takeoff right after each accepted arm, then every defender at altitude.
+
+Mission: the core steps the closed loop at the control rate on the vehicles' measured
+states (the attackers are simulated and react to them); each defender's acceleration
+becomes a velocity setpoint (stringnet.bridge.setpoints) sent every period.
+
+One clock: the reference vehicle's time_boot_ms (the first defender's), extrapolated by
+its measured rate between messages; every other vehicle's time_boot_ms carries a
+measured offset to it. Periods, staleness and deadlines count in that vehicle time, so a
+SITL at --speedup K works unchanged; a vehicle whose time goes backwards has rebooted.
+
+Failsafes: telemetry older than the timeout or a vehicle leaving GUIDED (a pilot took
+over) ends the mission: that vehicle is never commanded again, every other defender gets
+a zero-velocity setpoint at once, then the final action; the outcome is `aborted`, exit
+status 3. Ctrl-C (130), SIGTERM (143) and any exception (after the traceback) stop the
+same way.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import signal
+import subprocess
+import sys
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from pymavlink.dialects.v20 import ardupilotmega as mavlink
+
+import stringnet as sn
+
+from . import frames, setpoints
+from .link import BridgeInputError, Link, TLog, check_url, read_signing_key
+from .vehicle import BRAKE, GUIDED, LAND, LOITER, RTL
+
+FINAL_ACTIONS = {"loiter": LOITER, "brake": BRAKE, "land": LAND, "rtl": RTL}
+MODE_NAMES = {GUIDED: "GUIDED", LOITER: "LOITER", BRAKE: "BRAKE", LAND: "LAND", RTL: "RTL", 0: "STABILIZE"}
+DEFAULT_ORIGIN = (42.2936, -83.7166)  # where --sim places its vehicles when no --origin is given
+
+
+class Abort(Exception):
+    """The mission stops safely: `reason` in words, `status` the exit status."""
+
+    def __init__(self, reason: str, status: int = 3, lost: int | None = None):
+        super().__init__(reason)
+        self.reason, self.status, self.lost = reason, status, lost
+
+
+@dataclass
+class BridgeConfig:
+    scenario: Path
+    defenders: list[str]
+    origin: tuple[float, float] | None = None
+    altitude: float = 10.0
+    rate: float = 10.0
+    tlog: Path | None = None
+    signing_key: Path | None = None
+    setup_signing: bool = False
+    final_action: str = "loiter"
+    out: Path | None = None
+    heartbeat_timeout: float = 10.0  # wall seconds for the first HEARTBEAT
+    telemetry_timeout: float = 1.0   # vehicle seconds
+    arm_deadline: float = 90.0       # vehicle seconds
+    sim: bool = False
+    speedup: float = 1.0
+    sim_faults: list[str] = field(default_factory=list)  # extra `stringnet vehicle` arguments per vehicle
+
+
+@dataclass
+class Vehicle:
+    index: int
+    link: Link
+    sysid: int = 0
+    mode: int = -1
+    armed: bool = False
+    boot_ms: int | None = None
+    fix_wall: float = 0.0
+    position: tuple[float, float, float] | None = None  # lat, lon, alt (AMSL) [deg, deg, m]
+    relative_alt: float = 0.0
+    velocity_ned: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    offset: float | None = None  # reference vehicle time minus this vehicle's [s]
+    lost: bool = False
+    params: dict = field(default_factory=dict)
+    fixes: list = field(default_factory=list)  # (vehicle time) of recent GLOBAL_POSITION_INT
+
+
+class Clock:
+    """Mission time: the reference vehicle's time_boot_ms, extrapolated between its
+    messages by its measured rate (vehicle seconds per wall second)."""
+
+    def __init__(self):
+        self.t_ref: float | None = None
+        self.wall_ref = 0.0
+        self.rate = 1.0
+        self.samples: list[tuple[float, float]] = []
+
+    def reference(self, t: float, wall: float) -> None:
+        if self.t_ref is not None and t < self.t_ref - 1.0:
+            raise Abort(f"the reference vehicle's clock went back from {self.t_ref:.1f} s to {t:.1f} s (a reboot)")
+        self.samples = [s for s in self.samples if wall - s[1] < 5.0] + [(t, wall)]
+        if len(self.samples) >= 2 and self.samples[-1][1] - self.samples[0][1] > 0.2:
+            (t0, w0), (t1, w1) = self.samples[0], self.samples[-1]
+            self.rate = max((t1 - t0) / (w1 - w0), 1e-3)
+        self.t_ref, self.wall_ref = t, wall
+
+    def now(self, wall: float | None = None) -> float:
+        wall = time.monotonic() if wall is None else wall
+        return (self.t_ref or 0.0) + self.rate * (wall - self.wall_ref)
+
+
+class Bridge:
+    def __init__(self, cfg: BridgeConfig):
+        self.cfg = cfg
+        self.scenario = sn.load_scenario(cfg.scenario)
+        n = len(self.scenario.defender_positions)
+        if len(cfg.defenders) != n:
+            raise BridgeInputError(f"--defenders: {len(cfg.defenders)} connection string(s) for the scenario's {n} defenders")
+        for url in cfg.defenders:
+            check_url(url)
+        if not (cfg.altitude > 0 and math.isfinite(cfg.altitude)):
+            raise BridgeInputError(f"--altitude {cfg.altitude:g}: must be above 0 m")
+        if not (cfg.rate > 0 and math.isfinite(cfg.rate)):
+            raise BridgeInputError(f"--rate {cfg.rate:g}: must be positive")
+        if cfg.final_action not in FINAL_ACTIONS:
+            raise BridgeInputError(f"--final-action {cfg.final_action}: must be one of {', '.join(FINAL_ACTIONS)}")
+        self.key = read_signing_key(cfg.signing_key) if cfg.signing_key else None
+        self.tlog = TLog(cfg.tlog) if cfg.tlog else None
+        self.clock = Clock()
+        self.vehicles: list[Vehicle] = []
+        self.log: list[str] = []
+        self.last_gcs_heartbeat = -math.inf
+        self.records: dict[str, list] = {k: [] for k in ("time", "attacker_positions", "attacker_velocities",
+                                                         "attacker_controls", "defender_positions", "defender_velocities",
+                                                         "defender_controls", "acom", "virtual_agent", "ratios", "phase",
+                                                         "strings")}
+        self.sent: list[tuple[float, int, tuple]] = []  # (mission time, vehicle, NED setpoint): for tests and the summary
+
+    def say(self, line: str) -> None:
+        print(line, flush=True)
+        self.log.append(line)
+
+    # -- plumbing
+    def open(self) -> None:
+        for k, url in enumerate(self.cfg.defenders):
+            self.vehicles.append(Vehicle(k, Link(url, signing_key=self.key, tlog=self.tlog)))
+
+    def gcs_heartbeat(self, force: bool = False) -> None:
+        now = time.monotonic()
+        if not force and now - self.last_gcs_heartbeat < 1.0:
+            return
+        self.last_gcs_heartbeat = now
+        for v in self.vehicles:
+            v.link.send(v.link.mav.heartbeat_encode(mavlink.MAV_TYPE_GCS, mavlink.MAV_AUTOPILOT_INVALID, 0, 0,
+                                                    mavlink.MAV_STATE_ACTIVE))
+
+    def pump(self) -> list[tuple[Vehicle, object]]:
+        """Read every link; keep the vehicles' states and the clock up to date."""
+        got = []
+        self.gcs_heartbeat()
+        wall = time.monotonic()
+        for v in self.vehicles:
+            while (msg := v.link.recv()) is not None:
+                kind = msg.get_type()
+                if kind == "HEARTBEAT" and msg.type != mavlink.MAV_TYPE_GCS:
+                    v.mode = msg.custom_mode
+                    v.armed = bool(msg.base_mode & mavlink.MAV_MODE_FLAG_SAFETY_ARMED)
+                elif kind == "GLOBAL_POSITION_INT":
+                    t = msg.time_boot_ms / 1000.0
+                    if v.boot_ms is not None and msg.time_boot_ms < v.boot_ms - 1000:
+                        raise Abort(f"defender {v.index} ({v.link.url}): its clock went backwards (a reboot)", lost=v.index)
+                    v.boot_ms, v.fix_wall = msg.time_boot_ms, wall
+                    v.position = (msg.lat * 1e-7, msg.lon * 1e-7, msg.alt * 1e-3)
+                    v.relative_alt = msg.relative_alt * 1e-3
+                    v.velocity_ned = np.array([msg.vx, msg.vy, msg.vz]) * 0.01
+                    v.fixes = [f for f in v.fixes if t - f < 2.0] + [t]
+                    if v.index == 0:
+                        self.clock.reference(t, wall)
+                    if v.index == 0:
+                        v.offset = 0.0
+                    elif self.clock.t_ref is not None:
+                        # Latency only ever delays a fix: the smallest offset seen is the truest.
+                        offset = self.clock.now(wall) - t
+                        v.offset = offset if v.offset is None else min(v.offset, offset)
+                elif kind == "PARAM_VALUE":
+                    name = msg.param_id if isinstance(msg.param_id, str) else msg.param_id.decode()
+                    v.params[name.rstrip("\x00")] = msg.param_value
+                got.append((v, msg))
+        return got
+
+    def wait_for(self, predicate, vehicle_seconds: float | None = None, wall_seconds: float | None = None, what=""):
+        """Pump until predicate() is true; raise Abort when the deadline passes."""
+        start_v, start_w = self.clock.now(), time.monotonic()
+        while True:
+            for v, msg in self.pump():
+                if predicate(v, msg):
+                    return v, msg
+            if vehicle_seconds is not None and self.clock.t_ref is not None and self.clock.now() - start_v > vehicle_seconds:
+                raise Abort(what)
+            if wall_seconds is not None and time.monotonic() - start_w > wall_seconds:
+                raise Abort(what, status=2)
+            time.sleep(0.002)
+
+    def command(self, v: Vehicle, cmd: int, *params, timeout: float = 5.0) -> int:
+        """COMMAND_LONG and its ACK (vehicle seconds; retried once on silence)."""
+        for _attempt in range(3):
+            v.link.send(v.link.mav.command_long_encode(v.sysid, 1, cmd, 0, *params, *([0.0] * (7 - len(params)))))
+            try:
+                _, ack = self.wait_for(lambda w, m: w is v and m.get_type() == "COMMAND_ACK" and m.command == cmd,
+                                       vehicle_seconds=timeout, wall_seconds=30.0,
+                                       what=f"defender {v.index} ({v.link.url}): no COMMAND_ACK for command {cmd}")
+                return ack.result
+            except Abort:
+                continue
+        raise Abort(f"defender {v.index} ({v.link.url}): no COMMAND_ACK for command {cmd}")
+
+    # -- pre-flight
+    def preflight(self) -> None:
+        cfg = self.cfg
+        for v in self.vehicles:
+            try:
+                _, hb = self.wait_for(lambda w, m: w is v and m.get_type() == "HEARTBEAT" and m.type != mavlink.MAV_TYPE_GCS,
+                                      wall_seconds=cfg.heartbeat_timeout, what="")
+            except Abort:
+                raise BridgeInputError(f"{v.link.url}: no HEARTBEAT within {cfg.heartbeat_timeout:g} s") from None
+            v.sysid = hb.get_srcSystem()
+            v.link.sysid = v.sysid
+        ids = [v.sysid for v in self.vehicles]
+        if len(set(ids)) != len(ids):
+            dup = sorted({i for i in ids if ids.count(i) > 1})
+            raise BridgeInputError(f"--defenders: system id {dup[0]} answers on more than one connection")
+        if cfg.setup_signing and self.key is not None:
+            for v in self.vehicles:
+                v.link.send(v.link.mav.setup_signing_encode(v.sysid, 1, self.key, int((time.time() - 1420070400) * 1e5)))
+        for v in self.vehicles:
+            result = self.command(v, mavlink.MAV_CMD_SET_MESSAGE_INTERVAL, mavlink.MAVLINK_MSG_ID_GLOBAL_POSITION_INT, 50000)
+            if result != mavlink.MAV_RESULT_ACCEPTED:
+                raise Abort(f"defender {v.index}: GLOBAL_POSITION_INT at 20 Hz refused (result {result})", status=4)
+            v.fixes = []  # measure the rate actually received from here on
+            for name in ("WPNAV_SPEED", "WPNAV_ACCEL"):
+                v.link.send(v.link.mav.param_request_read_encode(v.sysid, 1, name.encode(), -1))
+        self.wait_for(lambda w, m: all(len(x.fixes) >= 2 and x.fixes[-1] - x.fixes[0] >= 1.0
+                                       and {"WPNAV_SPEED", "WPNAV_ACCEL"} <= set(x.params)
+                                       for x in self.vehicles), vehicle_seconds=10.0, wall_seconds=60.0,
+                      what="no telemetry or parameters from every defender")
+        for v in self.vehicles:
+            span = v.fixes[-1] - v.fixes[0]
+            rate = (len(v.fixes) - 1) / span if span > 0 else 0.0
+            if rate < 10.0:
+                self.say(f"warning: defender {v.index} sends GLOBAL_POSITION_INT at {rate:.1f} Hz, 20 Hz asked")
+            p = self.scenario.params
+            speed, accel = v.params["WPNAV_SPEED"] / 100.0, v.params["WPNAV_ACCEL"] / 100.0
+            if p.defenders.max_accel / p.environment.drag > speed or p.defenders.max_accel > accel:
+                self.say(f"warning: defender {v.index}'s GUIDED limits (WPNAV_SPEED {speed:g} m/s, WPNAV_ACCEL {accel:g} "
+                         f"m/s^2) are below the scenario's defenders ({p.defenders.max_accel / p.environment.drag:g} m/s, "
+                         f"{p.defenders.max_accel:g} m/s^2)")
+        for v in self.vehicles:
+            if self.command(v, mavlink.MAV_CMD_DO_SET_MODE, mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, GUIDED) != mavlink.MAV_RESULT_ACCEPTED:
+                raise Abort(f"defender {v.index} ({v.link.url}): GUIDED refused", status=4)
+        deadline = self.clock.now() + cfg.arm_deadline
+        pending = list(self.vehicles)
+        while pending:
+            v = pending[0]
+            if self.command(v, mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1) == mavlink.MAV_RESULT_ACCEPTED:
+                if self.command(v, mavlink.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, 0, 0, cfg.altitude) != mavlink.MAV_RESULT_ACCEPTED:
+                    raise Abort(f"defender {v.index} ({v.link.url}): takeoff refused", status=4)
+                self.say(f"defender {v.index} (system {v.sysid}) armed and taking off")
+                pending.pop(0)
+                continue
+            if self.clock.now() > deadline:
+                raise Abort(f"defender {v.index} ({v.link.url}): arming still refused after {cfg.arm_deadline:g} s", status=4)
+            self._sleep_vehicle(1.5)  # ArduCopter SITL refuses for about 43 s after boot: retry
+        self.wait_for(lambda w, m: all(x.relative_alt >= 0.9 * cfg.altitude for x in self.vehicles),
+                      vehicle_seconds=60.0, wall_seconds=300.0, what="not every defender reached the altitude")
+        self.say(f"every defender at {cfg.altitude:g} m")
+
+    def _sleep_vehicle(self, seconds: float) -> None:
+        end = self.clock.now() + seconds
+        while self.clock.now() < end:
+            self.pump()
+            time.sleep(0.002)
+
+    # -- the mission
+    def origin(self) -> tuple[float, float, float]:
+        first = self.vehicles[0].position
+        home_alt = first[2] - self.vehicles[0].relative_alt
+        if self.cfg.origin is None:
+            return (first[0], first[1], home_alt)
+        return (self.cfg.origin[0], self.cfg.origin[1], home_alt)
+
+    def measured(self, origin) -> tuple[np.ndarray, np.ndarray]:
+        r = np.array([frames.geodetic_to_enu(*v.position, origin)[:2] for v in self.vehicles])
+        vel = np.array([frames.ned_to_enu(v.velocity_ned)[:2] for v in self.vehicles])
+        return r, vel
+
+    def check_failsafes(self) -> None:
+        now = self.clock.now()
+        for v in self.vehicles:
+            age = now - ((v.boot_ms or 0) / 1000.0 + (v.offset or 0.0))
+            if age > self.cfg.telemetry_timeout:
+                raise Abort(f"defender {v.index} ({v.link.url}): telemetry {age:.1f} s old", lost=v.index)
+            if v.mode != GUIDED:
+                raise Abort(f"defender {v.index} ({v.link.url}): left GUIDED for {MODE_NAMES.get(v.mode, v.mode)} "
+                            f"(a pilot took over)", lost=v.index)
+
+    def mission(self) -> dict:
+        cfg = self.cfg
+        origin = self.origin()
+        self.origin_used = origin
+        r, vel = self.measured(origin)
+        s = sn.load_scenario(cfg.scenario)
+        s.defender_positions, s.defender_velocities = r, vel
+        simulation = s.simulation
+        simulation.dt = 1.0 / cfg.rate
+        s.simulation = simulation
+        sim = sn.Simulator(s)
+        self.sim = sim
+        period = 1.0 / cfg.rate
+        next_tick = self.clock.now()
+        phase = sim.phase
+        self.say(f"mission: origin {origin[0]:.7f}, {origin[1]:.7f}; phase {phase.name}")
+        while True:
+            self.pump()
+            self.check_failsafes()
+            now = self.clock.now()
+            if now < next_tick:
+                time.sleep(min(0.002, (next_tick - now) / max(self.clock.rate, 1e-3)))
+                continue
+            next_tick += period
+            if next_tick < now:  # fell behind: do not burst
+                next_tick = now + period
+            r, vel = self.measured(origin)
+            sim.set_defenders(r, vel)
+            running = sim.step()
+            u = sim.defender_controls
+            for v in self.vehicles:
+                sp = setpoints.velocity_setpoint(vel[v.index], u[v.index], s.params.environment.drag, period,
+                                                 setpoints.VehicleLimits(speed=v.params.get("WPNAV_SPEED", 1000.0) / 100.0),
+                                                 v.relative_alt, cfg.altitude)
+                v.link.send(setpoints.set_position_target(v.link.mav, int(now * 1000), v.sysid, sp))
+                self.sent.append((now, v.index, tuple(sp)))
+            self.record(sim, r, vel, u)
+            if sim.phase != phase:
+                phase = sim.phase
+                self.say(f"t = {sim.time:7.1f} s: phase {phase.name}")
+            if not running:
+                return sim.summary()
+
+    def record(self, sim, r, vel, u) -> None:
+        rec = self.records
+        rec["time"].append(sim.time)
+        rec["attacker_positions"].append(np.array(sim.attacker_positions))
+        rec["attacker_velocities"].append(np.array(sim.attacker_velocities))
+        rec["attacker_controls"].append(np.array(sim.attacker_controls))
+        rec["defender_positions"].append(r)
+        rec["defender_velocities"].append(vel)
+        rec["defender_controls"].append(np.array(u))
+        rec["acom"].append(np.array(sim.acom))
+        rec["virtual_agent"].append(np.zeros(2))
+        rec["ratios"].append(np.array(sim.ratios))
+        rec["phase"].append(int(sim.phase.value))
+        rec["strings"].append(np.array(sim.strings, dtype=np.uint8))
+
+    # -- the safe stop
+    def safe_stop(self, lost: int | None) -> None:
+        """Zero velocity to every defender still ours, at once, then the final action."""
+        mode = FINAL_ACTIONS[self.cfg.final_action]
+        for v in self.vehicles:
+            if v.index == lost or not v.sysid:
+                continue
+            try:
+                v.link.send(setpoints.set_position_target(v.link.mav, int(self.clock.now() * 1000), v.sysid, np.zeros(3)))
+                self.sent.append((self.clock.now(), v.index, (0.0, 0.0, 0.0)))
+            except OSError:
+                pass
+        for v in self.vehicles:
+            if v.index == lost or not v.sysid:
+                continue
+            try:
+                v.link.send(v.link.mav.command_long_encode(v.sysid, 1, mavlink.MAV_CMD_DO_SET_MODE, 0,
+                                                           mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, mode, 0, 0, 0, 0, 0))
+            except OSError:
+                pass
+        self.say(f"safe stop: zero velocity sent, final action {self.cfg.final_action.upper()}")
+
+    def write_outputs(self, summary: dict) -> None:
+        out = self.cfg.out
+        if out is None:
+            return
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "summary.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
+        if self.records["time"]:
+            arrays = {k: np.asarray(v) for k, v in self.records.items()}
+            result = sn.SimulationResult(**arrays, summary={**summary, "roles": list(summary.get("roles", [])) or
+                                                              list(range(len(self.vehicles)))})
+            result.save_npz(out / "trajectory.npz")
+            from stringnet.plot import plot_metrics, plot_paths
+
+            scenario = sn.load_scenario(self.cfg.scenario)
+            plot_paths(result, scenario, out / "paths.png")
+            plot_metrics(result, scenario, out / "metrics.png")
+
+    def close(self) -> None:
+        for v in self.vehicles:
+            v.link.close()
+        if self.tlog is not None:
+            self.tlog.close()
+
+
+def _term(signum, frame):
+    raise SystemExit(143)
+
+
+def run_bridge(cfg: BridgeConfig) -> int:
+    """Run the bridge; returns the exit status (0 done, 2 bad input, 3 aborted, 4 refused,
+    130 Ctrl-C, 143 SIGTERM, 1 an exception)."""
+    emulators: list[subprocess.Popen] = []
+    bridge = None
+    try:
+        if cfg.sim:
+            cfg, emulators = start_emulators(cfg)
+        bridge = Bridge(cfg)
+        previous = signal.signal(signal.SIGTERM, _term)
+        status, summary = 0, {}
+        try:
+            bridge.open()
+            bridge.preflight()
+            summary = bridge.mission()
+            summary["reason"] = summary.get("reason", "")
+            bridge.say(f"outcome: {summary['outcome']} at t = {summary['t_final']:.1f} s ({summary['reason']})")
+            bridge.safe_stop(None)
+        except Abort as exc:
+            bridge.say(f"abort: {exc.reason}")
+            bridge.safe_stop(exc.lost)
+            summary = {**(bridge.sim.summary() if hasattr(bridge, "sim") else {}), "outcome": "aborted", "reason": exc.reason}
+            status = exc.status
+        except KeyboardInterrupt:
+            bridge.safe_stop(None)
+            summary = {**(bridge.sim.summary() if hasattr(bridge, "sim") else {}), "outcome": "aborted", "reason": "Ctrl-C"}
+            status = 130
+        except SystemExit as exc:
+            bridge.safe_stop(None)
+            summary = {**(bridge.sim.summary() if hasattr(bridge, "sim") else {}), "outcome": "aborted", "reason": "SIGTERM"}
+            status = int(exc.code or 143)
+        except BridgeInputError:
+            raise
+        except Exception:
+            bridge.safe_stop(None)
+            traceback.print_exc()
+            summary = {"outcome": "aborted", "reason": "exception: " + traceback.format_exc().strip().splitlines()[-1]}
+            status = 1
+        finally:
+            signal.signal(signal.SIGTERM, previous)
+        bridge.write_outputs(summary)
+        return status
+    except (BridgeInputError, ValueError) as exc:
+        print(f"stringnet bridge: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if bridge is not None:
+            bridge.close()
+        for p in emulators:
+            p.terminate()
+        for p in emulators:
+            try:
+                p.wait(5)
+            except subprocess.TimeoutExpired:
+                p.kill()
+
+
+def start_emulators(cfg: BridgeConfig) -> tuple[BridgeConfig, list[subprocess.Popen]]:
+    """One emulator per defender on loopback, homes at the scenario's defender starts."""
+    import socket
+
+    scenario = sn.load_scenario(cfg.scenario)
+    lat0, lon0 = cfg.origin or DEFAULT_ORIGIN
+    origin = (lat0, lon0, 0.0)
+    urls, procs = [], []
+    for k, (x, y) in enumerate(np.asarray(scenario.defender_positions)):
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+            probe.bind(("127.0.0.1", 0))
+            port = probe.getsockname()[1]
+        lat, lon, _ = frames.enu_to_geodetic(np.array([x, y, 0.0]), origin)
+        cmd = [sys.executable, "-m", "stringnet", "vehicle", "--listen", f"udpin:127.0.0.1:{port}", "--sysid", str(k + 1),
+               "--home", f"{lat:.9f},{lon:.9f},0", "--speedup", f"{cfg.speedup:g}"]
+        if cfg.signing_key:
+            cmd += ["--signing-key", str(cfg.signing_key)]
+        if k < len(cfg.sim_faults) and cfg.sim_faults[k]:
+            cmd += cfg.sim_faults[k].split()
+        procs.append(subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        urls.append(f"udpout:127.0.0.1:{port}")
+    cfg = BridgeConfig(**{**cfg.__dict__, "defenders": urls, "origin": (lat0, lon0), "sim": False})
+    return cfg, procs
