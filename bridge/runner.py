@@ -209,9 +209,9 @@ class Bridge:
                 raise Abort(what, status=2)
             time.sleep(0.002)
 
-    def command(self, v: Vehicle, cmd: int, *params, timeout: float = 5.0) -> int:
-        """COMMAND_LONG and its ACK (vehicle seconds; retried once on silence)."""
-        for _attempt in range(3):
+    def command(self, v: Vehicle, cmd: int, *params, timeout: float = 1.5) -> int:
+        """COMMAND_LONG and its ACK within `timeout` vehicle seconds, resent on silence."""
+        for _attempt in range(6):
             v.link.send(v.link.mav.command_long_encode(v.sysid, 1, cmd, 0, *params, *([0.0] * (7 - len(params)))))
             try:
                 _, ack = self.wait_for(lambda w, m: w is v and m.get_type() == "COMMAND_ACK" and m.command == cmd,
@@ -245,12 +245,22 @@ class Bridge:
             if result != mavlink.MAV_RESULT_ACCEPTED:
                 raise Abort(f"defender {v.index}: GLOBAL_POSITION_INT at 20 Hz refused (result {result})", status=4)
             v.fixes = []  # measure the rate actually received from here on
-            for name in ("WPNAV_SPEED", "WPNAV_ACCEL"):
-                v.link.send(v.link.mav.param_request_read_encode(v.sysid, 1, name.encode(), -1))
-        self.wait_for(lambda w, m: all(len(x.fixes) >= 2 and x.fixes[-1] - x.fixes[0] >= 1.0
-                                       and {"WPNAV_SPEED", "WPNAV_ACCEL"} <= set(x.params)
-                                       for x in self.vehicles), vehicle_seconds=10.0, wall_seconds=60.0,
-                      what="no telemetry or parameters from every defender")
+        # The rate actually received, and the GUIDED limits (requests repeated: links lose packets).
+        wanted = ("WPNAV_SPEED", "WPNAV_ACCEL")
+        start = self.clock.now()
+        last_request = -math.inf
+        while not all(len(x.fixes) >= 2 and x.fixes[-1] - x.fixes[0] >= 1.0 and set(wanted) <= set(x.params)
+                      for x in self.vehicles):
+            if self.clock.now() - start > 20.0:
+                raise Abort("no telemetry or parameters from every defender", status=4)
+            if self.clock.now() - last_request > 1.0:
+                last_request = self.clock.now()
+                for v in self.vehicles:
+                    for name in wanted:
+                        if name not in v.params:
+                            v.link.send(v.link.mav.param_request_read_encode(v.sysid, 1, name.encode(), -1))
+            self.pump()
+            time.sleep(0.002)
         for v in self.vehicles:
             span = v.fixes[-1] - v.fixes[0]
             rate = (len(v.fixes) - 1) / span if span > 0 else 0.0
@@ -266,18 +276,23 @@ class Bridge:
             if self.command(v, mavlink.MAV_CMD_DO_SET_MODE, mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, GUIDED) != mavlink.MAV_RESULT_ACCEPTED:
                 raise Abort(f"defender {v.index} ({v.link.url}): GUIDED refused", status=4)
         deadline = self.clock.now() + cfg.arm_deadline
-        pending = list(self.vehicles)
-        while pending:
-            v = pending[0]
-            if self.command(v, mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1) == mavlink.MAV_RESULT_ACCEPTED:
-                if self.command(v, mavlink.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, 0, 0, cfg.altitude) != mavlink.MAV_RESULT_ACCEPTED:
+        for v in self.vehicles:
+            # Arm, retrying refusals (SITL refuses for about 43 s after boot), and take off at
+            # once (ArduCopter disarms 10 s after arming on the ground): if the takeoff is
+            # refused because the vehicle disarmed meanwhile (lost ACKs), arm again.
+            while True:
+                if self.clock.now() > deadline:
+                    raise Abort(f"defender {v.index} ({v.link.url}): not airborne after {cfg.arm_deadline:g} s of "
+                                f"arming attempts", status=4)
+                if self.command(v, mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1) != mavlink.MAV_RESULT_ACCEPTED:
+                    self._sleep_vehicle(1.5)
+                    continue
+                if self.command(v, mavlink.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, 0, 0, cfg.altitude) == mavlink.MAV_RESULT_ACCEPTED:
+                    break
+                self._sleep_vehicle(0.5)
+                if v.armed and v.relative_alt < 0.2:
                     raise Abort(f"defender {v.index} ({v.link.url}): takeoff refused", status=4)
-                self.say(f"defender {v.index} (system {v.sysid}) armed and taking off")
-                pending.pop(0)
-                continue
-            if self.clock.now() > deadline:
-                raise Abort(f"defender {v.index} ({v.link.url}): arming still refused after {cfg.arm_deadline:g} s", status=4)
-            self._sleep_vehicle(1.5)  # ArduCopter SITL refuses for about 43 s after boot: retry
+            self.say(f"defender {v.index} (system {v.sysid}) armed and taking off")
         self.wait_for(lambda w, m: all(x.relative_alt >= 0.9 * cfg.altitude for x in self.vehicles),
                       vehicle_seconds=60.0, wall_seconds=300.0, what="not every defender reached the altitude")
         self.say(f"every defender at {cfg.altitude:g} m")

@@ -146,6 +146,9 @@ def _bridge(args: argparse.Namespace) -> int:
             print(f"stringnet bridge: --origin {args.origin!r}: must be LAT,LON in degrees", file=sys.stderr)
             return 2
         origin = (lat, lon)
+    if args.attackers != "virtual":
+        print("stringnet bridge: --attackers: only 'virtual' (simulated attackers) is implemented so far", file=sys.stderr)
+        return 2
     if not args.sim and not args.defenders:
         print("stringnet bridge: --defenders URL[,URL...] is required (or --sim)", file=sys.stderr)
         return 2

@@ -1,0 +1,247 @@
+"""The MAVLink bridge end to end, against emulated vehicles on loopback."""
+
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import stringnet as sn
+from stringnet.bridge import setpoints  # noqa: F401  (MAVLink 2 before pymavlink loads)
+from pymavlink import mavutil
+from pymavlink.dialects.v20 import ardupilotmega as mavlink
+
+COPTER = str(sn.bundled_scenario("copter"))
+PERIOD_MS = 100  # --rate 10 Hz of vehicle time
+
+
+def bridge_cmd(*extra):
+    return [sys.executable, "-m", "stringnet", "bridge", COPTER, *extra]
+
+
+def run(cmd, timeout=120):
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        out, err = proc.communicate(timeout=timeout)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    return proc.returncode, out, err
+
+
+def setpoints_in(tlog):
+    """(time_boot_ms, target, (vx, vy, vz)) of every SET_POSITION_TARGET_LOCAL_NED in a tlog."""
+    log = mavutil.mavlink_connection(str(tlog), dialect="ardupilotmega")
+    out = []
+    try:
+        while (msg := log.recv_match(type=["SET_POSITION_TARGET_LOCAL_NED", "COMMAND_LONG"])) is not None:
+            if msg.get_type() == "SET_POSITION_TARGET_LOCAL_NED":
+                assert msg.coordinate_frame == mavlink.MAV_FRAME_LOCAL_NED and msg.type_mask == 3527
+                out.append((msg.time_boot_ms, msg.target_system, (msg.vx, msg.vy, msg.vz)))
+            elif msg.command == mavlink.MAV_CMD_DO_SET_MODE:
+                out.append((None, msg.target_system, ("mode", int(msg.param2))))
+    finally:
+        log.close()
+    return out
+
+
+def check_safe_stop(tlog, lost_sysid=None, final_mode=5):
+    """After the last regular setpoint, every defender still ours got zero within one
+    period and then the final action; the lost one got nothing more."""
+    sent = setpoints_in(tlog)
+    modes = [k for k, s in enumerate(sent) if s[0] is None and s[2][1] == final_mode]
+    assert modes, "no final action"
+    first_mode = modes[0]
+    targets = {s[1] for s in sent if s[0] is not None}
+    for target in targets:
+        mine = [s for s in sent[:first_mode] if s[1] == target and s[0] is not None]
+        if target == lost_sysid:
+            assert all(s[1] != target for s in sent[first_mode:])
+            continue
+        last = mine[-1]
+        assert last[2] == (0.0, 0.0, 0.0), (target, last)
+        # The zero came within one period (of vehicle time) of the setpoint before it, with
+        # the host's scheduling jitter at speedup 20 allowed for.
+        assert last[0] - mine[-2][0] <= 2 * PERIOD_MS, (target, last[0], mine[-2][0])
+        assert any(s[1] == target for s in sent[first_mode:])
+
+
+def test_sim_mission_is_herded_over_mavlink_with_a_tlog(tmp_path):
+    code, out, err = run(bridge_cmd("--sim", "--speedup", "20", "--out", str(tmp_path / "o"),
+                                    "--tlog", str(tmp_path / "t.tlog")))
+    assert code == 0, out + err
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert summary["outcome"] == "herded" and "reason" in summary
+    assert max(summary["max_ratios"].values()) < 1
+    for name in ("trajectory.npz", "paths.png", "metrics.png"):
+        assert (tmp_path / "o" / name).exists()
+    assert "phase gathering" in out and "phase herding" in out
+    sent = [s for s in setpoints_in(tmp_path / "t.tlog") if s[0] is not None]
+    assert len(sent) > 1000 and {s[1] for s in sent} == {1, 2, 3, 4}
+    assert max(abs(s[2][0]) for s in sent) > 1.0  # they flew
+    dump = subprocess.run(["mavlogdump.py", "--types", "SET_POSITION_TARGET_LOCAL_NED", str(tmp_path / "t.tlog")],
+                          capture_output=True, text=True)
+    assert dump.returncode == 0 and dump.stdout.count("SET_POSITION_TARGET_LOCAL_NED") == len(sent)
+
+
+def test_twenty_percent_packet_loss_on_every_link(tmp_path):
+    faults = sum((["--sim-fault", "--loss 0.2"] for _ in range(4)), [])
+    code, out, err = run(bridge_cmd("--sim", "--speedup", "20", "--out", str(tmp_path / "o"), *faults))
+    assert code == 0, out + err
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert summary["outcome"] == "herded" and "abort" not in out
+
+
+def test_stale_telemetry_aborts_with_a_safe_stop(tmp_path):
+    tlog = tmp_path / "t.tlog"
+    code, out, err = run(bridge_cmd("--sim", "--speedup", "20", "--tlog", str(tlog), "--out", str(tmp_path / "o"),
+                                    "--sim-fault", "", "--sim-fault", "", "--sim-fault", "--silent-at 80"))
+    assert code == 3, out + err
+    assert "defender 2" in out and "telemetry" in out
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert summary["outcome"] == "aborted" and "telemetry" in summary["reason"]
+    check_safe_stop(tlog, lost_sysid=3)
+
+
+def test_a_pilot_taking_over_aborts_with_a_safe_stop(tmp_path):
+    tlog = tmp_path / "t.tlog"
+    code, out, err = run(bridge_cmd("--sim", "--speedup", "20", "--tlog", str(tlog), "--final-action", "brake",
+                                    "--sim-fault", "--mode-at 80:LOITER"))
+    assert code == 3, out + err
+    assert "left GUIDED for LOITER" in out
+    check_safe_stop(tlog, lost_sysid=1, final_mode=17)
+
+
+@pytest.mark.parametrize("sig, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_ctrl_c_and_sigterm_stop_safely(tmp_path, sig, status):
+    tlog = tmp_path / "t.tlog"
+    proc = subprocess.Popen(bridge_cmd("--sim", "--speedup", "20", "--tlog", str(tlog)), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        for line in proc.stdout:
+            if line.startswith("t =") and "gathering" in line:
+                break
+        time.sleep(0.5)
+        proc.send_signal(sig)
+        proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.communicate()
+    assert proc.returncode == status
+    check_safe_stop(tlog)
+
+
+def test_an_exception_in_the_loop_stops_safely_then_shows_the_traceback(tmp_path, monkeypatch, capsys):
+    from stringnet.bridge import runner
+
+    calls = {"n": 0}
+    real = runner.setpoints.velocity_setpoint
+
+    def failing(*args, **kwargs):
+        calls["n"] += 1
+        if calls["n"] == 400:
+            raise RuntimeError("injected failure")
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(runner.setpoints, "velocity_setpoint", failing)
+    tlog = tmp_path / "t.tlog"
+    cfg = runner.BridgeConfig(scenario=Path(COPTER), defenders=[], sim=True, speedup=20.0, tlog=tlog)
+    assert runner.run_bridge(cfg) == 1
+    err = capsys.readouterr().err
+    assert "Traceback" in err and "injected failure" in err
+    check_safe_stop(tlog)
+
+
+def key_file(tmp_path, text="correct horse battery staple"):
+    path = tmp_path / "key"
+    path.write_text(text)
+    return path
+
+
+def test_signing_both_ways_and_an_unsigned_third_party_is_ignored(tmp_path):
+    key = key_file(tmp_path)
+    # Signing is HMAC-SHA-256 in pure Python on every packet: at speedup 10 the host keeps up.
+    code, out, err = run(bridge_cmd("--sim", "--speedup", "10", "--signing-key", str(key), "--out", str(tmp_path / "o")))
+    assert code == 0, out + err
+    assert json.loads((tmp_path / "o" / "summary.json").read_text())["outcome"] == "herded"
+
+    from stringnet.bridge.link import Link, read_signing_key
+
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    vehicle = subprocess.Popen([sys.executable, "-m", "stringnet", "vehicle", "--listen", f"udpin:127.0.0.1:{port}",
+                                "--sysid", "7", "--home", "42.0,-83.0,0", "--speedup", "20", "--signing-key", str(key)],
+                               start_new_session=True)
+    signed = Link(f"udpout:127.0.0.1:{port}", signing_key=read_signing_key(key), sysid=7)
+    try:
+        def ack(link, cmd, *params):
+            for _ in range(200):
+                link.send(link.mav.command_long_encode(7, 1, cmd, 0, *params, *([0.0] * (7 - len(params)))))
+                deadline = time.monotonic() + 0.05
+                while time.monotonic() < deadline:
+                    msg = link.recv()
+                    if msg is not None and msg.get_type() == "COMMAND_ACK" and msg.command == cmd:
+                        if msg.result == mavlink.MAV_RESULT_ACCEPTED:
+                            return True
+                    time.sleep(0.002)
+            return False
+
+        def position(link):
+            pos = None
+            deadline = time.monotonic() + 1.0
+            while time.monotonic() < deadline:
+                msg = link.recv()
+                if msg is not None and msg.get_type() == "GLOBAL_POSITION_INT":
+                    pos = msg
+            return pos
+
+        assert ack(signed, mavlink.MAV_CMD_DO_SET_MODE, 1, 4)
+        assert ack(signed, mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1)
+        assert ack(signed, mavlink.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, 0, 0, 5.0)
+        time.sleep(0.8)
+        before = position(signed)
+        assert before is not None and before.relative_alt > 4000
+        # An unsigned third party on the same port: its setpoints must not move the vehicle.
+        intruder = mavutil.mavlink_connection(f"udpout:127.0.0.1:{port}", source_system=254, dialect="ardupilotmega")
+        for _ in range(60):
+            intruder.mav.send(setpoints.set_position_target(intruder.mav, 0, 7, np.array([5.0, 0.0, 0.0])))
+            signed.send(signed.mav.heartbeat_encode(mavlink.MAV_TYPE_GCS, mavlink.MAV_AUTOPILOT_INVALID, 0, 0, 0))
+            time.sleep(0.01)
+        after = position(signed)
+        assert abs(after.lat - before.lat) < 5 and abs(after.vx) < 5  # < 0.5 m and 5 cm/s
+        intruder.close()
+    finally:
+        signed.close()
+        vehicle.terminate()
+        vehicle.wait(10)
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--defenders", "udpout:127.0.0.1:9,udpout:127.0.0.1:10,udpout:127.0.0.1:11,udpout:127.0.0.1:12",
+          "--heartbeat-timeout", "1"], "udpout:127.0.0.1:9: no HEARTBEAT within 1 s"),
+        (["--defenders", "udpout:127.0.0.1:9"], "--defenders: 1 connection string(s) for the scenario's 4 defenders"),
+        (["--defenders", "udpout:127.0.0.1:9,serial:/dev/tty0,udpout:127.0.0.1:11,udpout:127.0.0.1:12"],
+         "'serial:/dev/tty0': not a connection string"),
+        (["--defenders", "udpout:127.0.0.1:9,udpout:127.0.0.1:10,udpout:127.0.0.1:11,udpout:127.0.0.1:12",
+          "--signing-key", "/nonexistent/key"], "--signing-key /nonexistent/key: cannot read it"),
+        (["--defenders", "udpout:127.0.0.1:9,udpout:127.0.0.1:10,udpout:127.0.0.1:11,udpout:127.0.0.1:12",
+          "--altitude", "0"], "--altitude 0: must be above 0 m"),
+    ],
+)
+def test_bad_input_exits_2_before_anything_arms(args, message):
+    code, out, err = run(bridge_cmd(*args), timeout=60)
+    assert code == 2, out + err
+    assert message in err and err.count("\n") == 1 and "Traceback" not in err
+    assert "armed" not in out
