@@ -50,7 +50,7 @@ DEFAULT_ORIGIN = (42.2936, -83.7166)  # where --sim places its vehicles when no 
 class Abort(Exception):
     """The mission stops safely: `reason` in words, `status` the exit status."""
 
-    def __init__(self, reason: str, status: int = 3, lost: int | None = None):
+    def __init__(self, reason: str, status: int = 3, lost: "Vehicle | None" = None):
         super().__init__(reason)
         self.reason, self.status, self.lost = reason, status, lost
 
@@ -59,6 +59,7 @@ class Abort(Exception):
 class BridgeConfig:
     scenario: Path
     defenders: list[str]
+    attackers: list[str] = field(default_factory=list)  # empty: the core simulates them
     origin: tuple[float, float] | None = None
     altitude: float = 10.0
     rate: float = 10.0
@@ -79,6 +80,7 @@ class BridgeConfig:
 class Vehicle:
     index: int
     link: Link
+    kind: str = "defender"
     sysid: int = 0
     mode: int = -1
     armed: bool = False
@@ -124,7 +126,10 @@ class Bridge:
         n = len(self.scenario.defender_positions)
         if len(cfg.defenders) != n:
             raise BridgeInputError(f"--defenders: {len(cfg.defenders)} connection string(s) for the scenario's {n} defenders")
-        for url in cfg.defenders:
+        n_att = len(self.scenario.attacker_positions)
+        if cfg.attackers and len(cfg.attackers) != n_att:
+            raise BridgeInputError(f"--attackers: {len(cfg.attackers)} connection string(s) for the scenario's {n_att} attackers")
+        for url in [*cfg.defenders, *cfg.attackers]:
             check_url(url)
         if not (cfg.altitude > 0 and math.isfinite(cfg.altitude)):
             raise BridgeInputError(f"--altitude {cfg.altitude:g}: must be above 0 m")
@@ -142,7 +147,6 @@ class Bridge:
                                                          "attacker_controls", "defender_positions", "defender_velocities",
                                                          "defender_controls", "acom", "virtual_agent", "ratios", "phase",
                                                          "strings")}
-        self.sent: list[tuple[float, int, tuple]] = []  # (mission time, vehicle, NED setpoint): for tests and the summary
 
     def say(self, line: str) -> None:
         print(line, flush=True)
@@ -150,8 +154,12 @@ class Bridge:
 
     # -- plumbing
     def open(self) -> None:
-        for k, url in enumerate(self.cfg.defenders):
-            self.vehicles.append(Vehicle(k, Link(url, signing_key=self.key, tlog=self.tlog)))
+        for kind, urls in (("defender", self.cfg.defenders), ("attacker", self.cfg.attackers)):
+            for k, url in enumerate(urls):
+                self.vehicles.append(Vehicle(k, Link(url, signing_key=self.key, tlog=self.tlog), kind))
+        self.reference = self.vehicles[0]  # the first defender's clock is the mission clock
+        self.defenders = [v for v in self.vehicles if v.kind == "defender"]
+        self.attackers = [v for v in self.vehicles if v.kind == "attacker"]
 
     def gcs_heartbeat(self, force: bool = False) -> None:
         now = time.monotonic()
@@ -176,15 +184,14 @@ class Bridge:
                 elif kind == "GLOBAL_POSITION_INT":
                     t = msg.time_boot_ms / 1000.0
                     if v.boot_ms is not None and msg.time_boot_ms < v.boot_ms - 1000:
-                        raise Abort(f"defender {v.index} ({v.link.url}): its clock went backwards (a reboot)", lost=v.index)
+                        raise Abort(f"{v.kind} {v.index} ({v.link.url}): its clock went backwards (a reboot)", lost=v)
                     v.boot_ms, v.fix_wall = msg.time_boot_ms, wall
                     v.position = (msg.lat * 1e-7, msg.lon * 1e-7, msg.alt * 1e-3)
                     v.relative_alt = msg.relative_alt * 1e-3
                     v.velocity_ned = np.array([msg.vx, msg.vy, msg.vz]) * 0.01
                     v.fixes = [f for f in v.fixes if t - f < 2.0] + [t]
-                    if v.index == 0:
+                    if v is self.reference:
                         self.clock.reference(t, wall)
-                    if v.index == 0:
                         v.offset = 0.0
                     elif self.clock.t_ref is not None:
                         # Latency only ever delays a fix: the smallest offset seen is the truest.
@@ -216,11 +223,11 @@ class Bridge:
             try:
                 _, ack = self.wait_for(lambda w, m: w is v and m.get_type() == "COMMAND_ACK" and m.command == cmd,
                                        vehicle_seconds=timeout, wall_seconds=30.0,
-                                       what=f"defender {v.index} ({v.link.url}): no COMMAND_ACK for command {cmd}")
+                                       what=f"{v.kind} {v.index} ({v.link.url}): no COMMAND_ACK for command {cmd}")
                 return ack.result
             except Abort:
                 continue
-        raise Abort(f"defender {v.index} ({v.link.url}): no COMMAND_ACK for command {cmd}")
+        raise Abort(f"{v.kind} {v.index} ({v.link.url}): no COMMAND_ACK for command {cmd}")
 
     # -- pre-flight
     def preflight(self) -> None:
@@ -243,7 +250,7 @@ class Bridge:
         for v in self.vehicles:
             result = self.command(v, mavlink.MAV_CMD_SET_MESSAGE_INTERVAL, mavlink.MAVLINK_MSG_ID_GLOBAL_POSITION_INT, 50000)
             if result != mavlink.MAV_RESULT_ACCEPTED:
-                raise Abort(f"defender {v.index}: GLOBAL_POSITION_INT at 20 Hz refused (result {result})", status=4)
+                raise Abort(f"{v.kind} {v.index}: GLOBAL_POSITION_INT at 20 Hz refused (result {result})", status=4)
             v.fixes = []  # measure the rate actually received from here on
         # The rate actually received, and the GUIDED limits (requests repeated: links lose packets).
         wanted = ("WPNAV_SPEED", "WPNAV_ACCEL")
@@ -274,7 +281,7 @@ class Bridge:
                          f"{p.defenders.max_accel:g} m/s^2)")
         for v in self.vehicles:
             if self.command(v, mavlink.MAV_CMD_DO_SET_MODE, mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, GUIDED) != mavlink.MAV_RESULT_ACCEPTED:
-                raise Abort(f"defender {v.index} ({v.link.url}): GUIDED refused", status=4)
+                raise Abort(f"{v.kind} {v.index} ({v.link.url}): GUIDED refused", status=4)
         deadline = self.clock.now() + cfg.arm_deadline
         for v in self.vehicles:
             # Arm, retrying refusals (SITL refuses for about 43 s after boot), and take off at
@@ -282,7 +289,7 @@ class Bridge:
             # refused because the vehicle disarmed meanwhile (lost ACKs), arm again.
             while True:
                 if self.clock.now() > deadline:
-                    raise Abort(f"defender {v.index} ({v.link.url}): not airborne after {cfg.arm_deadline:g} s of "
+                    raise Abort(f"{v.kind} {v.index} ({v.link.url}): not airborne after {cfg.arm_deadline:g} s of "
                                 f"arming attempts", status=4)
                 if self.command(v, mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1) != mavlink.MAV_RESULT_ACCEPTED:
                     self._sleep_vehicle(1.5)
@@ -291,11 +298,11 @@ class Bridge:
                     break
                 self._sleep_vehicle(0.5)
                 if v.armed and v.relative_alt < 0.2:
-                    raise Abort(f"defender {v.index} ({v.link.url}): takeoff refused", status=4)
-            self.say(f"defender {v.index} (system {v.sysid}) armed and taking off")
+                    raise Abort(f"{v.kind} {v.index} ({v.link.url}): takeoff refused", status=4)
+            self.say(f"{v.kind} {v.index} (system {v.sysid}) armed and taking off")
         self.wait_for(lambda w, m: all(x.relative_alt >= 0.9 * cfg.altitude for x in self.vehicles),
                       vehicle_seconds=60.0, wall_seconds=300.0, what="not every defender reached the altitude")
-        self.say(f"every defender at {cfg.altitude:g} m")
+        self.say(f"every vehicle at {cfg.altitude:g} m")
 
     def _sleep_vehicle(self, seconds: float) -> None:
         end = self.clock.now() + seconds
@@ -305,15 +312,15 @@ class Bridge:
 
     # -- the mission
     def origin(self) -> tuple[float, float, float]:
-        first = self.vehicles[0].position
-        home_alt = first[2] - self.vehicles[0].relative_alt
+        first = self.reference.position
+        home_alt = first[2] - self.reference.relative_alt
         if self.cfg.origin is None:
             return (first[0], first[1], home_alt)
         return (self.cfg.origin[0], self.cfg.origin[1], home_alt)
 
-    def measured(self, origin) -> tuple[np.ndarray, np.ndarray]:
-        r = np.array([frames.geodetic_to_enu(*v.position, origin)[:2] for v in self.vehicles])
-        vel = np.array([frames.ned_to_enu(v.velocity_ned)[:2] for v in self.vehicles])
+    def measured(self, origin, fleet: list[Vehicle]) -> tuple[np.ndarray, np.ndarray]:
+        r = np.array([frames.geodetic_to_enu(*v.position, origin)[:2] for v in fleet]).reshape(-1, 2)
+        vel = np.array([frames.ned_to_enu(v.velocity_ned)[:2] for v in fleet]).reshape(-1, 2)
         return r, vel
 
     def check_failsafes(self) -> None:
@@ -321,18 +328,20 @@ class Bridge:
         for v in self.vehicles:
             age = now - ((v.boot_ms or 0) / 1000.0 + (v.offset or 0.0))
             if age > self.cfg.telemetry_timeout:
-                raise Abort(f"defender {v.index} ({v.link.url}): telemetry {age:.1f} s old", lost=v.index)
+                raise Abort(f"{v.kind} {v.index} ({v.link.url}): telemetry {age:.1f} s old", lost=v)
             if v.mode != GUIDED:
-                raise Abort(f"defender {v.index} ({v.link.url}): left GUIDED for {MODE_NAMES.get(v.mode, v.mode)} "
-                            f"(a pilot took over)", lost=v.index)
+                raise Abort(f"{v.kind} {v.index} ({v.link.url}): left GUIDED for {MODE_NAMES.get(v.mode, v.mode)} "
+                            f"(a pilot took over)", lost=v)
 
     def mission(self) -> dict:
         cfg = self.cfg
         origin = self.origin()
         self.origin_used = origin
-        r, vel = self.measured(origin)
+        r, vel = self.measured(origin, self.defenders)
         s = sn.load_scenario(cfg.scenario)
         s.defender_positions, s.defender_velocities = r, vel
+        if self.attackers:
+            s.attacker_positions, s.attacker_velocities = self.measured(origin, self.attackers)
         simulation = s.simulation
         simulation.dt = 1.0 / cfg.rate
         s.simulation = simulation
@@ -352,16 +361,21 @@ class Bridge:
             next_tick += period
             if next_tick < now:  # fell behind: do not burst
                 next_tick = now + period
-            r, vel = self.measured(origin)
+            r, vel = self.measured(origin, self.defenders)
             sim.set_defenders(r, vel)
+            if self.attackers:
+                sim.set_attackers(*self.measured(origin, self.attackers))
             running = sim.step()
             u = sim.defender_controls
-            for v in self.vehicles:
-                sp = setpoints.velocity_setpoint(vel[v.index], u[v.index], s.params.environment.drag, period,
-                                                 setpoints.VehicleLimits(speed=v.params.get("WPNAV_SPEED", 1000.0) / 100.0),
-                                                 v.relative_alt, cfg.altitude)
-                v.link.send(setpoints.set_position_target(v.link.mav, int(now * 1000), v.sysid, sp))
-                self.sent.append((now, v.index, tuple(sp)))
+            commands = [(self.defenders, vel, u)]
+            if self.attackers:  # attacker vehicles fly the attackers' flocking controller
+                commands.append((self.attackers, self.measured(origin, self.attackers)[1], sim.attacker_controls))
+            for fleet, velocities, controls in commands:
+                for v in fleet:
+                    limits = setpoints.VehicleLimits(speed=v.params.get("WPNAV_SPEED", 1000.0) / 100.0)
+                    sp = setpoints.velocity_setpoint(velocities[v.index], controls[v.index], s.params.environment.drag,
+                                                     period, limits, v.relative_alt, cfg.altitude)
+                    v.link.send(setpoints.set_position_target(v.link.mav, int(now * 1000), v.sysid, sp))
             self.record(sim, r, vel, u)
             if sim.phase != phase:
                 phase = sim.phase
@@ -372,7 +386,7 @@ class Bridge:
     def record(self, sim, r, vel, u) -> None:
         rec = self.records
         rec["time"].append(sim.time)
-        rec["attacker_positions"].append(np.array(sim.attacker_positions))
+        rec["attacker_positions"].append(np.array(sim.attacker_positions))  # measured, with --attackers
         rec["attacker_velocities"].append(np.array(sim.attacker_velocities))
         rec["attacker_controls"].append(np.array(sim.attacker_controls))
         rec["defender_positions"].append(r)
@@ -385,19 +399,18 @@ class Bridge:
         rec["strings"].append(np.array(sim.strings, dtype=np.uint8))
 
     # -- the safe stop
-    def safe_stop(self, lost: int | None) -> None:
-        """Zero velocity to every defender still ours, at once, then the final action."""
+    def safe_stop(self, lost: Vehicle | None) -> None:
+        """Zero velocity to every vehicle still ours, at once, then the final action."""
         mode = FINAL_ACTIONS[self.cfg.final_action]
         for v in self.vehicles:
-            if v.index == lost or not v.sysid:
+            if v is lost or not v.sysid:
                 continue
             try:
                 v.link.send(setpoints.set_position_target(v.link.mav, int(self.clock.now() * 1000), v.sysid, np.zeros(3)))
-                self.sent.append((self.clock.now(), v.index, (0.0, 0.0, 0.0)))
             except OSError:
                 pass
         for v in self.vehicles:
-            if v.index == lost or not v.sysid:
+            if v is lost or not v.sysid:
                 continue
             try:
                 v.link.send(v.link.mav.command_long_encode(v.sysid, 1, mavlink.MAV_CMD_DO_SET_MODE, 0,
@@ -415,7 +428,7 @@ class Bridge:
         if self.records["time"]:
             arrays = {k: np.asarray(v) for k, v in self.records.items()}
             result = sn.SimulationResult(**arrays, summary={**summary, "roles": list(summary.get("roles", [])) or
-                                                              list(range(len(self.vehicles)))})
+                                                              list(range(len(self.defenders)))})
             result.save_npz(out / "trajectory.npz")
             from stringnet.plot import plot_metrics, plot_paths
 

@@ -22,8 +22,13 @@ COPTER = str(sn.bundled_scenario("copter"))
 PERIOD_MS = 100  # --rate 10 Hz of vehicle time
 
 
+# At speedup 20 one vehicle second is 50 ms of wall time: the default 1 s staleness limit
+# would fire on this 2-core host's scheduling hiccups, so the tests allow 3 s.
+TIMEOUT = ["--telemetry-timeout", "3"]
+
+
 def bridge_cmd(*extra):
-    return [sys.executable, "-m", "stringnet", "bridge", COPTER, *extra]
+    return [sys.executable, "-m", "stringnet", "bridge", COPTER, *TIMEOUT, *extra]
 
 
 def run(cmd, timeout=120):
@@ -154,7 +159,7 @@ def test_an_exception_in_the_loop_stops_safely_then_shows_the_traceback(tmp_path
 
     monkeypatch.setattr(runner.setpoints, "velocity_setpoint", failing)
     tlog = tmp_path / "t.tlog"
-    cfg = runner.BridgeConfig(scenario=Path(COPTER), defenders=[], sim=True, speedup=20.0, tlog=tlog)
+    cfg = runner.BridgeConfig(scenario=Path(COPTER), defenders=[], sim=True, speedup=20.0, tlog=tlog, telemetry_timeout=3.0)
     assert runner.run_bridge(cfg) == 1
     err = capsys.readouterr().err
     assert "Traceback" in err and "injected failure" in err
@@ -245,3 +250,38 @@ def test_bad_input_exits_2_before_anything_arms(args, message):
     assert code == 2, out + err
     assert message in err and err.count("\n") == 1 and "Traceback" not in err
     assert "armed" not in out
+
+
+def test_attackers_can_be_vehicles_too(tmp_path):
+    """--attackers URL,...: three more emulated copters flown by the flocking controller.
+    (The copter scenario's obstacle is left out: with a vehicle's tracking lag the
+    attackers' obstacle potentials of that scenario are too weak; see the notes.)"""
+    import re
+
+    from stringnet.bridge import frames
+
+    text = re.sub(r"\[\[obstacles\]\]\ncenter = \[320.0, 60.0\]\nsize = \[30.0, 20.0\]\n", "",
+                  sn.bundled_scenario("copter").read_text())
+    scenario = tmp_path / "open.toml"
+    scenario.write_text(text)
+    procs, urls = [], []
+    try:
+        for k, (x, y) in enumerate(sn.load_scenario(scenario).attacker_positions):
+            with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+                probe.bind(("127.0.0.1", 0))
+                port = probe.getsockname()[1]
+            lat, lon, _ = frames.enu_to_geodetic([x, y, 0.0], (42.2936, -83.7166, 0.0))
+            procs.append(subprocess.Popen([sys.executable, "-m", "stringnet", "vehicle", "--listen",
+                                           f"udpin:127.0.0.1:{port}", "--sysid", str(11 + k), "--home",
+                                           f"{lat:.9f},{lon:.9f},0", "--speedup", "10"], start_new_session=True))
+            urls.append(f"udpout:127.0.0.1:{port}")
+        code, out, err = run([sys.executable, "-m", "stringnet", "bridge", str(scenario), *TIMEOUT, "--sim", "--speedup", "10",
+                              "--attackers", ",".join(urls), "--out", str(tmp_path / "o")], timeout=180)
+    finally:
+        for p in procs:
+            p.terminate()
+        for p in procs:
+            p.wait(10)
+    assert code == 0, out + err
+    assert "attacker 2 (system 13) armed" in out
+    assert json.loads((tmp_path / "o" / "summary.json").read_text())["outcome"] == "herded"

@@ -146,13 +146,11 @@ def _bridge(args: argparse.Namespace) -> int:
             print(f"stringnet bridge: --origin {args.origin!r}: must be LAT,LON in degrees", file=sys.stderr)
             return 2
         origin = (lat, lon)
-    if args.attackers != "virtual":
-        print("stringnet bridge: --attackers: only 'virtual' (simulated attackers) is implemented so far", file=sys.stderr)
-        return 2
     if not args.sim and not args.defenders:
         print("stringnet bridge: --defenders URL[,URL...] is required (or --sim)", file=sys.stderr)
         return 2
     cfg = BridgeConfig(scenario=_scenario_path(args.scenario), defenders=(args.defenders or "").split(",") if args.defenders else [],
+                       attackers=[] if args.attackers == "virtual" else args.attackers.split(","),
                        origin=origin, altitude=args.altitude, rate=args.rate, tlog=Path(args.tlog) if args.tlog else None,
                        signing_key=Path(args.signing_key) if args.signing_key else None, setup_signing=args.setup_signing,
                        final_action=args.final_action, out=Path(args.out) if args.out else None, sim=args.sim,
@@ -216,7 +214,8 @@ def _parser() -> argparse.ArgumentParser:
     bridge = sub.add_parser("bridge", help="fly the scenario's defenders on MAVLink vehicles (or emulators with --sim)")
     bridge.add_argument("scenario", nargs="?", help="scenario TOML file (default: the bundled paper scenario)")
     bridge.add_argument("--defenders", help="pymavlink connection strings, one per defender in the scenario's order")
-    bridge.add_argument("--attackers", default="virtual", help="virtual (default): the core simulates them")
+    bridge.add_argument("--attackers", default="virtual",
+                        help="virtual (default: the core simulates them) or URL[,URL...]: attacker vehicles too")
     bridge.add_argument("--origin", help="LAT,LON of the scenario's (0, 0) (default: the first defender)")
     bridge.add_argument("--altitude", type=float, default=10.0, help="flight altitude above home [m]")
     bridge.add_argument("--rate", type=float, default=10.0, help="control rate [Hz of vehicle time]")
