@@ -177,11 +177,12 @@ class Copter:
 
 def serve(conn, copter: Copter, speedup: float = 1.0, rate: float = 200.0, loss: float = 0.0, latency: float = 0.0,
           silent_at: float | None = None, mode_change_at: tuple[float, int] | None = None, duration: float | None = None,
-          seed: int = 0, stop=None) -> None:
+          seed: int = 0, stop=None, reboot_at: float | None = None) -> None:
     """Run `copter` on a pymavlink connection until `stop()` is true or `duration` of
     vehicle time has passed. Faults: `loss` drops that fraction of the packets each way,
     `latency` delays outgoing packets (vehicle seconds), `silent_at` stops all output from
-    that vehicle time, `mode_change_at` = (time, mode) changes mode as a pilot would."""
+    that vehicle time, `mode_change_at` = (time, mode) changes mode as a pilot would,
+    `reboot_at` reboots the vehicle (its clock starts again from zero, on the ground)."""
     rng = random.Random(seed)
     mav = conn.mav
     mav.srcSystem, mav.srcComponent = copter.sysid, 1
@@ -263,6 +264,10 @@ def serve(conn, copter: Copter, speedup: float = 1.0, rate: float = 200.0, loss:
             if mode_change_at and copter.t >= mode_change_at[0]:
                 copter.set_mode(mode_change_at[1])
                 mode_change_at = None
+            if reboot_at is not None and copter.t >= reboot_at:
+                copter.__init__(copter.sysid, copter.home, copter.warmup, copter.lag)
+                last_sent.clear()
+                reboot_at = None
             telemetry()
         while outbox and outbox[0][0] <= copter.t:
             _, msg = outbox.popleft()
@@ -305,7 +310,8 @@ def main(args) -> int:
     _signal.signal(_signal.SIGTERM, lambda *a: stopping.append(1))
     try:
         serve(conn, Copter(args.sysid, home), speedup=args.speedup, loss=args.loss, latency=args.latency,
-              silent_at=args.silent_at, mode_change_at=mode_at, seed=args.sysid, stop=lambda: bool(stopping))
+              silent_at=args.silent_at, mode_change_at=mode_at, seed=args.sysid, stop=lambda: bool(stopping),
+              reboot_at=args.reboot_at)
     except KeyboardInterrupt:
         pass
     finally:

@@ -285,3 +285,43 @@ def test_attackers_can_be_vehicles_too(tmp_path):
     assert code == 0, out + err
     assert "attacker 2 (system 13) armed" in out
     assert json.loads((tmp_path / "o" / "summary.json").read_text())["outcome"] == "herded"
+
+
+def test_an_arm_deadline_that_passes_stops_safely_with_status_4(tmp_path):
+    tlog = tmp_path / "t.tlog"
+    code, out, err = run(bridge_cmd("--sim", "--speedup", "20", "--arm-deadline", "5", "--tlog", str(tlog),
+                                    "--final-action", "land"))
+    assert code == 4, out + err
+    assert "not airborne after 5 s of arming attempts" in out and "final action LAND" in out
+    modes = [s for s in setpoints_in(tlog) if s[0] is None and s[2][1] == 9]
+    assert {s[1] for s in modes} == {1, 2, 3, 4}
+
+
+def test_two_vehicles_with_one_system_id_are_refused(tmp_path):
+    procs, urls = [], []
+    try:
+        for sysid in (1, 1, 2, 3):
+            with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+                probe.bind(("127.0.0.1", 0))
+                port = probe.getsockname()[1]
+            procs.append(subprocess.Popen([sys.executable, "-m", "stringnet", "vehicle", "--listen",
+                                           f"udpin:127.0.0.1:{port}", "--sysid", str(sysid), "--home", "42.0,-83.0,0"],
+                                          start_new_session=True))
+            urls.append(f"udpout:127.0.0.1:{port}")
+        code, out, err = run(bridge_cmd("--defenders", ",".join(urls)), timeout=60)
+    finally:
+        for p in procs:
+            p.terminate()
+        for p in procs:
+            p.wait(10)
+    assert code == 2 and "system id 1 answers on more than one connection" in err
+    assert "armed" not in out
+
+
+def test_a_vehicle_that_reboots_aborts_the_mission(tmp_path):
+    tlog = tmp_path / "t.tlog"
+    code, out, err = run(bridge_cmd("--sim", "--speedup", "20", "--tlog", str(tlog),
+                                    "--sim-fault", "", "--sim-fault", "--reboot-at 90"))
+    assert code == 3, out + err
+    assert "defender 1" in out and "clock went backwards (a reboot)" in out
+    check_safe_stop(tlog, lost_sysid=2)

@@ -115,6 +115,27 @@ def test_positions_are_relative_to_the_own_home():
     np.testing.assert_allclose(frames.geodetic_to_enu(lat, lon, h, HOME), [-40.0, 30.0, 5.0], atol=1e-6)
 
 
+def test_latency_delays_what_the_vehicle_sends():
+    port = free_port()
+    vehicle = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", source_system=4, dialect="ardupilotmega")
+    stop = threading.Event()
+    thread = threading.Thread(target=serve, args=(vehicle, Copter(4, HOME)),
+                              kwargs={"speedup": 10.0, "latency": 5.0, "stop": stop.is_set}, daemon=True)
+    thread.start()
+    gcs = mavutil.mavlink_connection(f"udpout:127.0.0.1:{port}", source_system=255, dialect="ardupilotmega")
+    try:
+        gcs.mav.heartbeat_send(mavlink.MAV_TYPE_GCS, mavlink.MAV_AUTOPILOT_INVALID, 0, 0, 0)
+        start = time.monotonic()
+        pos = gcs.recv_match(type="GLOBAL_POSITION_INT", blocking=True, timeout=5)
+        assert pos is not None and time.monotonic() - start > 0.3  # 5 s of vehicle time at speedup 10
+        assert pos.time_boot_ms <= 1000  # stamped when sent by the vehicle, delivered 5 s later
+    finally:
+        stop.set()
+        thread.join(5)
+        gcs.close()
+        vehicle.close()
+
+
 def free_port():
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
         s.bind(("127.0.0.1", 0))
@@ -162,6 +183,12 @@ def test_the_mavlink_sequence_of_the_facts_over_loopback():
             pass
         pos = gcs.recv_match(type="GLOBAL_POSITION_INT", blocking=True, timeout=5)
         assert pos is not None and pos.relative_alt > 4000 and pos.vx > 100  # cm/s north
+        assert command(mavlink.MAV_CMD_SET_MESSAGE_INTERVAL, 32, 100000) == mavlink.MAV_RESULT_ACCEPTED
+        local = gcs.recv_match(type="LOCAL_POSITION_NED", blocking=True, timeout=5)
+        assert local is not None and local.z < -4.0 and local.vx > 1.0  # NED from its own home
+        lat, lon = pos.lat * 1e-7, pos.lon * 1e-7
+        enu = frames.geodetic_to_enu(lat, lon, HOME[2], HOME)
+        assert abs(enu[1] - local.x) < 3.0 and abs(enu[0] - local.y) < 3.0  # the same place, some ms apart
     finally:
         stop.set()
         thread.join(5)

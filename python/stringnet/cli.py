@@ -241,6 +241,7 @@ def _parser() -> argparse.ArgumentParser:
     vehicle.add_argument("--latency", type=float, default=0.0, help="outgoing delay [vehicle s]")
     vehicle.add_argument("--silent-at", type=float, default=None, help="stop sending at this vehicle time [s]")
     vehicle.add_argument("--mode-at", default=None, help="T:MODE, e.g. 80:LOITER: a pilot's mode change")
+    vehicle.add_argument("--reboot-at", type=float, default=None, help="reboot at this vehicle time [s]")
     vehicle.set_defaults(run=_vehicle)
     bounds = sub.add_parser("bounds", help="print Theorem 1's b_d and N_d^min for the default parameters")
     bounds.add_argument("--rho-ac", type=float, default=DEFAULT_RHO_AC, help="attackers' connectivity radius [m]")
