@@ -41,35 +41,35 @@ rotate = true
 """
 
 
-def campaign_throughput(runs: int = 32, workers: int | None = None) -> dict:
-    """Runs per minute of seeded variants of the paper scenario: one after another in
-    this process, then as a campaign on the local pool; the parallel efficiency is the
-    pool's rate over `workers` times the single-run rate."""
+def campaign_throughput(single_run_seconds: float, runs: int = 64, workers: int | None = None) -> dict:
+    """Runs per minute of `runs` seeded variants of the paper scenario as a campaign on the
+    local pool, and the parallel efficiency against the single-run rate of the paper
+    scenario measured above (60 / its wall seconds, one core)."""
     import os
     import tempfile
     from pathlib import Path
 
-    from .campaign import execute_runs, load_campaign, run_campaign
+    from .campaign import load_campaign, run_campaign
 
     workers = workers or os.cpu_count() or 1
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "throughput.toml"
         path.write_text(CAMPAIGN.format(runs=runs))
-        campaign = load_campaign(path)
-        start = time.perf_counter()
-        execute_runs(campaign.spec(), campaign.runs()[: max(4, runs // 4)])
-        single = max(4, runs // 4) / (time.perf_counter() - start) * 60
-        res = run_campaign(campaign, Path(tmp) / "out", workers=workers, progress=False)
-        pool = res["ran"] / res["elapsed"] * 60
-    return {"single": single, "pool": pool, "workers": workers, "efficiency": pool / (workers * single)}
+        res = run_campaign(load_campaign(path), Path(tmp) / "out", workers=workers, progress=False)
+    single = 60.0 / single_run_seconds
+    pool = res["ran"] / res["elapsed"] * 60
+    return {"single": single, "pool": pool, "workers": workers, "efficiency": pool / (workers * single),
+            "busy_efficiency": res["busy"] / (workers * res["elapsed"])}
 
 
 def run_benchmarks(seconds: float = 20.0, sizes=(16, 64, 256, 1024), campaign_runs: int = 0) -> list[dict]:
     rows = []
     base = load_scenario(bundled_scenario("cdc2019"))
+    _core.run(base, False)  # warm-up: caches and the allocator, so the timed run below is steady
+    start = time.perf_counter()
     summary, _ = _core.run(base, False)
     rows.append({"case": "cdc2019 (4 attackers, 5 defenders)", "steps": summary["steps"], "sim": summary["t_final"],
-                 "wall": summary["wall_seconds"]})
+                 "wall": time.perf_counter() - start})
     p = base.params.attackers.neighbor
     spacing = p.R_hat + p.R_tilde
     center = np.array([2200.0, 1800.0])  # clear of the obstacles for every size
@@ -89,7 +89,8 @@ def run_benchmarks(seconds: float = 20.0, sizes=(16, 64, 256, 1024), campaign_ru
     for r in rows:
         print(f"{r['case']:38s} {r['steps']:8d} {r['steps'] / r['wall']:10.0f} {r['sim'] / r['wall']:12.1f}")
     if campaign_runs:
-        t = campaign_throughput(campaign_runs)
-        print(f"campaign of {campaign_runs} paper-scenario variants: single run {t['single']:.0f} runs/min, "
-              f"local pool of {t['workers']}: {t['pool']:.0f} runs/min, parallel efficiency {100 * t['efficiency']:.0f} %")
+        t = campaign_throughput(rows[0]["wall"], campaign_runs)
+        print(f"campaign of {campaign_runs} paper-scenario variants on a local pool of {t['workers']}: {t['pool']:.0f} runs/min; "
+              f"single run (the paper scenario above) {t['single']:.0f} runs/min; parallel efficiency "
+              f"{100 * t['efficiency']:.0f} % (cores busy {100 * t['busy_efficiency']:.0f} % of the time)")
     return rows
