@@ -98,8 +98,10 @@ def test_sim_mission_is_herded_over_mavlink_with_a_tlog(tmp_path):
 
 
 def test_twenty_percent_packet_loss_on_every_link(tmp_path):
+    # At speedup 10 and with the default 1 s staleness limit: no failsafe may fire.
     faults = sum((["--sim-fault", "--loss 0.2"] for _ in range(4)), [])
-    code, out, err = run(bridge_cmd("--sim", "--speedup", "20", "--out", str(tmp_path / "o"), *faults))
+    code, out, err = run([sys.executable, "-m", "stringnet", "bridge", COPTER, "--sim", "--speedup", "10",
+                          "--out", str(tmp_path / "o"), *faults])
     assert code == 0, out + err
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert summary["outcome"] == "herded" and "abort" not in out
