@@ -143,6 +143,7 @@ class Bridge:
         self.vehicles: list[Vehicle] = []
         self.log: list[str] = []
         self.last_gcs_heartbeat = -math.inf
+        self.sim: sn.Simulator | None = None
         self.records: dict[str, list] = {k: [] for k in ("time", "attacker_positions", "attacker_velocities",
                                                          "attacker_controls", "defender_positions", "defender_velocities",
                                                          "defender_controls", "acom", "virtual_agent", "ratios", "phase",
@@ -419,6 +420,10 @@ class Bridge:
                 pass
         self.say(f"safe stop: zero velocity sent, final action {self.cfg.final_action.upper()}")
 
+    def aborted(self, reason: str) -> dict:
+        """The summary of a mission that stopped early: the loop's so far, if it started."""
+        return {**(self.sim.summary() if self.sim is not None else {}), "outcome": "aborted", "reason": reason}
+
     def write_outputs(self, summary: dict) -> None:
         out = self.cfg.out
         if out is None:
@@ -468,22 +473,22 @@ def run_bridge(cfg: BridgeConfig) -> int:
         except Abort as exc:
             bridge.say(f"abort: {exc.reason}")
             bridge.safe_stop(exc.lost)
-            summary = {**(bridge.sim.summary() if hasattr(bridge, "sim") else {}), "outcome": "aborted", "reason": exc.reason}
+            summary = bridge.aborted(exc.reason)
             status = exc.status
         except KeyboardInterrupt:
             bridge.safe_stop(None)
-            summary = {**(bridge.sim.summary() if hasattr(bridge, "sim") else {}), "outcome": "aborted", "reason": "Ctrl-C"}
+            summary = bridge.aborted("Ctrl-C")
             status = 130
         except SystemExit as exc:
             bridge.safe_stop(None)
-            summary = {**(bridge.sim.summary() if hasattr(bridge, "sim") else {}), "outcome": "aborted", "reason": "SIGTERM"}
+            summary = bridge.aborted("SIGTERM")
             status = int(exc.code or 143)
         except BridgeInputError:
             raise
         except Exception:
             bridge.safe_stop(None)
             traceback.print_exc()
-            summary = {"outcome": "aborted", "reason": "exception: " + traceback.format_exc().strip().splitlines()[-1]}
+            summary = bridge.aborted("exception: " + traceback.format_exc().strip().splitlines()[-1])
             status = 1
         finally:
             signal.signal(signal.SIGTERM, previous)

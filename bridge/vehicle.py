@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 import random
+import sys
 import time
 from collections import deque
 from dataclasses import dataclass, field
@@ -301,7 +302,7 @@ def main(args) -> int:
             mode_at = (float(t), MODES[name.upper()])
         key = read_signing_key(args.signing_key) if args.signing_key else None
     except (ValueError, KeyError, BridgeInputError) as exc:
-        print(f"stringnet vehicle: bad argument: {exc}", file=__import__("sys").stderr)
+        print(f"stringnet vehicle: bad argument: {exc}", file=sys.stderr)
         return 2
     conn = mavutil.mavlink_connection(args.listen, source_system=args.sysid, source_component=1, dialect="ardupilotmega")
     if key is not None:

@@ -240,7 +240,6 @@ std::vector<std::string> broken_assumptions(const Scenario& s, const Derived& d)
   const StringNetParams& p = s.params;
   const int nd = static_cast<int>(s.defender_positions.rows());
   auto say = [&](const std::string& w) { out.push_back(w); };
-  std::ostringstream m;
   auto num = [](double x) {
     std::ostringstream o;
     o.precision(4);

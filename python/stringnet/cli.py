@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -108,7 +109,7 @@ def _sweep(args: argparse.Namespace) -> int:
         client.close()
     out = Path(args.out or f"sweep-{campaign.name}")
     total = len(campaign.cells) * campaign.runs_per_cell
-    where = f"Dask ({args.dask})" if args.dask else f"{args.workers or __import__('os').cpu_count()} local worker(s)"
+    where = f"Dask ({args.dask})" if args.dask else f"{args.workers or os.cpu_count()} local worker(s)"
     print(f"campaign {campaign.name}: {len(campaign.cells)} cells x {campaign.runs_per_cell} runs = {total} runs on {where}; out: {out}", flush=True)
     try:
         res = run_campaign(campaign, out, workers=args.workers, dask=args.dask, batch=args.batch, threads=args.threads,
@@ -121,7 +122,7 @@ def _sweep(args: argparse.Namespace) -> int:
         return 130
     ran, elapsed = res["ran"], res["elapsed"]
     if ran:
-        workers = 1 if args.dask else (args.workers or __import__("os").cpu_count() or 1)
+        workers = 1 if args.dask else (args.workers or os.cpu_count() or 1)
         print(f"ran {ran} runs in {elapsed:.1f} s: {60 * ran / elapsed:.0f} runs/min; "
               f"core busy {res['busy']:.1f} s ({100 * res['busy'] / (elapsed * workers):.0f} % of {workers} worker(s))")
     else:
