@@ -9,16 +9,19 @@ Mission: the core steps the closed loop at the control rate on the vehicles' mea
 states (the attackers are simulated and react to them); each defender's acceleration
 becomes a velocity setpoint (stringnet.bridge.setpoints) sent every period.
 
-One clock: the reference vehicle's time_boot_ms (the first defender's), extrapolated by
-its measured rate between messages; every other vehicle's time_boot_ms carries a
-measured offset to it. Periods, staleness and deadlines count in that vehicle time, so a
-SITL at --speedup K works unchanged; a vehicle whose time goes backwards has rebooted.
+One clock (stringnet.bridge.clock): the reference vehicle's time_boot_ms (the first
+defender's); every other vehicle's time_boot_ms carries a measured offset to it. Periods,
+staleness and deadlines count in that vehicle time, so a SITL at --speedup K works
+unchanged; a vehicle whose time goes backwards has rebooted.
 
 Failsafes: telemetry older than the timeout or a vehicle leaving GUIDED (a pilot took
 over) ends the mission: that vehicle is never commanded again, every other defender gets
 a zero-velocity setpoint at once, then the final action; the outcome is `aborted`, exit
 status 3. Ctrl-C (130), SIGTERM (143) and any exception (after the traceback) stop the
-same way.
+same way. Staleness must hold for STALE_CONFIRM_WALL of wall time while the bridge reads
+without a pause of its own: when the whole host pauses (a loaded VM), every process wakes
+at once, and until each co-hosted SITL or emulator has sent the telemetry it owes, a
+healthy vehicle looks stale. With real vehicles this delays the failsafe by that much.
 """
 
 from __future__ import annotations
@@ -39,11 +42,14 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink
 import stringnet as sn
 
 from . import frames, setpoints
+from .clock import MissionClock
 from .link import BridgeInputError, Link, TLog, check_url, read_signing_key
 from .vehicle import BRAKE, GUIDED, LAND, LOITER, RTL
 
 FINAL_ACTIONS = {"loiter": LOITER, "brake": BRAKE, "land": LAND, "rtl": RTL}
 MODE_NAMES = {GUIDED: "GUIDED", LOITER: "LOITER", BRAKE: "BRAKE", LAND: "LAND", RTL: "RTL", 0: "STABILIZE"}
+STALE_CONFIRM_WALL = 0.05  # wall seconds a staleness must last before the failsafe fires
+READING_GAP_WALL = 0.02    # a longer wall gap between two checks: the bridge itself was paused
 DEFAULT_ORIGIN = (42.2936, -83.7166)  # where --sim places its vehicles when no --origin is given
 
 
@@ -85,38 +91,14 @@ class Vehicle:
     mode: int = -1
     armed: bool = False
     boot_ms: int | None = None
-    fix_wall: float = 0.0
     position: tuple[float, float, float] | None = None  # lat, lon, alt (AMSL) [deg, deg, m]
     relative_alt: float = 0.0
     velocity_ned: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    offset: float | None = None  # reference vehicle time minus this vehicle's [s]
     lost: bool = False
     params: dict = field(default_factory=dict)
+    max_age: float = 0.0               # the oldest its telemetry was at a mission check [s]
+    stale_since: float | None = None   # wall time its telemetry was first seen too old
     fixes: list = field(default_factory=list)  # (vehicle time) of recent GLOBAL_POSITION_INT
-
-
-class Clock:
-    """Mission time: the reference vehicle's time_boot_ms, extrapolated between its
-    messages by its measured rate (vehicle seconds per wall second)."""
-
-    def __init__(self):
-        self.t_ref: float | None = None
-        self.wall_ref = 0.0
-        self.rate = 1.0
-        self.samples: list[tuple[float, float]] = []
-
-    def reference(self, t: float, wall: float) -> None:
-        if self.t_ref is not None and t < self.t_ref - 1.0:
-            raise Abort(f"the reference vehicle's clock went back from {self.t_ref:.1f} s to {t:.1f} s (a reboot)")
-        self.samples = [s for s in self.samples if wall - s[1] < 5.0] + [(t, wall)]
-        if len(self.samples) >= 2 and self.samples[-1][1] - self.samples[0][1] > 0.2:
-            (t0, w0), (t1, w1) = self.samples[0], self.samples[-1]
-            self.rate = max((t1 - t0) / (w1 - w0), 1e-3)
-        self.t_ref, self.wall_ref = t, wall
-
-    def now(self, wall: float | None = None) -> float:
-        wall = time.monotonic() if wall is None else wall
-        return (self.t_ref or 0.0) + self.rate * (wall - self.wall_ref)
 
 
 class Bridge:
@@ -139,10 +121,11 @@ class Bridge:
             raise BridgeInputError(f"--final-action {cfg.final_action}: must be one of {', '.join(FINAL_ACTIONS)}")
         self.key = read_signing_key(cfg.signing_key) if cfg.signing_key else None
         self.tlog = TLog(cfg.tlog) if cfg.tlog else None
-        self.clock = Clock()
+        self.clock = MissionClock()
         self.vehicles: list[Vehicle] = []
         self.log: list[str] = []
         self.last_gcs_heartbeat = -math.inf
+        self.last_check_wall = -math.inf
         self.sim: sn.Simulator | None = None
         self.records: dict[str, list] = {k: [] for k in ("time", "attacker_positions", "attacker_velocities",
                                                          "attacker_controls", "defender_positions", "defender_velocities",
@@ -175,7 +158,6 @@ class Bridge:
         """Read every link; keep the vehicles' states and the clock up to date."""
         got = []
         self.gcs_heartbeat()
-        wall = time.monotonic()
         for v in self.vehicles:
             while (msg := v.link.recv()) is not None:
                 kind = msg.get_type()
@@ -186,18 +168,12 @@ class Bridge:
                     t = msg.time_boot_ms / 1000.0
                     if v.boot_ms is not None and msg.time_boot_ms < v.boot_ms - 1000:
                         raise Abort(f"{v.kind} {v.index} ({v.link.url}): its clock went backwards (a reboot)", lost=v)
-                    v.boot_ms, v.fix_wall = msg.time_boot_ms, wall
+                    v.boot_ms = msg.time_boot_ms
+                    self.clock.observe((v.kind, v.index), t, time.monotonic(), reference=v is self.reference)
                     v.position = (msg.lat * 1e-7, msg.lon * 1e-7, msg.alt * 1e-3)
                     v.relative_alt = msg.relative_alt * 1e-3
                     v.velocity_ned = np.array([msg.vx, msg.vy, msg.vz]) * 0.01
                     v.fixes = [f for f in v.fixes if t - f < 2.0] + [t]
-                    if v is self.reference:
-                        self.clock.reference(t, wall)
-                        v.offset = 0.0
-                    elif self.clock.t_ref is not None:
-                        # Latency only ever delays a fix: the smallest offset seen is the truest.
-                        offset = self.clock.now(wall) - t
-                        v.offset = offset if v.offset is None else min(v.offset, offset)
                 elif kind == "PARAM_VALUE":
                     name = msg.param_id if isinstance(msg.param_id, str) else msg.param_id.decode()
                     v.params[name.rstrip("\x00")] = msg.param_value
@@ -211,7 +187,7 @@ class Bridge:
             for v, msg in self.pump():
                 if predicate(v, msg):
                     return v, msg
-            if vehicle_seconds is not None and self.clock.t_ref is not None and self.clock.now() - start_v > vehicle_seconds:
+            if vehicle_seconds is not None and self.clock.started and self.clock.now() - start_v > vehicle_seconds:
                 raise Abort(what)
             if wall_seconds is not None and time.monotonic() - start_w > wall_seconds:
                 raise Abort(what, status=2)
@@ -325,10 +301,17 @@ class Bridge:
         return r, vel
 
     def check_failsafes(self) -> None:
-        now = self.clock.now()
+        wall = time.monotonic()
+        reading = wall - self.last_check_wall < READING_GAP_WALL
+        self.last_check_wall = wall
         for v in self.vehicles:
-            age = now - ((v.boot_ms or 0) / 1000.0 + (v.offset or 0.0))
-            if age > self.cfg.telemetry_timeout:
+            age = self.clock.age((v.kind, v.index), wall)
+            v.max_age = max(v.max_age, age)
+            if age <= self.cfg.telemetry_timeout:
+                v.stale_since = None
+            elif v.stale_since is None or not reading:  # (re)start the wait for what a paused host owes
+                v.stale_since = wall
+            elif wall - v.stale_since >= STALE_CONFIRM_WALL:
                 raise Abort(f"{v.kind} {v.index} ({v.link.url}): telemetry {age:.1f} s old", lost=v)
             if v.mode != GUIDED:
                 raise Abort(f"{v.kind} {v.index} ({v.link.url}): left GUIDED for {MODE_NAMES.get(v.mode, v.mode)} "
@@ -382,7 +365,7 @@ class Bridge:
                 phase = sim.phase
                 self.say(f"t = {sim.time:7.1f} s: phase {phase.name}")
             if not running:
-                return sim.summary()
+                return {**sim.summary(), **self.link_health()}
 
     def record(self, sim, r, vel, u) -> None:
         rec = self.records
@@ -422,7 +405,12 @@ class Bridge:
 
     def aborted(self, reason: str) -> dict:
         """The summary of a mission that stopped early: the loop's so far, if it started."""
-        return {**(self.sim.summary() if self.sim is not None else {}), "outcome": "aborted", "reason": reason}
+        return {**(self.sim.summary() if self.sim is not None else {}), **self.link_health(), "outcome": "aborted",
+                "reason": reason}
+
+    def link_health(self) -> dict:
+        """The oldest each vehicle's telemetry was at a mission check, in vehicle seconds."""
+        return {"telemetry_max_age": {f"{v.kind} {v.index}": round(v.max_age, 3) for v in self.vehicles}}
 
     def write_outputs(self, summary: dict) -> None:
         out = self.cfg.out

@@ -22,8 +22,9 @@ COPTER = str(sn.bundled_scenario("copter"))
 PERIOD_MS = 100  # --rate 10 Hz of vehicle time
 
 
-# At speedup 20 one vehicle second is 50 ms of wall time: the default 1 s staleness limit
-# would fire on this 2-core host's scheduling hiccups, so the tests allow 3 s.
+# At speedup 20 one vehicle second is 50 ms of wall time: a lone emulator starved that
+# long on this 2-core host would look stale under the default 1 s limit (the bridge
+# absorbs whole-host pauses itself), so these tests allow 3 s.
 TIMEOUT = ["--telemetry-timeout", "3"]
 
 
@@ -105,6 +106,8 @@ def test_twenty_percent_packet_loss_on_every_link(tmp_path):
     assert code == 0, out + err
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert summary["outcome"] == "herded" and "abort" not in out
+    ages = summary["telemetry_max_age"]
+    assert sorted(ages) == [f"defender {k}" for k in range(4)] and all(0 < a < 10 for a in ages.values())
 
 
 def test_stale_telemetry_aborts_with_a_safe_stop(tmp_path):

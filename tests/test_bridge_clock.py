@@ -1,0 +1,81 @@
+"""The mission clock against vehicles whose true clocks and delivery delays are known."""
+
+import math
+import random
+
+import pytest
+
+from stringnet.bridge.clock import BASE_WINDOW, MissionClock
+
+EPOCH = 11_000.0  # a host's monotonic clock reads hours, not zero: the estimates must not care
+
+
+def fleet_run(speedup=10.0, boots=(0.0, 4.0, -2.5), seconds=6.0, period=0.005, seed=1, delay=None):
+    """Every vehicle sends a fix every `period` wall seconds, stamped with its true time
+    (speedup * (wall - its boot)), which arrives after a random delay. Returns the clock
+    and, per check, (wall, mission time, true reference time)."""
+    rng = random.Random(seed)
+    delay = delay or (lambda: 0.0005 + rng.expovariate(1 / 0.003))  # 0.5 ms floor, 3 ms mean
+    clock = MissionClock()
+    inbox = []
+    wall, checks = EPOCH, []
+    while wall < EPOCH + seconds:
+        for k, boot in enumerate(boots):
+            inbox.append((wall + delay(), k, speedup * (wall - EPOCH - boot)))
+        wall += period
+        inbox.sort()
+        while inbox and inbox[0][0] <= wall:
+            w, k, t = inbox.pop(0)
+            clock.observe(k, t, w, reference=k == 0)
+        checks.append((wall, clock.now(wall), speedup * (wall - EPOCH - boots[0])))
+    return clock, checks
+
+
+def test_the_rate_offsets_and_mission_time_follow_the_true_clocks():
+    speedup, boots = 10.0, (0.0, 4.0, -2.5)
+    clock, checks = fleet_run(speedup, boots)
+    assert clock.rate == pytest.approx(speedup, rel=1e-3)
+    for k, boot in enumerate(boots):
+        # Vehicle k's time plus its offset is the reference's time: offset = speedup * (boot_k - boot_0).
+        assert clock.offset(k) == pytest.approx(speedup * (boot - boots[0]), abs=0.005)
+    # Once measured, mission time trails the reference's true clock by about the smallest
+    # delay (0.5 ms, 0.005 vehicle seconds) and never leads it by more than the rate's error.
+    for wall, mission, true in checks[-200:]:
+        assert -0.002 < true - mission < 0.01
+
+
+def test_a_late_burst_from_the_reference_does_not_drag_the_clock_back():
+    clock, checks = fleet_run()
+    wall = checks[-1][0]
+    before = clock.now(wall)
+    # The reference's process was paused for 0.2 s: its fixes of that time arrive together now.
+    for j in range(40):
+        clock.observe(0, 10.0 * (wall - EPOCH - 0.2 + j * 0.005), wall + 0.001, reference=True)
+    assert clock.now(wall + 0.001) >= before
+    assert clock.now(wall + 0.001) == pytest.approx(10.0 * (wall + 0.001 - EPOCH), abs=0.02)
+
+
+def test_the_age_is_the_time_since_the_last_fix_was_sent():
+    clock, checks = fleet_run(seconds=3.0)
+    wall = checks[-1][0]
+    # Vehicle 2 sends nothing more; the reference goes on.
+    for j in range(1, 101):
+        w = wall + 0.005 * j
+        clock.observe(0, 10.0 * (w - EPOCH), w, reference=True)
+    sent = EPOCH - 2.5 + clock.tracks[2].last_t / 10.0  # the wall time vehicle 2's last fix left it
+    assert clock.age(2, wall + 0.5) == pytest.approx(10.0 * (wall + 0.5 - sent), abs=0.01)
+    assert clock.age(0, wall + 0.5) == pytest.approx(0.0, abs=0.02)
+    assert math.isinf(clock.age("never heard", wall))
+
+
+def test_an_old_least_delayed_fix_is_forgotten_after_the_window():
+    # A vehicle whose delivery gets slower for good (a congested link): the envelope
+    # follows within BASE_WINDOW instead of holding on to the fast early fixes forever.
+    clock = MissionClock()
+    wall = EPOCH
+    while wall < EPOCH + 3 * BASE_WINDOW:
+        slow = 0.05 if wall > EPOCH + BASE_WINDOW else 0.0
+        clock.observe(0, 10.0 * (wall - EPOCH), wall, reference=True)
+        clock.observe(1, 10.0 * (wall - EPOCH - slow), wall)
+        wall += 0.01
+    assert clock.offset(1) == pytest.approx(10.0 * 0.05, abs=0.02)

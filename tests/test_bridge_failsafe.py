@@ -1,0 +1,117 @@
+"""The staleness failsafe on a scripted clock: real silence fires it, a host pause does not."""
+
+from types import SimpleNamespace
+
+import pytest
+
+from stringnet import bundled_scenario
+from stringnet.bridge import runner
+from stringnet.bridge.runner import GUIDED, STALE_CONFIRM_WALL, Abort, Bridge, BridgeConfig, Vehicle
+
+SPEEDUP = 10.0  # vehicle seconds per wall second
+
+
+class Host:
+    """Wall time under the test's control; every vehicle's clock runs SPEEDUP times faster."""
+
+    def __init__(self):
+        self.wall = 11_000.0  # a monotonic clock hours after boot
+
+    def monotonic(self):
+        return self.wall
+
+
+@pytest.fixture
+def rig(monkeypatch):
+    host = Host()
+    monkeypatch.setattr(runner.time, "monotonic", host.monotonic)
+    bridge = Bridge(BridgeConfig(scenario=bundled_scenario("copter"), defenders=[f"udpout:127.0.0.1:{p}" for p in
+                                                                                 (9001, 9002, 9003, 9004)]))
+    bridge.vehicles = [Vehicle(k, SimpleNamespace(url=f"udpout:127.0.0.1:{9001 + k}"), mode=GUIDED)
+                       for k in range(4)]
+    bridge.reference = bridge.vehicles[0]
+
+    def deliver(*indices):
+        """The vehicles named send a fix stamped with their vehicle time now (each booted
+        at its own instant), received at once."""
+        for k in indices:
+            bridge.clock.observe(("defender", k), host.wall * SPEEDUP - 7.0 * k, host.wall, reference=k == 0)
+
+    for _ in range(100):  # a second of fixes: the clock has its rate
+        host.wall += 0.01
+        deliver(0, 1, 2, 3)
+    return host, bridge, deliver
+
+
+def test_a_silent_vehicle_fires_once_the_staleness_has_lasted(rig):
+    host, bridge, deliver = rig
+    step = 0.005  # the bridge's loop checks every few milliseconds of wall time
+    fired_at = None
+    try:
+        start = host.wall
+        while host.wall < start + 1.0:
+            host.wall += step
+            deliver(0, 1, 3)  # vehicle 2 went silent at `start`
+            bridge.check_failsafes()
+    except Abort as exc:
+        fired_at, lost = host.wall, exc.lost
+    assert fired_at is not None and lost is bridge.vehicles[2]
+    limit_wall = bridge.cfg.telemetry_timeout / SPEEDUP
+    # It fires after the limit plus the confirmation, not before, and no later than a check after.
+    assert limit_wall + STALE_CONFIRM_WALL <= fired_at - start <= limit_wall + STALE_CONFIRM_WALL + 2 * step
+    assert bridge.vehicles[2].max_age > bridge.cfg.telemetry_timeout
+
+
+def test_a_host_pause_does_not_fire_while_the_vehicles_catch_up(rig):
+    host, bridge, deliver = rig
+    for _ in range(20):
+        host.wall += 0.005
+        deliver(0, 1, 2, 3)
+        bridge.check_failsafes()
+    # The whole host pauses for 0.3 s (3 s of vehicle time): on waking, the reference
+    # vehicle's burst arrives first and the others' a few milliseconds later.
+    host.wall += 0.3
+    deliver(0)
+    bridge.check_failsafes()
+    for _ in range(3):
+        host.wall += 0.005
+        deliver(0, 1)
+        bridge.check_failsafes()
+    host.wall += 0.005
+    deliver(0, 1, 2, 3)
+    bridge.check_failsafes()
+    assert all(v.stale_since is None for v in bridge.vehicles)
+    assert bridge.vehicles[2].max_age > bridge.cfg.telemetry_timeout  # reported, not acted on
+
+
+def test_a_vehicle_still_silent_after_a_pause_fires(rig):
+    host, bridge, deliver = rig
+    host.wall += 0.3
+    woke = host.wall
+    deliver(0, 1, 3)
+    bridge.check_failsafes()
+    with pytest.raises(Abort) as exc:
+        for _ in range(100):
+            host.wall += 0.005
+            deliver(0, 1, 3)
+            bridge.check_failsafes()
+    assert exc.value.lost is bridge.vehicles[2] and "telemetry" in exc.value.reason
+    assert host.wall - woke >= STALE_CONFIRM_WALL
+
+
+def test_the_link_health_is_reported(rig):
+    host, bridge, deliver = rig
+    host.wall += 0.05
+    deliver(0, 1, 2)
+    bridge.check_failsafes()
+    health = bridge.link_health()["telemetry_max_age"]
+    assert health["defender 0"] == 0.0 and health["defender 3"] == pytest.approx(0.5)
+
+
+def test_a_mode_change_fires_at_once_whatever_the_staleness(rig):
+    host, bridge, deliver = rig
+    host.wall += 0.3  # everyone looks stale after a pause: the mode check must still run
+    bridge.vehicles[3].mode = 5  # LOITER: a pilot took over
+    with pytest.raises(Abort) as exc:
+        bridge.check_failsafes()
+    assert exc.value.lost is bridge.vehicles[3] and "left GUIDED for LOITER" in exc.value.reason
