@@ -44,7 +44,7 @@ import stringnet as sn
 from . import frames, setpoints
 from .clock import MissionClock
 from .link import BridgeInputError, Link, TLog, check_url, read_signing_key
-from .vehicle import BRAKE, GUIDED, LAND, LOITER, RTL
+from .vehicle import BRAKE, GUIDED, LAND, LOITER, RTL, VELOCITY_LAG
 
 FINAL_ACTIONS = {"loiter": LOITER, "brake": BRAKE, "land": LAND, "rtl": RTL}
 MODE_NAMES = {GUIDED: "GUIDED", LOITER: "LOITER", BRAKE: "BRAKE", LAND: "LAND", RTL: "RTL", 0: "STABILIZE"}
@@ -76,6 +76,7 @@ class BridgeConfig:
     out: Path | None = None
     heartbeat_timeout: float = 10.0  # wall seconds for the first HEARTBEAT
     telemetry_timeout: float = 1.0   # vehicle seconds
+    velocity_lag: float | None = None  # vehicle seconds setpoints lead by; None: 0, or the emulator's with --sim
     arm_deadline: float = 90.0       # vehicle seconds
     sim: bool = False
     speedup: float = 1.0
@@ -117,6 +118,9 @@ class Bridge:
             raise BridgeInputError(f"--altitude {cfg.altitude:g}: must be above 0 m")
         if not (cfg.rate > 0 and math.isfinite(cfg.rate)):
             raise BridgeInputError(f"--rate {cfg.rate:g}: must be positive")
+        self.velocity_lag = 0.0 if cfg.velocity_lag is None else cfg.velocity_lag
+        if not (self.velocity_lag >= 0 and math.isfinite(self.velocity_lag)):
+            raise BridgeInputError(f"--velocity-lag {self.velocity_lag:g}: must be a finite number of seconds >= 0")
         if cfg.final_action not in FINAL_ACTIONS:
             raise BridgeInputError(f"--final-action {cfg.final_action}: must be one of {', '.join(FINAL_ACTIONS)}")
         self.key = read_signing_key(cfg.signing_key) if cfg.signing_key else None
@@ -358,7 +362,8 @@ class Bridge:
                 for v in fleet:
                     limits = setpoints.VehicleLimits(speed=v.params.get("WPNAV_SPEED", 1000.0) / 100.0)
                     sp = setpoints.velocity_setpoint(velocities[v.index], controls[v.index], s.params.environment.drag,
-                                                     period, limits, v.relative_alt, cfg.altitude)
+                                                     period, limits, v.relative_alt, cfg.altitude,
+                                                     lag=self.velocity_lag)
                     v.link.send(setpoints.set_position_target(v.link.mav, int(now * 1000), v.sysid, sp))
             self.record(sim, r, vel, u)
             if sim.phase != phase:
@@ -518,5 +523,6 @@ def start_emulators(cfg: BridgeConfig) -> tuple[BridgeConfig, list[subprocess.Po
             cmd += cfg.sim_faults[k].split()
         procs.append(subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
         urls.append(f"udpout:127.0.0.1:{port}")
-    cfg = BridgeConfig(**{**cfg.__dict__, "defenders": urls, "origin": (lat0, lon0), "sim": False})
+    lag = VELOCITY_LAG if cfg.velocity_lag is None else cfg.velocity_lag
+    cfg = BridgeConfig(**{**cfg.__dict__, "defenders": urls, "origin": (lat0, lon0), "sim": False, "velocity_lag": lag})
     return cfg, procs

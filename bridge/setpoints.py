@@ -3,12 +3,18 @@
 The controller gives an acceleration u for the defender model r' = v, v' = u - C_d v.
 Held for one control period T from the measured velocity v, that model reaches
 
-    v(T) = v e^(-C_d T) + u (1 - e^(-C_d T)) / C_d,
+    v(T) = v e^(-C_d T) + u (1 - e^(-C_d T)) / C_d.
 
-which is the horizontal velocity sent to the vehicle (its own GUIDED controller then
-tracks it within its speed and acceleration limits). The horizontal setpoint is clamped
-to the vehicle's speed limit; the vertical one holds the altitude, a proportional term
-on the altitude error clamped to the climb and descent limits.
+A vehicle does not jump to a velocity setpoint: it approaches it, about as a first-order
+lag with its own time constant tau (v' = (v_sp - v) / tau), and over one period covers
+only the fraction 1 - e^(-T/tau) of the way. Sending v(T) itself would give it about
+T / tau of the commanded acceleration, so the setpoint leads by the inverse fraction:
+
+    v_sp = v + (v(T) - v) / (1 - e^(-T/tau)),
+
+with which that lag ends the period at the model's v(T). tau = 0 sends v(T). The horizontal
+setpoint is clamped to the vehicle's speed limit; the vertical one holds the altitude, a
+proportional term on the altitude error clamped to the climb and descent limits.
 """
 
 from __future__ import annotations
@@ -52,13 +58,19 @@ class VehicleLimits:
 
 
 def velocity_setpoint(v_enu: np.ndarray, u_enu: np.ndarray, drag: float, period: float, limits: VehicleLimits,
-                      altitude: float, target_altitude: float, k_altitude: float = 1.0) -> np.ndarray:
-    """The NED velocity [m/s] to command for one period: horizontal from the model, vertical
-    from the altitude error."""
+                      altitude: float, target_altitude: float, k_altitude: float = 1.0, lag: float = 0.0) -> np.ndarray:
+    """The NED velocity [m/s] to command for one period: horizontal from the model, led by
+    the vehicle's velocity time constant `lag` [s], vertical from the altitude error."""
     if not (drag > 0 and period > 0):
         raise ValueError("drag and period must be positive")
+    if not (lag >= 0 and math.isfinite(lag)):
+        raise ValueError(f"lag = {lag!r}: must be a finite number of seconds >= 0")
     decay = math.exp(-drag * period)
-    v = np.asarray(v_enu, dtype=float)[:2] * decay + np.asarray(u_enu, dtype=float)[:2] * (1.0 - decay) / drag
+    u = np.asarray(u_enu, dtype=float)[:2]
+    v0 = np.asarray(v_enu, dtype=float)[:2]
+    v = v0 * decay + u * (1.0 - decay) / drag
+    if lag > 0:
+        v = v0 + (v - v0) / -math.expm1(-period / lag)
     speed = float(np.hypot(*v))
     if speed > limits.speed:
         v = v * (limits.speed / speed)

@@ -44,10 +44,13 @@ class CopterParams:
         "GUID_TIMEOUT": 3.0, "DISARM_DELAY": 10.0, "LAND_SPEED": 50.0, "RTL_ALT": 1500.0})
 
 
+VELOCITY_LAG = 0.4  # s, the emulated copter's velocity time constant
+
+
 class Copter:
     """ArduCopter-like kinematics and mode logic in vehicle time (seconds since boot)."""
 
-    def __init__(self, sysid: int, home: tuple[float, float, float], warmup: float = 43.0, lag: float = 0.4,
+    def __init__(self, sysid: int, home: tuple[float, float, float], warmup: float = 43.0, lag: float = VELOCITY_LAG,
                  params: CopterParams | None = None):
         self.sysid = sysid
         self.home = home

@@ -54,6 +54,30 @@ def test_velocity_setpoint_integrates_the_model_and_clamps():
         setpoints.VehicleLimits(speed=-1.0).validate()
 
 
+def test_the_lead_makes_a_lagging_vehicle_follow_the_commanded_acceleration():
+    # A vehicle whose velocity approaches its setpoint as a first-order lag (tau = 0.4 s),
+    # given setpoints at 10 Hz from its measured velocity, against the model v' = u - C_d v
+    # solved exactly for the same piecewise-constant u.
+    c, T, tau, limits = 0.5, 0.1, 0.4, setpoints.VehicleLimits(speed=50.0)
+
+    def fly(lead):
+        v_vehicle, v_model, worst = np.zeros(2), np.zeros(2), 0.0
+        for k in range(100):
+            u = np.array([1.5, 0.0]) if k < 50 else np.array([-1.0, 1.0])
+            sp = setpoints.velocity_setpoint(v_vehicle, u, c, T, limits, 10.0, 10.0, lag=lead)
+            target = np.array([sp[1], sp[0]])  # NED back to ENU
+            for _ in range(100):  # the lag, integrated finely over the period
+                v_vehicle = v_vehicle + (target - v_vehicle) * (T / 100) / tau
+            v_model = v_model * math.exp(-c * T) + u * (1 - math.exp(-c * T)) / c
+            worst = max(worst, float(np.linalg.norm(v_vehicle - v_model)))
+        return worst
+
+    led, plain = fly(tau), fly(0.0)
+    assert led < 0.01 and plain > 1.0, (led, plain)  # 1.8 m/s behind without the lead
+    with pytest.raises(ValueError, match="lag"):
+        setpoints.velocity_setpoint([0.0, 0.0], [0.0, 0.0], c, T, limits, 10.0, 10.0, lag=-0.1)
+
+
 def test_the_setpoint_message_is_velocity_only_in_local_ned():
     assert setpoints.VELOCITY_TYPE_MASK == 3527
     mav = mavlink.MAVLink(io.BytesIO(), srcSystem=255, srcComponent=190)

@@ -248,6 +248,8 @@ def test_signing_both_ways_and_an_unsigned_third_party_is_ignored(tmp_path):
           "--signing-key", "/nonexistent/key"], "--signing-key /nonexistent/key: cannot read it"),
         (["--defenders", "udpout:127.0.0.1:9,udpout:127.0.0.1:10,udpout:127.0.0.1:11,udpout:127.0.0.1:12",
           "--altitude", "0"], "--altitude 0: must be above 0 m"),
+        (["--defenders", "udpout:127.0.0.1:9,udpout:127.0.0.1:10,udpout:127.0.0.1:11,udpout:127.0.0.1:12",
+          "--velocity-lag", "-0.2"], "--velocity-lag -0.2: must be a finite number of seconds >= 0"),
     ],
 )
 def test_bad_input_exits_2_before_anything_arms(args, message):
@@ -258,17 +260,11 @@ def test_bad_input_exits_2_before_anything_arms(args, message):
 
 
 def test_attackers_can_be_vehicles_too(tmp_path):
-    """--attackers URL,...: three more emulated copters flown by the flocking controller.
-    (The copter scenario's obstacle is left out: with a vehicle's tracking lag the
-    attackers' obstacle potentials of that scenario are too weak; see the notes.)"""
-    import re
-
+    """--attackers URL,...: three more emulated copters flown by the flocking controller,
+    past the scenario's obstacle (the setpoints lead by the emulators' velocity lag)."""
     from stringnet.bridge import frames
 
-    text = re.sub(r"\[\[obstacles\]\]\ncenter = \[320.0, 60.0\]\nsize = \[30.0, 20.0\]\n", "",
-                  sn.bundled_scenario("copter").read_text())
-    scenario = tmp_path / "open.toml"
-    scenario.write_text(text)
+    scenario = COPTER
     procs, urls = [], []
     try:
         for k, (x, y) in enumerate(sn.load_scenario(scenario).attacker_positions):
@@ -280,7 +276,7 @@ def test_attackers_can_be_vehicles_too(tmp_path):
                                            f"udpin:127.0.0.1:{port}", "--sysid", str(11 + k), "--home",
                                            f"{lat:.9f},{lon:.9f},0", "--speedup", "10"], start_new_session=True))
             urls.append(f"udpout:127.0.0.1:{port}")
-        code, out, err = run([sys.executable, "-m", "stringnet", "bridge", str(scenario), *TIMEOUT, "--sim", "--speedup", "10",
+        code, out, err = run([sys.executable, "-m", "stringnet", "bridge", scenario, *TIMEOUT, "--sim", "--speedup", "10",
                               "--attackers", ",".join(urls), "--out", str(tmp_path / "o")], timeout=180)
     finally:
         for p in procs:
@@ -289,7 +285,8 @@ def test_attackers_can_be_vehicles_too(tmp_path):
             p.wait(10)
     assert code == 0, out + err
     assert "attacker 2 (system 13) armed" in out
-    assert json.loads((tmp_path / "o" / "summary.json").read_text())["outcome"] == "herded"
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert summary["outcome"] == "herded" and summary["max_ratios"]["ao"] > 0  # they met the obstacle
 
 
 def test_an_arm_deadline_that_passes_stops_safely_with_status_4(tmp_path):

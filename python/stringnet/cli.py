@@ -156,7 +156,8 @@ def _bridge(args: argparse.Namespace) -> int:
                        signing_key=Path(args.signing_key) if args.signing_key else None, setup_signing=args.setup_signing,
                        final_action=args.final_action, out=Path(args.out) if args.out else None, sim=args.sim,
                        speedup=args.speedup, telemetry_timeout=args.telemetry_timeout, arm_deadline=args.arm_deadline,
-                       sim_faults=args.sim_fault or [], heartbeat_timeout=args.heartbeat_timeout)
+                       sim_faults=args.sim_fault or [], heartbeat_timeout=args.heartbeat_timeout,
+                       velocity_lag=args.velocity_lag)
     return run_bridge(cfg)
 
 
@@ -229,6 +230,9 @@ def _parser() -> argparse.ArgumentParser:
     bridge.add_argument("--speedup", type=float, default=1.0, help="--sim: the emulators' speedup")
     bridge.add_argument("--telemetry-timeout", type=float, default=1.0, help="stale telemetry failsafe [vehicle s]")
     bridge.add_argument("--arm-deadline", type=float, default=90.0, help="arming retries until [vehicle s]")
+    bridge.add_argument("--velocity-lag", type=float, default=None,
+                        help="the vehicles' velocity time constant, which setpoints lead by [vehicle s] "
+                             "(default: 0; with --sim the emulator's 0.4)")
     bridge.add_argument("--heartbeat-timeout", type=float, default=10.0, help="wait this long for each HEARTBEAT [s]")
     bridge.add_argument("--sim-fault", action="append", help=argparse.SUPPRESS)
     bridge.set_defaults(run=_bridge)
