@@ -143,6 +143,19 @@ def test_stepping_by_hand_matches_run():
     assert isinstance(sim.derived, sn.Derived)
 
 
+def test_a_hand_stepped_run_reports_what_run_reports():
+    # The bridge steps the loop itself and reports sim.summary(): it must be run()'s summary.
+    scenario = sn.load_scenario(sn.bundled_scenario("copter"))
+    sim = sn.Simulator(scenario)
+    while sim.step():
+        pass
+    by_hand, whole = sim.summary(), sn.simulate(scenario).summary
+    assert by_hand["outcome"] == whole["outcome"] == "herded"
+    for key in ("t_final", "phase_times", "max_ratios", "attackers_in_safe_area", "reason"):
+        assert by_hand[key] == whole[key], key
+    assert by_hand["phase_times"]["herded"] == pytest.approx(by_hand["t_final"])
+
+
 def test_integrators_agree_on_the_outcome():
     for method in ("exact", "euler"):
         s = _outcome(lambda d: d["simulation"].update(integrator=method))

@@ -809,7 +809,9 @@ void bind_simulation(py::module_& m) {
       .def("summary", [](Simulator& s) {
         RunSummary r = s.summary();
         r.t_final = s.time();
+        const std::optional<double> herded = r.phase_times.herded;  // the simulator's own, not the defense's
         r.phase_times = s.defense().times();
+        r.phase_times.herded = herded;
         r.roles = s.defense().roles();
         return summary_dict(r);
       }, "The run so far, as stringnet run reports it.");
