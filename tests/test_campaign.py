@@ -60,6 +60,7 @@ def test_wilson_interval_by_hand():
     assert lo == pytest.approx(0.4902, abs=1e-4) and hi == pytest.approx(0.9433, abs=1e-4)
     assert wilson_interval(0, 12) == pytest.approx((0.0, 0.2425), abs=1e-4)
     assert wilson_interval(12, 12) == pytest.approx((0.7575, 1.0), abs=1e-4)
+    assert wilson_interval(0, 12)[0] == 0.0 and wilson_interval(12, 12)[1] == 1.0  # exactly, for the tables
 
 
 def test_runs_have_stable_ids_and_seeds(tmp_path):
