@@ -7,7 +7,8 @@ time, a takeoff right after each accepted arm, then every defender at altitude.
 
 Mission: the core steps the closed loop at the control rate on the vehicles' measured
 states (the attackers are simulated and react to them); each defender's acceleration
-becomes a velocity setpoint (stringnet.bridge.setpoints) sent every period.
+becomes a velocity setpoint (stringnet.bridge.setpoints: the model integrated over one
+period, led by the vehicles' velocity lag) sent every period.
 
 One clock (stringnet.bridge.clock): the reference vehicle's time_boot_ms (the first
 defender's); every other vehicle's time_boot_ms carries a measured offset to it. Periods,
