@@ -1,14 +1,19 @@
-"""The mission clock: one reference vehicle's time_boot_ms, with every other vehicle's
-time mapped onto it by a measured offset.
+"""The mission clock: one reference vehicle's time_boot_ms, and how old each vehicle's
+telemetry is in its own vehicle time.
 
 Each vehicle's clock is modelled as t = base + rate * w, w being this host's monotonic
-clock. Delivery only ever delays a fix, so every fix received at wall time w satisfies
-t <= base + rate * w, and the least-delayed fix of a recent window gives the estimate:
-the fix that maximises t_i - rate * w_i (the upper envelope of the fixes). The rate, in vehicle
-seconds per wall second (a SITL's speedup), is the least-squares slope of the reference
-vehicle's fixes over a longer window, shared by all. So a late burst (a paused process
-catching up) never drags the clock back, and a vehicle's telemetry age is rate * (the
-wall time since its last fix was sent, at the earliest it can have been).
+clock, with its own rate (SITL instances at one --speedup run at 9.86-10.0x). The rate
+is the least-squares slope of the vehicle's fixes over RATE_WINDOW. Delivery only ever
+delays a fix, so every fix received at wall time w has t <= base + rate * w: the
+least-delayed fix of the last BASE_WINDOW, the one that maximises t_i - rate * w_i, is
+the anchor the clock is extrapolated from. A late burst (a paused process catching up)
+therefore does not drag mission time back, and mission time never decreases.
+
+A vehicle's telemetry age is its extrapolated clock minus the stamp of its newest fix:
+short of the truth by the delivery delay of the anchor. Fixes that keep arriving but
+later and later (a link that buffers) age like silence, as they must; so does a vehicle
+whose clock falls behind its line for good (a SITL that does not make up a pause of the
+host), until the anchor window has moved past the jump.
 """
 
 from __future__ import annotations
@@ -20,48 +25,69 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-RATE_WINDOW = 10.0  # wall seconds of reference fixes the rate is measured over
-RATE_MIN_SPAN = 0.2  # wall seconds of fixes before the rate is measured at all
-BASE_WINDOW = 3.0  # wall seconds of fixes the least-delayed one is taken from
-REFIT_EVERY = 0.5  # wall seconds between two recomputations of the envelope
+RATE_WINDOW = 10.0  # wall seconds of fixes a rate is measured over
+RATE_MIN_SPAN = 0.2  # wall seconds of fixes before a rate is measured at all
+BASE_WINDOW = 3.0  # wall seconds of fixes the anchor is chosen from
+REFIT_EVERY = 0.5  # wall seconds between two refits of the rate and the anchor
 
 
 @dataclass
 class Track:
-    """One vehicle's recent fixes (wall, vehicle time) and its least-delayed one, the anchor
-    its clock is extrapolated from (kept near the present, so a change of rate moves the
-    estimate by no more than that change times BASE_WINDOW)."""
+    """One vehicle's fixes (wall, vehicle time) of the last RATE_WINDOW, its rate and its anchor."""
 
     fixes: deque = field(default_factory=deque)
-    anchor: tuple[float, float] | None = None  # (wall, t)
-    last_t: float | None = None
-    fitted_wall: float = -float("inf")
-    fitted_rate: float = 0.0
+    rate: float | None = None  # vehicle seconds per wall second, once measured
+    anchor: tuple[float, float] | None = None  # (wall, t) of the least-delayed recent fix
+    newest_t: float | None = None  # the latest stamp received
+    fitted_wall: float = -math.inf
 
-    def refit(self, rate: float, wall: float) -> None:
-        while self.fixes and wall - self.fixes[0][0] > BASE_WINDOW:
-            self.fixes.popleft()
-        self.anchor = max(self.fixes, key=lambda f: f[1] - rate * (f[0] - wall))
-        self.fitted_wall, self.fitted_rate = wall, rate
+    def add(self, t: float, wall: float, fallback_rate: float) -> None:
+        fixes = self.fixes
+        fixes.append((wall, t))
+        while wall - fixes[0][0] > RATE_WINDOW:
+            fixes.popleft()
+        self.newest_t = t
+        span = wall - fixes[0][0]
+        # Refit every fix while the window fills (the rate settles), then every REFIT_EVERY.
+        if self.anchor is None or span < 2.0 or wall - self.fitted_wall > REFIT_EVERY:
+            self._refit(wall, span, fallback_rate)
+        else:
+            aw, at = self.anchor
+            if t - at > self.rate_or(fallback_rate) * (wall - aw):  # delayed less than the anchor
+                self.anchor = (wall, t)
 
-    def offer(self, w: float, t: float, rate: float) -> None:
-        """A new fix becomes the anchor when it was delayed less than the anchor."""
+    def _refit(self, wall: float, span: float, fallback_rate: float) -> None:
+        if span >= RATE_MIN_SPAN:
+            w, v = np.array(self.fixes).T
+            w, v = w - w.mean(), v - v.mean()
+            slope = float(w @ v / (w @ w))
+            if slope > 0 and math.isfinite(slope):
+                self.rate = slope
+        rate = self.rate_or(fallback_rate)
+        recent = [f for f in self.fixes if wall - f[0] <= BASE_WINDOW]
+        self.anchor = max(recent, key=lambda f: f[1] - rate * (f[0] - wall))
+        self.fitted_wall = wall
+
+    def rate_or(self, fallback: float) -> float:
+        return self.rate if self.rate is not None else fallback
+
+    def estimate(self, wall: float, fallback_rate: float) -> float:
+        """This vehicle's clock at `wall`."""
         aw, at = self.anchor
-        if t - at > rate * (w - aw):
-            self.anchor = (w, t)
-
-    def estimate(self, rate: float, wall: float) -> float:
-        aw, at = self.anchor
-        return at + rate * (wall - aw)
+        return at + self.rate_or(fallback_rate) * (wall - aw)
 
 
 class MissionClock:
     def __init__(self):
-        self.rate = 1.0
         self.tracks: dict[object, Track] = {}
         self.reference: object = None
-        self.reference_fixes: deque = deque()  # (wall, t) over RATE_WINDOW
-        self.rate_fitted_wall = -float("inf")
+        self._last = (-math.inf, -math.inf)  # (wall, mission time) last reported
+
+    @property
+    def rate(self) -> float:
+        """The reference vehicle's rate (1 until measured): vehicle seconds per wall second."""
+        track = self.tracks.get(self.reference)
+        return track.rate if track is not None and track.rate is not None else 1.0
 
     @property
     def started(self) -> bool:
@@ -69,47 +95,34 @@ class MissionClock:
 
     def observe(self, key, t: float, wall: float, reference: bool = False) -> None:
         """A fix stamped `t` (that vehicle's seconds since boot) received at `wall`."""
-        track = self.tracks.setdefault(key, Track())
         if reference:
             self.reference = key
-            self._fit_rate(t, wall)
-        track.fixes.append((wall, t))
-        track.last_t = t
-        if wall - track.fitted_wall > REFIT_EVERY or track.anchor is None:
-            track.refit(self.rate, wall)
-        else:
-            track.offer(wall, t, self.rate)
-
-    def _fit_rate(self, t: float, wall: float) -> None:
-        # A least-squares line through the reference's fixes: the delivery delays' mean
-        # shifts it but leaves its slope alone, and their scatter averages out.
-        fixes = self.reference_fixes
-        fixes.append((wall, t))
-        while wall - fixes[0][0] > RATE_WINDOW:
-            fixes.popleft()
-        span = wall - fixes[0][0]
-        if span < RATE_MIN_SPAN or (span > 2.0 and wall - self.rate_fitted_wall < REFIT_EVERY):
-            return
-        w, v = np.array(fixes).T
-        w, v = w - w.mean(), v - v.mean()
-        slope = float(w @ v / (w @ w))
-        if slope > 0 and math.isfinite(slope):
-            self.rate, self.rate_fitted_wall = slope, wall
+        track = self.tracks.setdefault(key, Track())
+        if track.newest_t is not None and t < track.newest_t:
+            return  # overtaken on the way by a newer fix: it says nothing new
+        track.add(t, wall, self.rate)
 
     def now(self, wall: float | None = None) -> float:
         """Mission time [s]: the reference vehicle's clock now (a scaled wall clock before its first fix)."""
         wall = time.monotonic() if wall is None else wall
-        return self.tracks[self.reference].estimate(self.rate, wall) if self.started else self.rate * wall
+        if not self.started:
+            return self.rate * wall
+        value = self.tracks[self.reference].estimate(wall, self.rate)
+        last_wall, last_value = self._last
+        if wall >= last_wall:  # an anchor leaving its window must not step the clock back
+            value = max(value, last_value)
+            self._last = (wall, value)
+        return value
 
-    def offset(self, key, wall: float | None = None) -> float:
-        """Mission time minus vehicle `key`'s time [s]."""
-        wall = time.monotonic() if wall is None else wall
-        return self.now(wall) - self.tracks[key].estimate(self.rate, wall)
+    def offset(self, key) -> float:
+        """Mission time minus vehicle `key`'s time [s], at its anchor fix."""
+        aw, at = self.tracks[key].anchor
+        return self.tracks[self.reference].estimate(aw, self.rate) - at
 
     def age(self, key, wall: float | None = None) -> float:
-        """How old vehicle `key`'s last fix is now, in vehicle seconds (infinite before its first)."""
+        """How old vehicle `key`'s newest fix is now, in its vehicle seconds (infinite before its first)."""
         track = self.tracks.get(key)
         if track is None or track.anchor is None:
-            return float("inf")
+            return math.inf
         wall = time.monotonic() if wall is None else wall
-        return track.estimate(self.rate, wall) - track.last_t
+        return max(0.0, track.estimate(wall, self.rate) - track.newest_t)

@@ -10,19 +10,21 @@ states (the attackers are simulated and react to them); each defender's accelera
 becomes a velocity setpoint (stringnet.bridge.setpoints: the model integrated over one
 period, led by the vehicles' velocity lag) sent every period.
 
-One clock (stringnet.bridge.clock): the reference vehicle's time_boot_ms (the first
-defender's); every other vehicle's time_boot_ms carries a measured offset to it. Periods,
-staleness and deadlines count in that vehicle time, so a SITL at --speedup K works
-unchanged; a vehicle whose time goes backwards has rebooted.
+One clock (stringnet.bridge.clock): mission time is the reference vehicle's time_boot_ms
+(the first defender's), and each vehicle's telemetry age is measured in its own vehicle
+time. Periods, staleness and deadlines count in vehicle time, so a SITL at --speedup K
+works unchanged; a vehicle whose time goes back by more than 1 s has rebooted, and a fix
+older than the newest one received (reordered on the way) is dropped.
 
 Failsafes: telemetry older than the timeout or a vehicle leaving GUIDED (a pilot took
 over) ends the mission: that vehicle is never commanded again, every other defender gets
 a zero-velocity setpoint at once, then the final action; the outcome is `aborted`, exit
 status 3. Ctrl-C (130), SIGTERM (143) and any exception (after the traceback) stop the
-same way. Staleness must hold for STALE_CONFIRM_WALL of wall time while the bridge reads
-without a pause of its own: when the whole host pauses (a loaded VM), every process wakes
-at once, and until each co-hosted SITL or emulator has sent the telemetry it owes, a
-healthy vehicle looks stale. With real vehicles this delays the failsafe by that much.
+same way. Staleness must last STALE_CONFIRM_WALL of wall time in which the bridge was
+reading (a pause of its own, PAUSE_WALL or longer, starts the count again), or
+STALE_HARD_WALL whatever happens: when the whole host pauses (a loaded VM), every process
+wakes at once, and until each co-hosted SITL or emulator has sent what it owes, a healthy
+vehicle looks stale. With real vehicles this delays the failsafe by 50 ms and a check.
 """
 
 from __future__ import annotations
@@ -49,8 +51,9 @@ from .vehicle import BRAKE, GUIDED, LAND, LOITER, RTL, VELOCITY_LAG
 
 FINAL_ACTIONS = {"loiter": LOITER, "brake": BRAKE, "land": LAND, "rtl": RTL}
 MODE_NAMES = {GUIDED: "GUIDED", LOITER: "LOITER", BRAKE: "BRAKE", LAND: "LAND", RTL: "RTL", 0: "STABILIZE"}
-STALE_CONFIRM_WALL = 0.05  # wall seconds a staleness must last before the failsafe fires
-READING_GAP_WALL = 0.02    # a longer wall gap between two checks: the bridge itself was paused
+STALE_CONFIRM_WALL = 0.05  # wall seconds of reading a staleness must last before the failsafe fires
+PAUSE_WALL = 0.05          # a wall gap between two checks this long: the bridge itself was paused
+STALE_HARD_WALL = 1.0      # wall seconds after which a staleness fires whatever the pauses
 DEFAULT_ORIGIN = (42.2936, -83.7166)  # where --sim places its vehicles when no --origin is given
 
 
@@ -100,6 +103,7 @@ class Vehicle:
     params: dict = field(default_factory=dict)
     max_age: float = 0.0               # the oldest its telemetry was at a mission check [s]
     stale_since: float | None = None   # wall time its telemetry was first seen too old
+    stale_reading: float = 0.0         # wall seconds of reading since then (pauses excluded)
     fixes: list = field(default_factory=list)  # (vehicle time) of recent GLOBAL_POSITION_INT
 
 
@@ -173,6 +177,8 @@ class Bridge:
                     t = msg.time_boot_ms / 1000.0
                     if v.boot_ms is not None and msg.time_boot_ms < v.boot_ms - 1000:
                         raise Abort(f"{v.kind} {v.index} ({v.link.url}): its clock went backwards (a reboot)", lost=v)
+                    if v.boot_ms is not None and msg.time_boot_ms < v.boot_ms:
+                        continue  # overtaken on the way by a newer fix: its state is older
                     v.boot_ms = msg.time_boot_ms
                     self.clock.observe((v.kind, v.index), t, time.monotonic(), reference=v is self.reference)
                     v.position = (msg.lat * 1e-7, msg.lon * 1e-7, msg.alt * 1e-3)
@@ -188,10 +194,13 @@ class Bridge:
     def wait_for(self, predicate, vehicle_seconds: float | None = None, wall_seconds: float | None = None, what=""):
         """Pump until predicate() is true; raise Abort when the deadline passes."""
         start_v, start_w = self.clock.now(), time.monotonic()
+        counting = self.clock.started  # vehicle time counts from the reference's first fix
         while True:
             for v, msg in self.pump():
                 if predicate(v, msg):
                     return v, msg
+            if not counting and self.clock.started:
+                start_v, counting = self.clock.now(), True
             if vehicle_seconds is not None and self.clock.started and self.clock.now() - start_v > vehicle_seconds:
                 raise Abort(what)
             if wall_seconds is not None and time.monotonic() - start_w > wall_seconds:
@@ -307,17 +316,21 @@ class Bridge:
 
     def check_failsafes(self) -> None:
         wall = time.monotonic()
-        reading = wall - self.last_check_wall < READING_GAP_WALL
+        gap = wall - self.last_check_wall
         self.last_check_wall = wall
         for v in self.vehicles:
             age = self.clock.age((v.kind, v.index), wall)
             v.max_age = max(v.max_age, age)
             if age <= self.cfg.telemetry_timeout:
-                v.stale_since = None
-            elif v.stale_since is None or not reading:  # (re)start the wait for what a paused host owes
-                v.stale_since = wall
-            elif wall - v.stale_since >= STALE_CONFIRM_WALL:
-                raise Abort(f"{v.kind} {v.index} ({v.link.url}): telemetry {age:.1f} s old", lost=v)
+                v.stale_since, v.stale_reading = None, 0.0
+            elif v.stale_since is None:  # first seen: it counts from here
+                v.stale_since, v.stale_reading = wall, 0.0
+            else:
+                # Time the bridge spent reading counts; a pause of its own starts the count
+                # again (co-hosted vehicles may still owe what they sent during it).
+                v.stale_reading = v.stale_reading + gap if gap < PAUSE_WALL else 0.0
+                if v.stale_reading >= STALE_CONFIRM_WALL or wall - v.stale_since >= STALE_HARD_WALL:
+                    raise Abort(f"{v.kind} {v.index} ({v.link.url}): telemetry {age:.1f} s old", lost=v)
             if v.mode != GUIDED:
                 raise Abort(f"{v.kind} {v.index} ({v.link.url}): left GUIDED for {MODE_NAMES.get(v.mode, v.mode)} "
                             f"(a pilot took over)", lost=v)
@@ -361,7 +374,8 @@ class Bridge:
                 commands.append((self.attackers, self.measured(origin, self.attackers)[1], sim.attacker_controls))
             for fleet, velocities, controls in commands:
                 for v in fleet:
-                    limits = setpoints.VehicleLimits(speed=v.params.get("WPNAV_SPEED", 1000.0) / 100.0)
+                    limits = setpoints.VehicleLimits(speed=v.params.get("WPNAV_SPEED", 1000.0) / 100.0,
+                                                     accel=v.params.get("WPNAV_ACCEL", 250.0) / 100.0)
                     sp = setpoints.velocity_setpoint(velocities[v.index], controls[v.index], s.params.environment.drag,
                                                      period, limits, v.relative_alt, cfg.altitude,
                                                      lag=self.velocity_lag)
@@ -416,7 +430,8 @@ class Bridge:
 
     def link_health(self) -> dict:
         """The oldest each vehicle's telemetry was at a mission check, in vehicle seconds."""
-        return {"telemetry_max_age": {f"{v.kind} {v.index}": round(v.max_age, 3) for v in self.vehicles}}
+        return {"telemetry_max_age": {f"{v.kind} {v.index}": round(v.max_age, 3) if math.isfinite(v.max_age) else None
+                                      for v in self.vehicles}}
 
     def write_outputs(self, summary: dict) -> None:
         out = self.cfg.out

@@ -12,7 +12,8 @@ T / tau of the commanded acceleration, so the setpoint leads by the inverse frac
 
     v_sp = v + (v(T) - v) / (1 - e^(-T/tau)),
 
-with which that lag ends the period at the model's v(T). tau = 0 sends v(T). The horizontal
+with which that lag ends the period at the model's v(T) (the change is capped at what
+the vehicle's acceleration limit can use, WPNAV_ACCEL * (T + tau)). tau = 0 sends v(T). The horizontal
 setpoint is clamped to the vehicle's speed limit; the vertical one holds the altitude, a
 proportional term on the altitude error clamped to the climb and descent limits.
 """
@@ -70,7 +71,12 @@ def velocity_setpoint(v_enu: np.ndarray, u_enu: np.ndarray, drag: float, period:
     v0 = np.asarray(v_enu, dtype=float)[:2]
     v = v0 * decay + u * (1.0 - decay) / drag
     if lag > 0:
-        v = v0 + (v - v0) / -math.expm1(-period / lag)
+        lead = (v - v0) / -math.expm1(-period / lag)  # about tau / T times the model's change
+        # No more than the vehicle's own acceleration limit can use: a setpoint that is lost
+        # on the way leaves the vehicle heading for this one a period longer.
+        cap = limits.accel * (period + lag)
+        size = float(np.hypot(*lead))
+        v = v0 + (lead if size <= cap else lead * (cap / size))
     speed = float(np.hypot(*v))
     if speed > limits.speed:
         v = v * (limits.speed / speed)

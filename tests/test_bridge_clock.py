@@ -62,7 +62,7 @@ def test_the_age_is_the_time_since_the_last_fix_was_sent():
     for j in range(1, 101):
         w = wall + 0.005 * j
         clock.observe(0, 10.0 * (w - EPOCH), w, reference=True)
-    sent = EPOCH - 2.5 + clock.tracks[2].last_t / 10.0  # the wall time vehicle 2's last fix left it
+    sent = EPOCH - 2.5 + clock.tracks[2].newest_t / 10.0  # the wall time vehicle 2's last fix left it
     assert clock.age(2, wall + 0.5) == pytest.approx(10.0 * (wall + 0.5 - sent), abs=0.01)
     assert clock.age(0, wall + 0.5) == pytest.approx(0.0, abs=0.02)
     assert math.isinf(clock.age("never heard", wall))
@@ -79,3 +79,39 @@ def test_an_old_least_delayed_fix_is_forgotten_after_the_window():
         clock.observe(1, 10.0 * (wall - EPOCH - slow), wall)
         wall += 0.01
     assert clock.offset(1) == pytest.approx(10.0 * 0.05, abs=0.02)
+
+
+def test_each_vehicle_has_its_own_rate():
+    # SITL instances at one --speedup run at 9.86-10.0x: a vehicle 3 % slower than the
+    # reference, its fixes on time, must not age.
+    clock = MissionClock()
+    wall, worst = EPOCH, 0.0
+    while wall < EPOCH + 12.0:
+        clock.observe(0, 10.0 * (wall - EPOCH), wall, reference=True)
+        clock.observe(1, 9.7 * (wall - EPOCH), wall)
+        worst = max(worst, clock.age(1, wall + 0.004))  # checked just before the next fix
+        wall += 0.005
+    assert clock.tracks[1].rate == pytest.approx(9.7, rel=1e-4)
+    assert worst < 0.05
+
+
+def test_mission_time_never_steps_back():
+    # The reference's delivery gets 50 ms slower for good: when its least-delayed fix
+    # leaves the window the estimate drops by 0.5 s; mission time holds instead.
+    clock = MissionClock()
+    wall, previous = EPOCH, -math.inf
+    while wall < EPOCH + 3 * BASE_WINDOW:
+        slow = 0.05 if wall > EPOCH + BASE_WINDOW else 0.0
+        clock.observe(0, 10.0 * (wall - EPOCH - slow), wall, reference=True)
+        now = clock.now(wall)
+        assert now >= previous
+        previous = now
+        wall += 0.01
+
+
+def test_a_reordered_fix_does_not_make_a_vehicle_younger_or_older():
+    clock, checks = fleet_run(seconds=2.0)
+    wall = checks[-1][0]
+    before = clock.age(1, wall)
+    clock.observe(1, clock.tracks[1].newest_t - 0.3, wall)  # an old fix, overtaken on the way
+    assert clock.age(1, wall) == pytest.approx(before, abs=1e-9)

@@ -6,7 +6,8 @@ import pytest
 
 from stringnet import bundled_scenario
 from stringnet.bridge import runner
-from stringnet.bridge.runner import GUIDED, STALE_CONFIRM_WALL, Abort, Bridge, BridgeConfig, Vehicle
+from stringnet.bridge.runner import (GUIDED, PAUSE_WALL, STALE_CONFIRM_WALL, STALE_HARD_WALL, Abort, Bridge,
+                                     BridgeConfig, Vehicle)
 
 SPEEDUP = 10.0  # vehicle seconds per wall second
 
@@ -115,3 +116,49 @@ def test_a_mode_change_fires_at_once_whatever_the_staleness(rig):
     with pytest.raises(Abort) as exc:
         bridge.check_failsafes()
     assert exc.value.lost is bridge.vehicles[3] and "left GUIDED for LOITER" in exc.value.reason
+
+
+def silent_until_abort(host, bridge, deliver, step, limit=5.0):
+    """Vehicle 2 falls silent now; the others go on. The wall time the failsafe took."""
+    start = host.wall
+    with pytest.raises(Abort) as exc:
+        while host.wall < start + limit:
+            host.wall += step
+            deliver(0, 1, 3)
+            bridge.check_failsafes()
+    assert exc.value.lost is bridge.vehicles[2]
+    return host.wall - start
+
+
+def test_checks_far_apart_still_fire_soon(rig):
+    # A loaded host: checks every 30 ms (under PAUSE_WALL), each one counts.
+    host, bridge, deliver = rig
+    took = silent_until_abort(host, bridge, deliver, 0.03)
+    limit_wall = bridge.cfg.telemetry_timeout / SPEEDUP
+    assert took <= limit_wall + 0.03 + STALE_CONFIRM_WALL + 0.03
+
+
+def test_checks_that_all_look_like_pauses_fire_by_the_hard_limit(rig):
+    host, bridge, deliver = rig
+    step = PAUSE_WALL + 0.01
+    took = silent_until_abort(host, bridge, deliver, step)
+    limit_wall = bridge.cfg.telemetry_timeout / SPEEDUP
+    assert STALE_HARD_WALL <= took - limit_wall <= STALE_HARD_WALL + 2 * step
+
+
+def test_a_pause_while_already_stale_starts_the_count_again(rig):
+    host, bridge, deliver = rig
+    limit_wall = bridge.cfg.telemetry_timeout / SPEEDUP
+    start = host.wall
+    while host.wall < start + limit_wall + 0.03:  # vehicle 2 silent: stale for 30 ms of reading
+        host.wall += 0.005
+        deliver(0, 1, 3)
+        bridge.check_failsafes()
+    assert bridge.vehicles[2].stale_since is not None
+    host.wall += 0.3  # the host pauses; on waking vehicle 2's burst is not in yet
+    deliver(0, 1, 3)
+    bridge.check_failsafes()  # would have fired had the pause counted
+    host.wall += 0.005
+    deliver(0, 1, 2, 3)  # it arrives
+    bridge.check_failsafes()
+    assert bridge.vehicles[2].stale_since is None

@@ -76,6 +76,11 @@ def test_the_lead_makes_a_lagging_vehicle_follow_the_commanded_acceleration():
     assert led < 0.01 and plain > 1.0, (led, plain)  # 1.8 m/s behind without the lead
     with pytest.raises(ValueError, match="lag"):
         setpoints.velocity_setpoint([0.0, 0.0], [0.0, 0.0], c, T, limits, 10.0, 10.0, lag=-0.1)
+    # An acceleration beyond the vehicle's limit: the lead stops at what the limit can use.
+    sp = setpoints.velocity_setpoint([1.0, 0.0], [30.0, 40.0], c, T, limits, 10.0, 10.0, lag=tau)
+    change = np.array([sp[1] - 1.0, sp[0]])
+    assert np.linalg.norm(change) == pytest.approx(limits.accel * (T + tau))
+    assert change[1] / change[0] == pytest.approx((40.0 - 0.0) / (30.0 - c * 1.0), rel=0.05)  # its direction kept
 
 
 def test_the_setpoint_message_is_velocity_only_in_local_ned():
