@@ -40,6 +40,14 @@ noise = [0.0, 4.0]
 """
 
 
+def small_path_for_spec(duration=20.0) -> Path:
+    import tempfile
+
+    path = Path(tempfile.mkdtemp()) / "small.toml"
+    path.write_text(SMALL.format(runs=1, duration=duration))
+    return path
+
+
 def small(tmp_path, runs=2, duration=150.0, name="small.toml"):
     path = tmp_path / name
     path.write_text(SMALL.format(runs=runs, duration=duration))
@@ -119,17 +127,30 @@ def test_a_killed_campaign_resumes_without_rerunning_finished_runs(tmp_path):
     assert table(out) == table(fresh)
 
 
-def test_a_run_that_fails_is_recorded_and_the_campaign_goes_on(tmp_path):
-    # Squeezing the swarm below a fifth of its size starts attackers within R_hat of each other.
+def test_a_swarm_squeezed_into_collision_is_a_collision_at_the_start(tmp_path):
+    # Squeezing the swarm below a fifth of its size starts attackers within R_hat of each other:
+    # not a broken run but an outcome, a collision at t = 0.
     text = SMALL.format(runs=3, duration=100.0).replace("swarm_scale = [0.9, 1.1]", "swarm_scale = [0.02, 0.6]")
     path = tmp_path / "wide.toml"
     path.write_text(text)
-    res = run_campaign(load_campaign(path), tmp_path / "wide", workers=2, progress=False)
-    rows = res["table"]
+    rows = run_campaign(load_campaign(path), tmp_path / "wide", workers=2, progress=False)["table"]
     assert len(rows) == 12
-    errors = [r for r in rows if r["outcome"] == "error"]
-    assert errors and all("starts within the safety distance" in r["error"] for r in errors)
-    assert any(r["outcome"] != "error" for r in rows)
+    at_start = [r for r in rows if r["outcome"] == "collision" and r["t_final"] == 0.0]
+    assert at_start and all(r["reason"].startswith("attackers") and r["reason"].endswith("at the start") for r in at_start)
+    assert not [r for r in rows if r["outcome"] == "error"]
+    assert any(r["t_final"] > 0.0 for r in rows)
+
+
+def test_a_run_that_raises_is_recorded_and_the_others_run():
+    from stringnet.campaign import execute_runs
+
+    spec = load_campaign(small_path_for_spec()).spec()
+    runs = [{"run_id": "c000-r000", "seed": 11, "cell": 0, "n_defenders": 3, "noise": 0.0},
+            {"run_id": "c000-r001", "seed": -1, "cell": 0, "n_defenders": 3, "noise": 0.0},  # no such seed
+            {"run_id": "c000-r002", "seed": 12, "cell": 0, "n_defenders": 3, "noise": 0.0}]
+    rows = execute_runs(spec, runs)
+    assert [r["outcome"] == "error" for r in rows] == [False, True, False]
+    assert "ValueError" in rows[1]["error"] and rows[1]["run_id"] == "c000-r001"
 
 
 @pytest.fixture(scope="module")

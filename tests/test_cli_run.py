@@ -13,12 +13,20 @@ def test_run_writes_the_summary_arrays_and_figures(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "outcome: herded" in out and "phase timeline" in out
     summary = json.loads((tmp_path / "summary.json").read_text())
-    for key in ("outcome", "t_final", "phase_times", "max_ratios", "attackers_in_safe_area", "steps", "wall_seconds",
-                "warnings", "derived"):
+    for key in ("outcome", "t_final", "phase_times", "max_ratios", "attackers_in_safe_area", "defenders_in_safe_area",
+                "contacts", "saturation", "steps", "wall_seconds", "warnings", "derived"):
         assert key in summary
     assert set(summary["phase_times"]) == {"detected", "gathered", "net_closed", "herded"}
-    assert set(summary["max_ratios"]) == {"dd", "ad", "aa", "ao", "do"}
+    assert set(summary["max_ratios"]) == {"dd", "ad", "aa", "ao", "do", "as"}
+    assert all(v < 1 for v in summary["max_ratios"].values())
+    assert summary["attackers_in_safe_area"] == 4 and summary["defenders_in_safe_area"] == 5
+    # N_d^min = ceil(pi / acos((rho_ac + b_d) / (rho_sn_max - b_d))) with rho_ac = 42 m (the lattice
+    # 36 sqrt(4) / 2 = 36 m beats the 29.7 m spread, plus R_hat 6), b_d = 15 m and rho_sn_max = rho_s - rho_d
+    # = 94.5 m: acos(57 / 79.5) = 0.772 rad, pi / 0.772 = 4.07, so 5.
+    assert summary["derived"]["rho_ac"] == 42.0 and summary["derived"]["rho_sn_max"] == 94.5
     assert summary["derived"]["n_d_min"] == 5
+    assert set(summary["saturation"]) == {"idle", "gathering", "formation", "herding"}
+    assert "saturated: formation" in out  # the formation runs at u_md: said, not hidden
     data = np.load(tmp_path / "trajectory.npz")
     assert set(sn.SimulationResult.ARRAYS) <= set(data.files)
     assert data["attacker_positions"].shape[1:] == (4, 2)

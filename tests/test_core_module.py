@@ -23,5 +23,5 @@ def test_every_binding_is_covered_by_a_test():
     missing = sorted(name for name in public if not re.search(rf"\b{re.escape(name)}\b", text))
     assert not missing, f"bindings without a test: {missing}"
     python_api = {"seeded_variant", "ScenarioError", "bundled_scenario", "load_scenario", "scenario_from_dict",
-                  "SimulationResult", "simulate"}
+                  "SimulationResult", "simulate", "saturation_notes", "RATIO_NAMES", "PHASE_NAMES"}
     assert set(stringnet.__all__) == (public - {"_buffer_address"}) | python_api

@@ -60,9 +60,9 @@ def test_bad_values_raise_value_error_naming_field_and_rule(make, message):
 
 def test_nested_fields_are_live_and_validated_on_use():
     p = sn.StringNetParams()
-    p.attackers.neighbor.R_tilde = 3.0  # breaks R_tilde > R_hat = 6
-    assert p.attackers.neighbor.R_tilde == 3.0
-    with pytest.raises(sn.ParameterError, match=r"StringNetParams\.attackers\.neighbor\.R_tilde = 3"):
+    p.attackers.neighbor.potential.R_tilde = 3.0  # breaks R_tilde > R_hat = 6
+    assert p.attackers.neighbor.potential.R_tilde == 3.0
+    with pytest.raises(sn.ParameterError, match=r"StringNetParams\.attackers\.neighbor\.potential\.R_tilde = 3"):
         p.validate()
 
 

@@ -74,15 +74,9 @@ def _drop(section, key=None):
         (lambda d: d["protected_area"].update(radius=0.0), r"protected_area\.radius = 0: must be positive"),
         (lambda d: d["obstacles"][1].update(size=[-3.0, 4.0]), r"obstacles\[1\]\.size\[0\]: must be positive"),
         (lambda d: d["simulation"].update(integrator="leapfrog"), r"simulation\.integrator: must be one of rk4, euler, exact"),
-        (lambda d: d["attackers"]["positions"].__setitem__(0, [1150.0, 520.0]),
-         r"attackers\.positions\[0\]: must start outside obstacles\[0\]'s safety contour"),
-        (lambda d: d["attackers"]["positions"].__setitem__(1, [1503.0, 422.0]),
-         r"attackers\.positions\[0\]: starts within the safety distance R_hat = 6 m of attackers\.positions\[1\]"),
-        (lambda d: d["defenders"]["positions"].__setitem__(1, [61.0, -38.0]),
-         r"defenders\.positions\[0\]: starts within the safety distance"),
         (lambda d: d["obstacles"].append({"center": [0.0, 60.0], "size": [40.0, 40.0]}),
          r"obstacles\[3\]: must not overlap the protected area"),
-        (lambda d: d["obstacles"].append({"center": [-500.0, 1250.0], "size": [40.0, 40.0]}),
+        (lambda d: d["obstacles"].append({"center": [-500.0, 1110.0], "size": [40.0, 40.0]}),
          r"obstacles\[3\]: must not overlap the safe area"),
         (lambda d: d["attackers"].update(velocities=[[0.0, 0.0]]), r"attackers\.velocities: must have one row per position"),
         (lambda d: d["defenders"].update(positions=[[0.0, 100.0]]), r"defenders\.positions: must list at least two defenders"),
@@ -118,8 +112,29 @@ def test_assumptions_broken_are_warnings_not_errors():
     assert any("fewer defenders (3) than N_d^min = 5" in w for w in warnings)
     slow = modified(lambda d: (d["defenders"].update(max_accel=6.0), d.update(herding={"max_accel_herd": 4.0})))
     assert any("defenders are not faster than the attackers" in w for w in sn.broken_assumptions(slow, sn.derive(slow)))
+    # rho_sn + b_d + rho_d = 77 + 15 + 0.5 = 92.5 m: a 92 m safe area cannot hold the net.
+    tight = modified(lambda d: d["safe_area"].update(radius=92.0))
+    assert any(w.startswith("the safe area (radius 92 m) cannot hold the net with b_d to spare (rho_sn + b_d + rho_d = 92.5 m)")
+               for w in sn.broken_assumptions(tight, sn.derive(tight)))
     paper = sn.load_scenario(sn.bundled_scenario())
-    assert sn.broken_assumptions(paper, sn.derive(paper)) == []
+    # The one assumption the paper scenario breaks on purpose: the practical tracking bound.
+    assert sn.broken_assumptions(paper, sn.derive(paper)) == ["the tracking bound b_d = 15 m is below Theorem 1's 106.4 m"]
+
+
+@pytest.mark.parametrize(
+    "mod, reason",
+    [
+        (lambda d: d["attackers"]["positions"].__setitem__(0, [1150.0, 520.0]), "attacker 0 inside the safety contour of obstacle 0"),
+        (lambda d: d["attackers"]["positions"].__setitem__(1, [1503.0, 422.0]), "attackers 0 and 1"),
+        (lambda d: d["defenders"]["positions"].__setitem__(1, [60.0, -40.0]), "defenders 0 and 1"),  # coincident
+    ],
+)
+def test_a_start_in_collision_is_a_collision_at_t_0_and_a_warning(mod, reason):
+    s = modified(mod)  # valid input: not an error
+    assert any(w == f"the start state is a collision: {reason}" for w in sn.broken_assumptions(s, sn.derive(s)))
+    summary = sn.simulate(s).summary
+    assert (summary["outcome"], summary["t_final"], summary["steps"]) == ("collision", 0.0, 0)
+    assert summary["reason"] == f"{reason} at the start"
 
 
 def test_derived_parameters_follow_their_documented_rules():
@@ -128,10 +143,12 @@ def test_derived_parameters_follow_their_documented_rules():
     p = s.params
     pos = s.attacker_positions
     spread = np.linalg.norm(pos - pos.mean(axis=0), axis=1).max()
-    lattice = 0.5 * (p.attackers.neighbor.R_hat + p.attackers.neighbor.R_tilde) * math.sqrt(len(pos))
-    assert d.rho_ac == pytest.approx(max(spread, lattice) + p.attackers.neighbor.R_hat)
+    aa = p.attackers.neighbor.potential
+    lattice = 0.5 * (aa.R_hat + aa.R_tilde) * math.sqrt(len(pos))
+    assert d.rho_ac == pytest.approx(max(spread, lattice) + aa.R_hat)
     tb = sn.tracking_error_bound(p.formation.k_sn_position, p.formation.k_sn_velocity, 2 * p.attackers.max_accel, p.formation.c0)
-    assert d.b_d == pytest.approx(tb.bound) and d.b_d_theorem == pytest.approx(tb.bound)
+    assert d.b_d_theorem == pytest.approx(tb.bound)
+    assert d.b_d == s.strategy.tracking_bound == 15.0  # the scenario's practical bound is the one in use
     assert d.rho_sn == pytest.approx(d.rho_ac + d.b_d + p.formation.connectivity.blend.hi)
     assert d.rho_ac + d.b_d < d.rho_sn <= d.rho_sn_max - d.b_d  # the paper's inequality
     assert d.rho_df_s == d.rho_sn and d.rho_df_g > s.protected_area.radius + d.d_ac_max

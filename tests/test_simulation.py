@@ -21,15 +21,23 @@ def test_paper_scenario_is_herded_safely_with_phases_in_order(paper):
     assert all(v < 1 for v in s["max_ratios"].values()), s["max_ratios"]
     times = s["phase_times"]
     assert 0 < times["detected"] < times["gathered"] < times["net_closed"] <= times["herded"] == s["t_final"]
-    assert s["attackers_in_safe_area"] == 4 and s["warnings"] == []
+    assert s["attackers_in_safe_area"] == 4 and s["defenders_in_safe_area"] == 5
+    assert s["warnings"] == ["the tracking bound b_d = 15 m is below Theorem 1's 106.4 m"]
     assert s["steps"] == len(result.time) - 1
+    # The reference attackers keep off the barrier strings by themselves here: no contact,
+    # though they come within a few centimetres of the string potential's R_hat.
+    assert s["contacts"]["count"] == 0 and s["contacts"]["max_impulse_per_mass"] == [0.0] * 5
+    assert scenario.params.attackers.string.potential.R_hat < s["contacts"]["closest_approach"] < 9.0
 
 
 def test_data_behind_the_paths_figure(paper):
     scenario, result = paper
     ra, rd = result.attacker_positions, result.defender_positions
-    # Every attacker ends inside S, inside the closed net, and never entered P.
-    assert np.all(np.linalg.norm(ra[-1] - scenario.safe_area.center, axis=1) <= scenario.safe_area.radius)
+    # Every attacker and defender ends wholly inside S, the attackers inside the closed net, and no
+    # attacker ever entered P.
+    S = scenario.safe_area
+    assert np.all(np.linalg.norm(ra[-1] - S.center, axis=1) + scenario.params.attackers.radius <= S.radius)
+    assert np.all(np.linalg.norm(rd[-1] - S.center, axis=1) + scenario.params.defenders.radius <= S.radius)
     assert np.all(np.linalg.norm(ra - scenario.protected_area.center, axis=2) > scenario.protected_area.radius)
     assert result.strings[-1].all()
     roles = result.summary["roles"]
@@ -40,9 +48,13 @@ def test_data_behind_the_paths_figure(paper):
     # The net is drawn closed at the last snapshot and open before the formation.
     snaps = net_snapshots(result)
     assert result.strings[snaps[-1]].all() and not result.strings[snaps[0]].all()
-    # The flock passed an obstacle with its beta-agent terms active (sigma > 0: E < xi^m + 16).
-    zones = [sn.Superellipse.around(o, scenario.params.attackers.obstacle.clearance) for o in scenario.obstacles]
-    active = [np.any(z.distance(ra.reshape(-1, 2)) < z.level + scenario.params.attackers.obstacle.level_offsets.hi) for z in zones]
+    # The flock passed an obstacle with its beta-agent terms active (sigma > 0: closer to the contour
+    # than the term's upper blending distance).
+    term = scenario.params.attackers.obstacle
+    assert term.blend_over == sn.ObstacleBlend.distance
+    zones = [sn.Superellipse.around(o, term.clearance) for o in scenario.obstacles]
+    points = ra.reshape(-1, 2)
+    active = [np.any(np.linalg.norm(points - z.project(points)[0], axis=1) < term.distance_blend.hi) for z in zones]
     assert any(active)
     # The phases follow each other in order: idle, gathering, formation, herding.
     assert np.all(np.diff(result.phase.astype(int)) >= 0) and set(np.unique(result.phase)) == {0, 1, 2, 3}
@@ -50,7 +62,7 @@ def test_data_behind_the_paths_figure(paper):
 
 def test_data_behind_the_metrics_figure(paper):
     scenario, result = paper
-    assert result.ratios.shape == (len(result.time), 5)
+    assert result.ratios.shape == (len(result.time), 6) and sn.RATIO_NAMES[5] == "as"
     assert np.all(np.isfinite(result.ratios)) and result.ratios.max() < 1
     np.testing.assert_allclose(result.ratios.max(axis=0), list(result.summary["max_ratios"].values()))
     # Inputs are bounded by each side's own limit.
@@ -64,7 +76,22 @@ def test_data_behind_the_metrics_figure(paper):
     # Delta_a^a recomputed independently from the positions.
     ra = result.attacker_positions
     d = np.linalg.norm(ra[:, :, None] - ra[:, None, :], axis=3) + np.eye(ra.shape[1])[None] * 1e9
-    np.testing.assert_allclose(result.ratios[:, 2], scenario.params.attackers.neighbor.R_hat / d.min(axis=(1, 2)), rtol=1e-12)
+    np.testing.assert_allclose(result.ratios[:, 2], scenario.params.attackers.neighbor.potential.R_hat / d.min(axis=(1, 2)),
+                               rtol=1e-12)
+    # Delta_a^s, barrier strings: rho_a over each attacker's distance to the nearest string, the
+    # strings rebuilt from the recorded edges and roles. A step is judged with the strings it
+    # started with: those recorded at the step before (strings form between steps).
+    assert scenario.strings.model == sn.StringModel.barrier and sn.StringsParams().model == sn.StringModel.barrier
+    roles = result.summary["roles"]
+    nd = len(roles)
+    expected = np.zeros(len(result.time))
+    for k in range(1, len(result.time)):
+        for e in np.flatnonzero(result.strings[k - 1]):
+            p, q = result.defender_positions[k, roles[e]], result.defender_positions[k, roles[(e + 1) % nd]]
+            t = np.clip((ra[k] - p) @ (q - p) / ((q - p) @ (q - p)), 0.0, 1.0)
+            dist = np.linalg.norm(ra[k] - (p + t[:, None] * (q - p)), axis=1)
+            expected[k] = max(expected[k], (scenario.params.attackers.radius / dist).max())
+    np.testing.assert_allclose(result.ratios[:, 5], expected, rtol=1e-9)
 
 
 def test_two_runs_are_bit_identical():
@@ -107,10 +134,17 @@ def test_slow_defenders_let_the_attackers_breach():
     assert any("defenders are not faster than the attackers" in w for w in s["warnings"])
 
 
-def test_attackers_that_barely_respect_strings_escape():
-    s = _outcome(lambda d: d["attackers"].update(string={"potential": {"mu": 0.05}}))
+def test_attackers_that_barely_fear_strings_escape_sensed_strings_and_press_on_barriers():
+    timid = {"potential": {"mu": 0.05}}  # a tenth of the reference's fear
+    s = _outcome(lambda d: (d["attackers"].update(string=timid), d.update(strings={"model": "sensed"})))
     assert s["outcome"] == "escaped" and "crossed the string" in s["reason"]
-    assert s["phase_times"]["gathered"] is not None
+    assert s["phase_times"]["gathered"] is not None and s["contacts"]["count"] == 0
+    s = _outcome(lambda d: d["attackers"].update(string=timid))
+    assert s["outcome"] == "herded", s["reason"]
+    contacts = s["contacts"]
+    assert contacts["count"] >= 1 and contacts["max_normal_speed"] > 0 and max(contacts["max_impulse_per_mass"]) > 0
+    assert contacts["closest_approach"] == pytest.approx(0.5)  # held at rho_a: in contact, never through
+    assert s["max_ratios"]["as"] == pytest.approx(1.0)
 
 
 def test_weak_obstacle_avoidance_is_a_collision():

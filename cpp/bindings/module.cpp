@@ -179,19 +179,25 @@ void bind_params(py::module_& m) {
       .field("potential", &PairAvoidance::potential, "the pair's potential and gains")
       .field("blend", &PairAvoidance::blend, "blending doublet [m]")
       .finish();
+  py::enum_<ObstacleBlend>(m, "ObstacleBlend", "What an obstacle term blends over.")
+      .value("levels", ObstacleBlend::Levels)
+      .value("distance", ObstacleBlend::Distance);
   StructBinder<ObstacleAvoidance>(m, "ObstacleAvoidance", "Avoidance term toward beta/delta-agents on superelliptic obstacle contours.")
       .field("potential", &ObstacleAvoidance::potential, "potential and gains toward the contour agent")
       .field("clearance", &ObstacleAvoidance::clearance, "contour's clearance around the rectangle [m]")
       .field("level_offsets", &ObstacleAvoidance::level_offsets, "blending levels above xi^m [-]")
+      .field("blend_over", &ObstacleAvoidance::blend_over, "levels (superelliptic, the paper) or distance (from the contour)")
+      .field("distance_blend", &ObstacleAvoidance::distance_blend, "blending distances from the contour [m]")
       .finish();
   StructBinder<FlockingParams>(m, "FlockingParams", "The attackers' flocking controller (eqs. att_flock_control1-3).")
       .field("radius", &FlockingParams::radius, "rho_a [m]")
       .field("max_accel", &FlockingParams::max_accel, "u_ma [m/s^2]")
       .field("k_goal", &FlockingParams::k_goal, "k_a^r toward r_p [1/s^2]")
+      .field("k_goal_velocity", &FlockingParams::k_goal_velocity, "the goal term's velocity feedback [1/s]")
       .field("neighbor_radius", &FlockingParams::neighbor_radius, "G_a: neighbours closer than this [m]")
       .field("defender_sensing_radius", &FlockingParams::defender_sensing_radius, "rho_a^s for defenders [m]")
       .field("string_sensing_radius", &FlockingParams::string_sensing_radius, "sensing radius for strings [m]")
-      .field("neighbor", &FlockingParams::neighbor, "V_ai^ai' over G_a")
+      .field("neighbor", &FlockingParams::neighbor, "V_ai^ai' over G_a, blended")
       .field("defender", &FlockingParams::defender, "defender avoidance (eq. att_flock_control2)")
       .field("string", &FlockingParams::string, "string avoidance (eq. att_flock_control3)")
       .field("obstacle", &FlockingParams::obstacle, "obstacle avoidance via beta-agents")
@@ -571,10 +577,34 @@ py::dict summary_dict(const RunSummary& s) {
   times["herded"] = opt(s.phase_times.herded);
   d["phase_times"] = times;
   py::dict ratios;
-  const char* names[5] = {"dd", "ad", "aa", "ao", "do"};
-  for (int k = 0; k < 5; ++k) ratios[names[k]] = s.max_ratios[static_cast<std::size_t>(k)];
+  const char* names[kRatioCount] = {"dd", "ad", "aa", "ao", "do", "as"};
+  for (int k = 0; k < kRatioCount; ++k) ratios[names[k]] = s.max_ratios[static_cast<std::size_t>(k)];
   d["max_ratios"] = ratios;
   d["attackers_in_safe_area"] = s.attackers_in_safe_area;
+  d["defenders_in_safe_area"] = s.defenders_in_safe_area;
+  py::dict contacts;
+  contacts["count"] = s.contacts.contacts;
+  contacts["max_normal_speed"] = s.contacts.max_normal_speed;
+  contacts["max_impulse_per_mass"] = s.contacts.max_impulse;
+  contacts["closest_approach"] = std::isfinite(s.closest_string) ? py::cast(s.closest_string) : py::none();
+  d["contacts"] = contacts;
+  // Per phase: the fraction of its steps at which each agent's input was at its bound.
+  py::dict saturation;
+  const char* phases[4] = {"idle", "gathering", "formation", "herding"};
+  for (std::size_t ph = 0; ph < 4; ++ph) {
+    const long steps = s.saturation.steps[ph];
+    auto fractions = [steps](const std::vector<long>& counts) {
+      std::vector<double> out;
+      for (long c : counts) out.push_back(steps > 0 ? double(c) / double(steps) : 0.0);
+      return out;
+    };
+    py::dict entry;
+    entry["steps"] = steps;
+    entry["defenders"] = fractions(s.saturation.defenders[ph]);
+    entry["attackers"] = fractions(s.saturation.attackers[ph]);
+    saturation[phases[ph]] = entry;
+  }
+  d["saturation"] = saturation;
   d["wall_seconds"] = s.wall_seconds;
   d["roles"] = s.roles;
   d["gathering_center"] = std::vector<double>{s.gathering_center.x(), s.gathering_center.y()};
@@ -598,7 +628,7 @@ py::dict recording_dict(Recording&& r) {
   d["defender_controls"] = take(std::move(r.defender_u), {T, nd, 2});
   d["acom"] = take(std::move(r.acom), {T, 2});
   d["virtual_agent"] = take(std::move(r.herd), {T, 2});
-  d["ratios"] = take(std::move(r.ratios), {T, 5});
+  d["ratios"] = take(std::move(r.ratios), {T, kRatioCount});
   d["phase"] = take(std::move(r.phase), {T});
   d["strings"] = take(std::move(r.strings), {T, nd});
   return d;
@@ -632,6 +662,12 @@ void bind_simulation(py::module_& m) {
       .field("b_close", &StrategyParams::b_close, "in-place tolerance for strings and phases [m]")
       .field("replan_period", &StrategyParams::replan_period, "re-planning period of the expected path while gathering [s]")
       .finish();
+  py::enum_<StringModel>(m, "StringModel", "What a closed string is to the attackers.")
+      .value("barrier", StringModel::Barrier)
+      .value("sensed", StringModel::Sensed);
+  StructBinder<StringsParams>(m, "StringsParams", "The strings: physical barriers (default) or sensed boundaries.")
+      .field("model", &StringsParams::model, "barrier (an attacker stops at a string) or sensed (crossing is an escape)")
+      .finish();
   StructBinder<SensingParams>(m, "SensingParams", "Gaussian errors on the attacker states the defenders sense.")
       .field("position_noise", &SensingParams::position_noise, "standard deviation [m]")
       .field("velocity_noise", &SensingParams::velocity_noise, "standard deviation [m/s]")
@@ -655,7 +691,10 @@ void bind_simulation(py::module_& m) {
       .def_readwrite("sensing_radius", &Scenario::sensing_radius)
       .def_readwrite("sensing", &Scenario::sensing)
       .def_readwrite("strategy", &Scenario::strategy)
-      .def("validate", &Scenario::validate, "ValueError naming the scenario key and the rule.");
+      .def_readwrite("strings", &Scenario::strings)
+      .def("validate", &Scenario::validate, "ValueError naming the scenario key and the rule.")
+      .def("__copy__", [](const Scenario& s) { return Scenario(s); })
+      .def("__deepcopy__", [](const Scenario& s, const py::dict&) { return Scenario(s); }, "memo"_a);
   py::class_<Derived>(m, "Derived", "The plan's quantities in use, given or derived.")
       .def_readonly("v_ma", &Derived::v_ma)
       .def_readonly("v_md", &Derived::v_md)
@@ -813,6 +852,9 @@ void bind_simulation(py::module_& m) {
         r.phase_times = s.defense().times();
         r.phase_times.herded = herded;
         r.roles = s.defense().roles();
+        r.gathering_center = s.defense().gathering_center();
+        r.path_heading = s.defense().path_heading();
+        r.expected_path = s.defense().expected_path();
         return summary_dict(r);
       }, "The run so far, as stringnet run reports it.");
 }

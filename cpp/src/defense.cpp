@@ -171,9 +171,10 @@ Vec2 Defense::collision_avoidance(int j, const SwarmState& s) const {
     u += blended_avoidance(p.defender.potential, p.defender.blend, R, self, other);
   }
   for (const auto& zone : world_.defender_zones) {
-    double E;
-    if (!zone.active(self.position, &E)) continue;
-    u += blend(zone.levels, E) * potential_control(p.obstacle.potential, self, contour_agent(zone.contour, self));
+    double E, sigma;
+    ContourPoint q;
+    if (!zone.active(self.position, &E, &sigma, &q)) continue;
+    u += sigma * potential_control(p.obstacle.potential, self, contour_agent(q, self));
   }
   return u;
 }
@@ -189,13 +190,13 @@ void Defense::controls(const SwarmState& s, const Vec2& herd_r, const Vec2& herd
     const MovingPoint self{herd_r, herd_v};
     Vec2 u = -h.k_herd_position * (herd_r - world_.safe_area.center);
     for (const auto& zone : world_.herd_zones) {
-      double E;
-      if (!zone.active(herd_r, &E)) continue;
-      const ContourPoint q = zone.contour.project(herd_r);
+      double E, sigma;
+      ContourPoint q;
+      if (!zone.active(herd_r, &E, &sigma, &q)) continue;
       const double dist = (herd_r - q.point).norm();
       const double signed_distance = q.inside ? -dist : dist;
       const Vec2 v_q = herd_v.dot(q.tangent) * q.tangent;
-      u += clamped_avoidance(h.obstacle.potential, blend(zone.levels, E), signed_distance, q.normal, herd_v, v_q);
+      u += clamped_avoidance(h.obstacle.potential, sigma, signed_distance, q.normal, herd_v, v_q);
     }
     const Circle footprint{world_.protected_area.center,
                            world_.protected_area.radius + derived_.rho_sn + P.defenders.radius + derived_.rho_bar,

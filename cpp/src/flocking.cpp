@@ -13,16 +13,18 @@ void attacker_controls(const FlockingParams& p, double drag, const World& world,
   grid.build(s.attacker_r, p.neighbor_radius);
   for (Eigen::Index i = 0; i < na; ++i) {
     const MovingPoint self{s.attacker_r.row(i).transpose(), s.attacker_v.row(i).transpose()};
-    // u^f: gamma-agent, neighbours, beta-agents.
-    Vec2 total = p.k_goal * (world.protected_area.center - self.position);
+    // u^f: gamma-agent (position and velocity feedback, r_p at rest), neighbours, beta-agents.
+    Vec2 total = p.k_goal * (world.protected_area.center - self.position) - p.k_goal_velocity * self.velocity;
     grid.for_each_within(s.attacker_r, self.position, p.neighbor_radius, [&](Eigen::Index j) {
       if (j == i) return;
-      total += potential_control(p.neighbor, self, {s.attacker_r.row(j).transpose(), s.attacker_v.row(j).transpose()});
+      const MovingPoint other{s.attacker_r.row(j).transpose(), s.attacker_v.row(j).transpose()};
+      total += blended_avoidance(p.neighbor.potential, p.neighbor.blend, (self.position - other.position).norm(), self, other);
     });
     for (const auto& zone : world.attacker_zones) {
-      double E;
-      if (!zone.active(self.position, &E)) continue;
-      total += blend(zone.levels, E) * potential_control(p.obstacle.potential, self, contour_agent(zone.contour, self));
+      double E, sigma;
+      ContourPoint q;
+      if (!zone.active(self.position, &E, &sigma, &q)) continue;
+      total += sigma * potential_control(p.obstacle.potential, self, contour_agent(q, self));
     }
     // u^d: defenders inside the sensing zone.
     for (Eigen::Index j = 0; j < nd; ++j) {

@@ -2,12 +2,11 @@
 
 #include <cmath>
 
+#include "stringnet/barrier.hpp"
 #include "stringnet/virtual_agent.hpp"
 
 namespace stringnet {
 namespace {
-
-double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
 void flag(Safety& out, const std::string& what) {
   if (!out.collision) {
@@ -21,21 +20,23 @@ void flag(Safety& out, const std::string& what) {
 void check_zones(const std::vector<ObstacleZone>& zones, const Potential& potential, const Vec2& r, const char* who,
                  Eigen::Index index, double& ratio, Safety& out) {
   for (std::size_t k = 0; k < zones.size(); ++k) {
-    double E;
-    if (!zones[k].active(r, &E)) continue;
+    double E, sigma;
+    ContourPoint q;
+    if (!zones[k].active(r, &E, &sigma, &q)) continue;
     const Superellipse& c = zones[k].contour;
     const double rk = E > 0.0 ? std::min(c.level / E, kRatioCap) : kRatioCap;
     ratio = std::max(ratio, rk);
     if (rk >= 1.0)
       flag(out, std::string(who) + ' ' + std::to_string(index) + " inside the safety contour of obstacle " + std::to_string(k));
-    else if ((r - c.project(r).point).norm() <= potential.R_hat)
+    else if ((r - q.point).norm() <= potential.R_hat)
       flag(out, std::string(who) + ' ' + std::to_string(index) + " within R_hat of obstacle " + std::to_string(k) + "'s contour");
   }
 }
 
 }  // namespace
 
-Safety assess(const StringNetParams& p, const World& world, const SwarmState& s, NeighborGrid& grid) {
+Safety assess(const StringNetParams& p, const World& world, const SwarmState& s,
+              const std::vector<StringEdge>& strings, StringModel model, NeighborGrid& grid) {
   Safety out;
   const Eigen::Index na = s.attacker_r.rows(), nd = s.defender_r.rows();
   // Defender-defender and attacker-defender: few defenders, all pairs.
@@ -53,7 +54,7 @@ Safety assess(const StringNetParams& p, const World& world, const SwarmState& s,
     }
   // Attacker-attacker: each attacker's nearest neighbour through the grid; a lone
   // attacker (none within the cell) falls back to all pairs.
-  const double R_aa = p.attackers.neighbor.R_hat;
+  const double R_aa = p.attackers.neighbor.potential.R_hat;
   grid.build(s.attacker_r, p.attackers.neighbor_radius);
   for (Eigen::Index i = 0; i < na; ++i) {
     const Vec2 r = s.attacker_r.row(i).transpose();
@@ -78,44 +79,18 @@ Safety assess(const StringNetParams& p, const World& world, const SwarmState& s,
   for (Eigen::Index j = 0; j < nd; ++j)
     check_zones(world.defender_zones, p.defenders.obstacle.potential, s.defender_r.row(j).transpose(), "defender", j,
                 out.ratios[kDO], out);
+  // Attacker-string: the nearest string to each attacker.
+  const double R_as = model == StringModel::Sensed ? p.attackers.string.potential.R_hat : p.attackers.radius;
+  for (const auto& [a, b] : strings) {
+    const MovingPoint e0{s.defender_r.row(a).transpose(), Vec2::Zero()}, e1{s.defender_r.row(b).transpose(), Vec2::Zero()};
+    for (Eigen::Index i = 0; i < na; ++i) {
+      const Vec2 r = s.attacker_r.row(i).transpose();
+      const double d = (r - string_agent(e0, e1, r).point.position).norm();
+      out.string_distance = std::min(out.string_distance, d);
+      out.ratios[kAS] = std::max(out.ratios[kAS], d > 0.0 ? std::min(R_as / d, kRatioCap) : kRatioCap);
+    }
+  }
   return out;
-}
-
-bool crosses_string(const Vec2& a0, const Vec2& a1, const Vec2& p0, const Vec2& p0_end, const Vec2& q0,
-                    const Vec2& q0_end) {
-  // e(t) = q(t) - p(t), w(t) = a(t) - p(t), both linear in t in [0, 1].
-  const Vec2 e0 = q0 - p0, de = (q0_end - p0_end) - e0;
-  const Vec2 w0 = a0 - p0, dw = (a1 - p0_end) - w0;
-  const double c0 = cross(e0, w0), c1 = cross(e0, dw) + cross(de, w0), c2 = cross(de, dw);
-  auto within = [&](double t) {
-    const Vec2 e = e0 + t * de, w = w0 + t * dw;
-    const double L2 = e.squaredNorm();
-    if (L2 == 0.0) return false;
-    const double u = w.dot(e) / L2;
-    return u >= 0.0 && u <= 1.0;
-  };
-  // Candidate times: the roots of c(t) = c0 + c1 t + c2 t^2.
-  double roots[2];
-  int count = 0;
-  const double scale = std::abs(c0) + std::abs(c1) + std::abs(c2);
-  if (scale == 0.0) return false;
-  if (std::abs(c2) <= 1e-14 * scale) {
-    if (c1 != 0.0) roots[count++] = -c0 / c1;
-  } else {
-    const double disc = c1 * c1 - 4 * c2 * c0;
-    if (disc <= 0.0) return false;  // no sign change (a double root only touches)
-    const double sq = std::sqrt(disc);
-    const double qq = -0.5 * (c1 + std::copysign(sq, c1));
-    roots[count++] = qq / c2;
-    if (qq != 0.0) roots[count++] = c0 / qq;
-  }
-  // Distinct roots are sign changes. A root at t = 1 is left to the next step, which
-  // sees it at t = 0.
-  for (int k = 0; k < count; ++k) {
-    const double t = roots[k];
-    if (t >= 0.0 && t < 1.0 && within(t)) return true;
-  }
-  return false;
 }
 
 }  // namespace stringnet

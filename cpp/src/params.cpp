@@ -24,21 +24,26 @@ void ObstacleAvoidance::validate(std::string_view name) const {
   potential.validate(join(name, "potential"));
   check::positive(join(name, "clearance"), clearance);
   level_offsets.validate(join(name, "level_offsets"));
+  distance_blend.validate(join(name, "distance_blend"));
+  if (blend_over == ObstacleBlend::Distance)
+    check::greater_equal(join(name, "distance_blend.lo"), distance_blend.lo, join(name, "potential.R_hat"),
+                         potential.R_hat);
 }
 
 void FlockingParams::validate(std::string_view name) const {
   check::positive(join(name, "radius"), radius);
   check::positive(join(name, "max_accel"), max_accel);
   check::positive(join(name, "k_goal"), k_goal);
+  check::non_negative(join(name, "k_goal_velocity"), k_goal_velocity);
   check::positive(join(name, "defender_sensing_radius"), defender_sensing_radius);
   check::positive(join(name, "string_sensing_radius"), string_sensing_radius);
   neighbor.validate(join(name, "neighbor"));
   defender.validate(join(name, "defender"));
   string.validate(join(name, "string"));
   obstacle.validate(join(name, "obstacle"));
-  check::greater(join(name, "neighbor_radius"), neighbor_radius, join(name, "neighbor.R_hat"),
-                 neighbor.R_hat);
-  check::greater_equal(join(name, "neighbor.R_hat"), neighbor.R_hat, "2 radius", 2.0 * radius);
+  check::greater_equal(join(name, "neighbor_radius"), neighbor_radius, join(name, "neighbor.blend.hi"),
+                       neighbor.blend.hi);
+  check::greater_equal(join(name, "neighbor.potential.R_hat"), neighbor.potential.R_hat, "2 radius", 2.0 * radius);
   check::greater_equal(join(name, "obstacle.clearance"), obstacle.clearance, join(name, "radius"),
                        radius);
   check::less_equal(join(name, "defender.blend.hi"), defender.blend.hi,

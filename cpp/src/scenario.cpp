@@ -5,6 +5,8 @@
 #include <sstream>
 
 #include "stringnet/bounds.hpp"
+#include "stringnet/metrics.hpp"
+#include "stringnet/world.hpp"
 #include "stringnet/path.hpp"
 #include "stringnet/validate.hpp"
 
@@ -50,33 +52,6 @@ double segment_distance(const Vec2& p, const Vec2& q, const Rectangle& r) {
 
 [[noreturn]] void geometry_error(const std::string& key, const std::string& rule) {
   throw ParameterError(key + ": " + rule);
-}
-
-void check_start_clear(const std::string& key, const Points& p, const std::vector<Rectangle>& obstacles,
-                       const ObstacleAvoidance& term) {
-  for (std::size_t k = 0; k < obstacles.size(); ++k) {
-    const Superellipse c = Superellipse::around(obstacles[k], term.clearance);
-    for (Eigen::Index i = 0; i < p.rows(); ++i) {
-      const Vec2 r = p.row(i).transpose();
-      if (c.distance(r) <= c.level || (r - c.project(r).point).norm() <= term.potential.R_hat) {
-        std::ostringstream rule;
-        rule << "must start outside obstacles[" << k << "]'s safety contour (clearance " << term.clearance
-             << " m, then R_hat " << term.potential.R_hat << " m)";
-        geometry_error(indexed(key, i), rule.str());
-      }
-    }
-  }
-}
-
-void check_pairs(const std::string& key_a, const Points& a, const std::string& key_b, const Points& b, double R_hat,
-                 bool same) {
-  for (Eigen::Index i = 0; i < a.rows(); ++i)
-    for (Eigen::Index j = same ? i + 1 : 0; j < b.rows(); ++j)
-      if ((a.row(i) - b.row(j)).norm() <= R_hat) {
-        std::ostringstream rule;
-        rule << "starts within the safety distance R_hat = " << R_hat << " m of " << indexed(key_b, j);
-        geometry_error(indexed(key_a, i), rule.str());
-      }
 }
 
 }  // namespace
@@ -141,14 +116,6 @@ void Scenario::validate() const {
   }
   if ((protected_area.center - safe_area.center).norm() <= protected_area.radius + safe_area.radius)
     geometry_error("safe_area", "must not overlap the protected area");
-  check_start_clear("attackers.positions", attacker_positions, obstacles, params.attackers.obstacle);
-  check_start_clear("defenders.positions", defender_positions, obstacles, params.defenders.obstacle);
-  check_pairs("attackers.positions", attacker_positions, "attackers.positions", attacker_positions,
-              params.attackers.neighbor.R_hat, true);
-  check_pairs("defenders.positions", defender_positions, "defenders.positions", defender_positions,
-              params.defenders.defender.potential.R_hat, true);
-  check_pairs("attackers.positions", attacker_positions, "defenders.positions", defender_positions,
-              params.attackers.defender.potential.R_hat, false);
   for (Eigen::Index i = 0; i < attacker_positions.rows(); ++i)
     if ((attacker_positions.row(i).transpose() - protected_area.center).norm() <= protected_area.radius)
       geometry_error(indexed("attackers.positions", i), "must start outside the protected area");
@@ -191,8 +158,9 @@ Derived derive(const Scenario& s) {
     const Vec2 acom = s.attacker_positions.colwise().mean().transpose();
     double spread = 0.0;
     for (Eigen::Index i = 0; i < na; ++i) spread = std::max(spread, (s.attacker_positions.row(i).transpose() - acom).norm());
-    const double lattice = 0.5 * (p.attackers.neighbor.R_hat + p.attackers.neighbor.R_tilde) * std::sqrt(double(na));
-    d.rho_ac = std::max(spread, lattice) + p.attackers.neighbor.R_hat;
+    const Potential& aa = p.attackers.neighbor.potential;
+    const double lattice = 0.5 * (aa.R_hat + aa.R_tilde) * std::sqrt(double(na));
+    d.rho_ac = std::max(spread, lattice) + aa.R_hat;
   }
   d.b_d_theorem = tracking_error_bound(p.formation.k_sn_position, p.formation.k_sn_velocity,
                                        p.formation.disturbance(p.attackers.max_accel), p.formation.c0)
@@ -246,6 +214,14 @@ std::vector<std::string> broken_assumptions(const Scenario& s, const Derived& d)
     o << x;
     return o.str();
   };
+  {
+    // The start state, judged as the simulator judges every state.
+    const World world = World::build(s, d);
+    const SwarmState start{s.attacker_positions, s.attacker_velocities, s.defender_positions, s.defender_velocities};
+    NeighborGrid grid;
+    const Safety safety = assess(p, world, start, {}, s.strings.model, grid);
+    if (safety.collision) say("the start state is a collision: " + safety.reason);
+  }
   if (d.n_d_min == 0)
     say("no StringNet fits: rho_sn_max = " + num(d.rho_sn_max) + " m is not above rho_ac + 2 b_d = " +
         num(d.rho_ac + 2 * d.b_d) + " m (StringNet formation section)");
@@ -259,9 +235,11 @@ std::vector<std::string> broken_assumptions(const Scenario& s, const Derived& d)
   if (!(d.rho_sn <= d.rho_sn_max - d.b_d))
     say("rho_sn = " + num(d.rho_sn) + " m exceeds rho_sn_max - b_d = " + num(d.rho_sn_max - d.b_d) +
         " m: the net may not pass between the obstacles (StringNet formation section)");
-  if (!(s.safe_area.radius > d.rho_sn))
-    say("the safe area (radius " + num(s.safe_area.radius) + " m) is smaller than the StringNet (rho_sn = " + num(d.rho_sn) +
-        " m): Theorem 2 asks rho_s > rho_sn_max");
+  // herded needs the whole net in S: its places within b_d, the bodies' radius beyond.
+  const double net_footprint = d.rho_sn + d.b_d + p.defenders.radius;
+  if (!(s.safe_area.radius >= net_footprint))
+    say("the safe area (radius " + num(s.safe_area.radius) + " m) cannot hold the net with b_d to spare (rho_sn + b_d + rho_d = " +
+        num(net_footprint) + " m): Theorem 2 asks rho_s > rho_sn_max >= rho_sn + b_d");
   if (d.b_d < d.b_d_theorem)
     say("the tracking bound b_d = " + num(d.b_d) + " m is below Theorem 1's " + num(d.b_d_theorem) + " m");
   if (nd >= 2 && !(d.rho_df_s * std::sqrt(2 - 2 * std::cos(M_PI / (nd - 1))) > p.defenders.defender.blend.hi))

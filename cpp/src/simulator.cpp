@@ -1,8 +1,10 @@
 #include "stringnet/simulator.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
+#include "stringnet/barrier.hpp"
 #include "stringnet/flocking.hpp"
 #include "stringnet/integrator.hpp"
 #include "stringnet/validate.hpp"
@@ -39,39 +41,75 @@ Simulator::Simulator(Scenario scenario)
   state_.defender_r = scenario_.defender_positions;
   state_.defender_v = scenario_.defender_velocities;
   total_steps_ = std::lround(std::ceil(scenario_.simulation.duration / scenario_.simulation.dt - 1e-9));
-  u_att_.setZero(state_.attacker_r.rows(), 2);
-  u_def_.setZero(state_.defender_r.rows(), 2);
-  // The start state is judged like any other (validate() already excludes collisions).
-  const Safety safety = assess(scenario_.params, world_, state_, grid_);
-  ratios_ = safety.ratios;
-  summary_.max_ratios = ratios_;
+  const Eigen::Index na = state_.attacker_r.rows(), nd = state_.defender_r.rows();
+  u_att_.setZero(na, 2);
+  u_def_.setZero(nd, 2);
+  contacts_ = BarrierContacts(na, static_cast<int>(nd));
+  summary_.contacts = contacts_.stats;
+  for (auto& v : summary_.saturation.defenders) v.assign(static_cast<std::size_t>(nd), 0);
+  for (auto& v : summary_.saturation.attackers) v.assign(static_cast<std::size_t>(na), 0);
+  // The start state is judged like any other: a start in collision ends the run at t = 0.
+  if (judge_collision({}, "at the start")) return;
   bool started = false;
   defense_.update(0.0, state_, herd_r_, herd_v_, &started);
 }
 
+namespace {
+
+void require_finite(const char* what, const Points& m) {
+  for (Eigen::Index i = 0; i < m.rows(); ++i)
+    for (int c = 0; c < 2; ++c)
+      if (!std::isfinite(m(i, c)))
+        throw ParameterError(std::string(what) + "[" + std::to_string(i) + "][" + std::to_string(c) + "]: must be finite");
+}
+
+}  // namespace
+
 void Simulator::set_defenders(const Points& r, const Points& v) {
   if (r.rows() != state_.defender_r.rows() || v.rows() != r.rows())
     throw ParameterError("set_defenders: one row per defender");
+  require_finite("set_defenders: r", r);
+  require_finite("set_defenders: v", v);
   state_.defender_r = r;
   state_.defender_v = v;
+  state_set_ = true;
 }
 
 void Simulator::set_attackers(const Points& r, const Points& v) {
   if (r.rows() != state_.attacker_r.rows() || v.rows() != r.rows())
     throw ParameterError("set_attackers: one row per attacker");
+  require_finite("set_attackers: r", r);
+  require_finite("set_attackers: v", v);
   state_.attacker_r = r;
   state_.attacker_v = v;
+  state_set_ = true;
 }
 
-void Simulator::judge(const SwarmState& before, const std::vector<StringEdge>& strings) {
-  const Safety safety = assess(scenario_.params, world_, state_, grid_);
+bool Simulator::judge_collision(const std::vector<StringEdge>& strings, const char* when) {
+  const Safety safety = assess(scenario_.params, world_, state_, strings, scenario_.strings.model, grid_);
   ratios_ = safety.ratios;
-  for (int k = 0; k < 5; ++k) summary_.max_ratios[k] = std::max(summary_.max_ratios[k], ratios_[k]);
-  if (safety.collision) {
-    summary_.outcome = Outcome::Collision;
-    summary_.reason = safety.reason;
-    return;
-  }
+  summary_.closest_string = std::min(summary_.closest_string, safety.string_distance);
+  for (int k = 0; k < kRatioCount; ++k) summary_.max_ratios[k] = std::max(summary_.max_ratios[k], ratios_[k]);
+  if (!safety.collision) return false;
+  summary_.outcome = Outcome::Collision;
+  summary_.reason = safety.reason + (when ? std::string(" ") + when : std::string());
+  return true;
+}
+
+void Simulator::resolve_contacts(const SwarmState& before) {
+  std::vector<BarrierString> strings;
+  const std::vector<bool>& edges = defense_.edges();
+  const std::vector<int>& roles = defense_.roles();
+  const int nd = static_cast<int>(edges.size());
+  for (int k = 0; k < nd; ++k)
+    if (edges[static_cast<std::size_t>(k)])
+      strings.push_back({k, roles[static_cast<std::size_t>(k)], roles[static_cast<std::size_t>((k + 1) % nd)]});
+  stop_at_strings(strings, before.defender_r, state_.defender_r, state_.defender_v, before.attacker_r, state_.attacker_r,
+                  state_.attacker_v, scenario_.params.attackers.radius, contacts_);
+  summary_.contacts = contacts_.stats;
+}
+
+bool Simulator::escaped_through(const SwarmState& before, const std::vector<StringEdge>& strings) {
   const Eigen::Index na = state_.attacker_r.rows();
   for (const auto& [a, b] : strings) {
     const Vec2 p0 = before.defender_r.row(a).transpose(), p1 = state_.defender_r.row(a).transpose();
@@ -87,24 +125,65 @@ void Simulator::judge(const SwarmState& before, const std::vector<StringEdge>& s
         summary_.outcome = Outcome::Escaped;
         summary_.reason = "attacker " + std::to_string(i) + " crossed the string between defenders " +
                           std::to_string(a) + " and " + std::to_string(b);
-        return;
+        return true;
       }
     }
   }
+  return false;
+}
+
+bool Simulator::outside_net() {
+  if (!defense_.net_closed()) return false;
+  const bool just_closed = !net_was_closed_;
+  net_was_closed_ = true;
+  std::vector<Vec2> polygon;
+  for (int j : defense_.roles()) polygon.push_back(state_.defender_r.row(j).transpose());
+  for (Eigen::Index i = 0; i < state_.attacker_r.rows(); ++i) {
+    if (inside_polygon(polygon, state_.attacker_r.row(i).transpose())) continue;
+    summary_.outcome = Outcome::Escaped;
+    summary_.reason = "attacker " + std::to_string(i) +
+                      (just_closed ? " was outside the net when it closed"
+                                   : " is outside the closed net");
+    return true;
+  }
+  return false;
+}
+
+void Simulator::judge(const SwarmState& before, const std::vector<StringEdge>& strings) {
+  if (judge_collision(strings, nullptr)) return;
+  if (scenario_.strings.model == StringModel::Sensed && escaped_through(before, strings)) return;
+  if (outside_net()) return;
+  const Eigen::Index na = state_.attacker_r.rows(), nd = state_.defender_r.rows();
   for (Eigen::Index i = 0; i < na; ++i)
     if ((state_.attacker_r.row(i).transpose() - world_.protected_area.center).norm() <= world_.protected_area.radius) {
       summary_.outcome = Outcome::Breached;
       summary_.reason = "attacker " + std::to_string(i) + " entered the protected area";
       return;
     }
-  int inside = 0;
-  for (Eigen::Index i = 0; i < na; ++i)
-    inside += (state_.attacker_r.row(i).transpose() - world_.safe_area.center).norm() <= world_.safe_area.radius;
-  summary_.attackers_in_safe_area = inside;
-  if (inside == na && defense_.net_closed()) {
+  // Wholly inside S: the centre within rho_s minus the body's radius.
+  const Disc& S = world_.safe_area;
+  auto count_inside = [&](const Points& r, double body) {
+    int inside = 0;
+    for (Eigen::Index i = 0; i < r.rows(); ++i) inside += (r.row(i).transpose() - S.center).norm() + body <= S.radius;
+    return inside;
+  };
+  summary_.attackers_in_safe_area = count_inside(state_.attacker_r, scenario_.params.attackers.radius);
+  summary_.defenders_in_safe_area = count_inside(state_.defender_r, scenario_.params.defenders.radius);
+  if (summary_.attackers_in_safe_area == na && summary_.defenders_in_safe_area == nd && defense_.net_closed()) {
     summary_.outcome = Outcome::Herded;
-    summary_.reason = "every attacker is inside the safe area, the net closed";
+    summary_.reason = "the net is closed and every attacker and defender is inside the safe area";
   }
+}
+
+void Simulator::count_saturation() {
+  // Inputs within a part in 1e9 of their bound count as at it (saturate() scales to it exactly).
+  constexpr double kAtBound = 1.0 - 1e-9;
+  const auto phase = static_cast<std::size_t>(defense_.phase());
+  SaturationCounts& c = summary_.saturation;
+  ++c.steps[phase];
+  const double u_md = scenario_.params.defenders.max_accel * kAtBound, u_ma = scenario_.params.attackers.max_accel * kAtBound;
+  for (Eigen::Index j = 0; j < u_def_.rows(); ++j) c.defenders[phase][static_cast<std::size_t>(j)] += u_def_.row(j).norm() >= u_md;
+  for (Eigen::Index i = 0; i < u_att_.rows(); ++i) c.attackers[phase][static_cast<std::size_t>(i)] += u_att_.row(i).norm() >= u_ma;
 }
 
 bool Simulator::step() {
@@ -112,14 +191,24 @@ bool Simulator::step() {
   const StringNetParams& p = scenario_.params;
   const double dt = scenario_.simulation.dt, drag = p.environment.drag;
   const std::vector<StringEdge> strings = defense_.strings();
+  // A state set from outside (measured telemetry) is judged before any potential sees it.
+  if (state_set_) {
+    state_set_ = false;
+    if (judge_collision(strings, "in the state set from outside")) {
+      summary_.t_final = t_;
+      return false;
+    }
+  }
   stringnet::attacker_controls(p.attackers, drag, world_, state_, strings, grid_, u_att_);
   defense_.controls(state_, herd_r_, herd_v_, u_def_, u_herd_);
+  count_saturation();
 
   const SwarmState before = state_;
   const Integrator method = scenario_.simulation.integrator;
   integrate(method, drag, dt, state_.attacker_r, state_.attacker_v, u_att_);
   integrate(method, drag, dt, state_.defender_r, state_.defender_v, u_def_);
   if (defense_.phase() == Phase::Herding) integrate(method, drag, dt, herd_r_, herd_v_, u_herd_);
+  if (scenario_.strings.model == StringModel::Barrier) resolve_contacts(before);
   ++step_index_;
   t_ = step_index_ * dt;
 

@@ -61,6 +61,14 @@ struct ArcPiece {
   }
   // g = (1/2) d dist2 / du and its derivative.
   double g(double u) const { return A * (A * u - x0) + dy(u) * (y(u) - y0); }
+  // Both at once, from two powers: u^(p-2) and w^(1/p - 2) give every other one.
+  std::pair<double, double> g_and_dg(double u) const {
+    const double u_p2 = std::pow(u, p - 2.0), u_p1 = u_p2 * u;
+    const double wu = 1.0 - u_p1 * u;
+    const double w_2 = std::pow(wu, 1.0 / p - 2.0), w_1 = w_2 * wu;
+    const double yu = B * w_1 * wu, yp = -B * u_p1 * w_1, ypp = -B * (p - 1.0) * u_p2 * w_2;
+    return {A * (A * u - x0) + yp * (yu - y0), A * A + yp * yp + ypp * (yu - y0)};
+  }
   double dg(double u) const {
     const double yp = dy(u);
     return A * A + yp * yp + d2y(u) * (y(u) - y0);
@@ -77,10 +85,9 @@ double solve_bracketed(const ArcPiece& piece, double lo, double hi) {
   double u = 0.5 * (lo + hi);
   double step_before_last = hi - lo, step = step_before_last;
   for (int it = 0; it < kMaxIterations; ++it) {
-    const double gu = piece.g(u);
+    const auto [gu, dgu] = piece.g_and_dg(u);
     if (gu == 0.0) return u;
     if (gu < 0.0) lo = u; else hi = u;
-    const double dgu = piece.dg(u);
     double next = 0.5 * (lo + hi);
     const bool newton_ok = dgu > 0.0 && std::isfinite(dgu) &&
                            std::abs(2.0 * gu) <= std::abs(step_before_last * dgu);

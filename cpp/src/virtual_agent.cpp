@@ -5,7 +5,10 @@
 namespace stringnet {
 
 MovingPoint contour_agent(const Superellipse& s, const MovingPoint& self) {
-  const ContourPoint q = s.project(self.position);
+  return contour_agent(s.project(self.position), self);
+}
+
+MovingPoint contour_agent(const ContourPoint& q, const MovingPoint& self) {
   return {q.point, self.velocity.dot(q.tangent) * q.tangent};
 }
 

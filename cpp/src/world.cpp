@@ -4,17 +4,39 @@
 
 namespace stringnet {
 
-ObstacleZone::ObstacleZone(const Superellipse& c, const Doublet& offsets)
-    : contour(c), levels{c.level + offsets.lo, c.level + offsets.hi} {
-  const double scale = std::pow(1.0 + levels.hi, 1.0 / (2.0 * c.n));
-  half_extent = Vec2(c.a * scale, c.b * scale);
+ObstacleZone::ObstacleZone(const Superellipse& c, const ObstacleAvoidance& term)
+    : contour(c), levels{c.level + term.level_offsets.lo, c.level + term.level_offsets.hi} {
+  if (term.blend_over == ObstacleBlend::Distance) {
+    distances = term.distance_blend;
+    // The contour's own half-extents, grown by the band.
+    const double scale = std::pow(1.0 + c.level, 1.0 / (2.0 * c.n));
+    half_extent = Vec2(c.a * scale + distances->hi, c.b * scale + distances->hi);
+  } else {
+    const double scale = std::pow(1.0 + levels.hi, 1.0 / (2.0 * c.n));
+    half_extent = Vec2(c.a * scale, c.b * scale);
+  }
 }
 
-bool ObstacleZone::active(const Vec2& r, double* E) const {
+bool ObstacleZone::active(const Vec2& r, double* E, double* sigma, ContourPoint* nearest) const {
   const Vec2 d = (r - contour.center).cwiseAbs();
   if (d.x() >= half_extent.x() || d.y() >= half_extent.y()) return false;
+  if (!distances) {
+    *E = contour.distance(r);
+    if (!(*E < levels.hi)) return false;
+    *sigma = blend(levels, *E);
+    *nearest = contour.project(r);
+    return true;
+  }
+  // The contour lies within its bounding box: a point that far from the box is farther
+  // from the contour, a test without a pow().
+  const Vec2 outside = (d - (half_extent - Vec2::Constant(distances->hi))).cwiseMax(0.0);
+  if (outside.squaredNorm() >= distances->hi * distances->hi) return false;
   *E = contour.distance(r);
-  return *E < levels.hi;
+  *nearest = contour.project(r);
+  const double from_contour = nearest->inside ? 0.0 : (r - nearest->point).norm();
+  if (!(from_contour < distances->hi)) return false;
+  *sigma = blend(*distances, from_contour);
+  return true;
 }
 
 World World::build(const Scenario& s, const Derived& d) {
@@ -23,11 +45,10 @@ World World::build(const Scenario& s, const Derived& d) {
   w.safe_area = s.safe_area;
   w.obstacles = s.obstacles;
   for (const auto& rect : s.obstacles) {
-    w.attacker_zones.emplace_back(Superellipse::around(rect, s.params.attackers.obstacle.clearance),
-                                  s.params.attackers.obstacle.level_offsets);
-    w.defender_zones.emplace_back(Superellipse::around(rect, s.params.defenders.obstacle.clearance),
-                                  s.params.defenders.obstacle.level_offsets);
-    w.herd_zones.emplace_back(Superellipse::around(rect, d.herd_clearance), s.params.herding.obstacle.level_offsets);
+    const StringNetParams& p = s.params;
+    w.attacker_zones.emplace_back(Superellipse::around(rect, p.attackers.obstacle.clearance), p.attackers.obstacle);
+    w.defender_zones.emplace_back(Superellipse::around(rect, p.defenders.obstacle.clearance), p.defenders.obstacle);
+    w.herd_zones.emplace_back(Superellipse::around(rect, d.herd_clearance), p.herding.obstacle);
   }
   return w;
 }

@@ -47,7 +47,7 @@ TEST(Params, BadValuesNameTheFieldAndTheRule) {
   EXPECT_TRUE(contains(error_after([](auto& p) { p.attackers.max_accel = INFINITY; }), "attackers.max_accel"));
   EXPECT_TRUE(contains(error_after([](auto& p) { p.defenders.defender.blend = {19, 12}; }),
                        "defenders.defender.blend.hi = 12: must be greater than"));
-  EXPECT_TRUE(contains(error_after([](auto& p) { p.attackers.neighbor.R_tilde = 5; }), "attackers.neighbor.R_tilde"));
+  EXPECT_TRUE(contains(error_after([](auto& p) { p.attackers.neighbor.potential.R_tilde = 5; }), "attackers.neighbor.potential.R_tilde"));
   EXPECT_TRUE(contains(error_after([](auto& p) { p.finite_time.alpha_velocity = 1.0; }),
                        "finite_time.alpha_velocity = 1: must be in the open interval (0, 1)"));
   EXPECT_TRUE(contains(error_after([](auto& p) { p.formation.c0 = 1.2; }), "formation.c0"));

@@ -20,6 +20,7 @@ from ._core import (
     HerdingParams,
     Integrator,
     ObstacleAvoidance,
+    ObstacleBlend,
     PairAvoidance,
     ParameterError,
     Phase,
@@ -30,7 +31,9 @@ from ._core import (
     SimulationParams,
     Simulator,
     StrategyParams,
+    StringModel,
     StringNetParams,
+    StringsParams,
     Superellipse,
     TrackingBound,
     blend,
@@ -61,7 +64,7 @@ from ._core import (
 )
 from .perturb import seeded_variant
 from .scenario import ScenarioError, bundled_scenario, load_scenario, scenario_from_dict
-from .sim import SimulationResult, simulate
+from .sim import PHASE_NAMES, RATIO_NAMES, SimulationResult, saturation_notes, simulate
 
 __version__ = "0.1.0"
 
@@ -78,6 +81,7 @@ __all__ = [
     "HerdingParams",
     "Integrator",
     "ObstacleAvoidance",
+    "ObstacleBlend",
     "PairAvoidance",
     "ParameterError",
     "Phase",
@@ -88,7 +92,9 @@ __all__ = [
     "SimulationParams",
     "Simulator",
     "StrategyParams",
+    "StringModel",
     "StringNetParams",
+    "StringsParams",
     "Superellipse",
     "TrackingBound",
     "blend",
@@ -123,4 +129,7 @@ __all__ = [
     "scenario_from_dict",
     "SimulationResult",
     "simulate",
+    "saturation_notes",
+    "RATIO_NAMES",
+    "PHASE_NAMES",
 ]

@@ -36,20 +36,27 @@ class PairAvoidance(_Struct):
     blend: Doublet
     def __init__(self, **fields: Any) -> None: ...
 
+class ObstacleBlend:
+    levels: ClassVar[ObstacleBlend]
+    distance: ClassVar[ObstacleBlend]
+
 class ObstacleAvoidance(_Struct):
     potential: Potential
     clearance: float
     level_offsets: Doublet
+    blend_over: ObstacleBlend
+    distance_blend: Doublet
     def __init__(self, **fields: Any) -> None: ...
 
 class FlockingParams(_Struct):
     radius: float
     max_accel: float
     k_goal: float
+    k_goal_velocity: float
     neighbor_radius: float
     defender_sensing_radius: float
     string_sensing_radius: float
-    neighbor: Potential
+    neighbor: PairAvoidance
     defender: PairAvoidance
     string: PairAvoidance
     obstacle: ObstacleAvoidance
@@ -192,6 +199,14 @@ class StrategyParams(_Struct):
     replan_period: float
     def __init__(self, **fields: Any) -> None: ...
 
+class StringModel:
+    barrier: ClassVar[StringModel]
+    sensed: ClassVar[StringModel]
+
+class StringsParams(_Struct):
+    model: StringModel
+    def __init__(self, **fields: Any) -> None: ...
+
 class SensingParams(_Struct):
     position_noise: float
     velocity_noise: float
@@ -216,7 +231,10 @@ class Scenario:
     sensing_radius: float
     sensing: SensingParams
     strategy: StrategyParams
+    strings: StringsParams
     def validate(self) -> None: ...
+    def __copy__(self) -> Scenario: ...
+    def __deepcopy__(self, memo: dict) -> Scenario: ...
 
 class Derived:
     v_ma: float

@@ -70,7 +70,7 @@ def run_benchmarks(seconds: float = 20.0, sizes=(16, 64, 256, 1024), campaign_ru
     summary, _ = _core.run(base, False)
     rows.append({"case": "cdc2019 (4 attackers, 5 defenders)", "steps": summary["steps"], "sim": summary["t_final"],
                  "wall": time.perf_counter() - start})
-    p = base.params.attackers.neighbor
+    p = base.params.attackers.neighbor.potential
     spacing = p.R_hat + p.R_tilde
     center = np.array([2200.0, 1800.0])  # clear of the obstacles for every size
     for n in sizes:

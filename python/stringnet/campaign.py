@@ -66,7 +66,8 @@ SPECIAL = {"n_attackers", "n_defenders", "speed_ratio", "noise"}
 PERTURB_KEYS = {"acom_radius", "heading_deg", "speed", "rotate", "swarm_scale", "defender_jitter", "obstacle_jitter"}
 RESULT_COLUMNS = ["run_id", "seed", "cell"]
 OUTCOME_COLUMNS = ["outcome", "reason", "t_detected", "t_gathered", "t_net_closed", "t_herded", "t_final",
-                   "herding_time", "max_dd", "max_ad", "max_aa", "max_ao", "max_do", "steps", "error", "wall_seconds"]
+                   "herding_time", "max_dd", "max_ad", "max_aa", "max_ao", "max_do", "max_as", "contacts", "steps", "error",
+                   "wall_seconds"]
 OUTCOMES = ("herded", "collision", "escaped", "breached", "timeout", "error")
 
 
@@ -315,7 +316,7 @@ def build_scenario(spec: dict, values: dict, seed: int | None) -> _core.Scenario
     vel = np.asarray(att.get("velocities", np.zeros_like(pos)), dtype=float).reshape(-1, 2)
     for key, value in values.items():
         if key == "n_attackers":
-            p = data.get("attackers", {}).get("neighbor", {})
+            p = data.get("attackers", {}).get("neighbor", {}).get("potential", {})
             spacing = float(p.get("R_hat", 6.0)) + float(p.get("R_tilde", 30.0))
             pos = swarm(value, pos.mean(axis=0), spacing)
             vel = np.tile(vel.mean(axis=0), (value, 1))
@@ -379,7 +380,7 @@ def _row(run: dict, summary: dict | None, error: str | None, wall: float) -> dic
         "t_final": summary["t_final"],
         "herding_time": (t["herded"] - t["detected"]) if t["herded"] is not None and t["detected"] is not None else None,
         "max_dd": r["dd"], "max_ad": r["ad"], "max_aa": r["aa"], "max_ao": r["ao"], "max_do": r["do"],
-        "steps": summary["steps"], "error": None, "wall_seconds": wall,
+        "max_as": r["as"], "contacts": summary["contacts"]["count"], "steps": summary["steps"], "error": None, "wall_seconds": wall,
     })
     return row
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import math
 
 import numpy as np
@@ -9,14 +10,6 @@ import numpy as np
 from . import _core
 
 __all__ = ["seeded_variant"]
-
-
-def _copy(scenario: _core.Scenario) -> _core.Scenario:
-    out = _core.Scenario()
-    for name in ("simulation", "params", "protected_area", "safe_area", "obstacles", "attacker_positions",
-                 "attacker_velocities", "defender_positions", "defender_velocities", "sensing_radius", "sensing", "strategy"):
-        setattr(out, name, getattr(scenario, name))
-    return out
 
 
 def seeded_variant(scenario: _core.Scenario, seed: int, acom_radius: float = 200.0, heading_deg: float = 30.0,
@@ -37,7 +30,7 @@ def seeded_variant(scenario: _core.Scenario, seed: int, acom_radius: float = 200
 
     pos = np.asarray(scenario.attacker_positions)
     acom = pos.mean(axis=0)
-    out = _copy(scenario)
+    out = copy.copy(scenario)  # every field, those added later too
     out.attacker_positions = (pos - acom) @ rotation(angle).T + acom + shift
     out.attacker_velocities = np.asarray(scenario.attacker_velocities) @ rotation(turn).T
     out.validate()

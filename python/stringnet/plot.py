@@ -11,7 +11,7 @@ from .sim import PHASE_NAMES, RATIO_NAMES, SimulationResult
 
 __all__ = ["plot_paths", "plot_metrics", "animate", "net_snapshots"]
 
-RATIO_LABELS = {"dd": r"$\Delta_d^d$", "ad": r"$\Delta_a^d$", "aa": r"$\Delta_a^a$", "ao": r"$\Delta_a^o$", "do": r"$\Delta_d^o$"}
+RATIO_LABELS = {"dd": r"$\Delta_d^d$", "ad": r"$\Delta_a^d$", "aa": r"$\Delta_a^a$", "ao": r"$\Delta_a^o$", "do": r"$\Delta_d^o$", "as": r"$\Delta_a^s$"}
 PHASE_COLORS = {"gathering": "#fff3cd", "formation": "#d1ecf1", "herding": "#d4edda"}
 
 

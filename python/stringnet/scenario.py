@@ -14,7 +14,9 @@ Every other parameter has a documented default (``stringnet.StringNetParams`` an
 friends) and is set by its name: ``[attackers] k_goal = 0.02``,
 ``[attackers.defender.potential] mu = 40``, ``[formation] c0 = 0.8``,
 ``[strategy] rho_sn = 120``, ``[simulation] integrator = "exact"``,
-``[sensing] position_noise = 5, seed = 7`` (Gaussian errors on what the defenders sense). Unknown keys,
+``[sensing] position_noise = 5, seed = 7`` (Gaussian errors on what the defenders sense),
+``[strings] model = "sensed"`` (strings only sensed through their potential: crossing one
+is an escape; the default ``"barrier"`` stops an attacker at a string). Unknown keys,
 wrong types (a boolean is not a number), NaN or infinity are errors that name the
 file, the key and the rule.
 """
@@ -116,10 +118,11 @@ class _Reader:
                 if not isinstance(value, dict):
                     self.fail(key, "must be a table")
                 self.fill(current, value, key)
-            elif isinstance(current, _core.Integrator):
-                if value not in _core.Integrator.__members__:
-                    self.fail(key, f"must be one of {', '.join(_core.Integrator.__members__)}, got {value!r}")
-                setattr(target, name, _core.Integrator.__members__[value])
+            elif hasattr(type(current), "__members__"):  # a core enum, named by a string
+                members = type(current).__members__
+                if not isinstance(value, str) or value not in members:
+                    self.fail(key, f"must be one of {', '.join(members)}, got {value!r}")
+                setattr(target, name, members[value])
             elif isinstance(current, int) and not isinstance(current, bool):
                 if not isinstance(value, int) or isinstance(value, bool) or value < 0:
                     self.fail(key, f"must be a non-negative integer, got {value!r}")
@@ -129,7 +132,7 @@ class _Reader:
 
 
 SECTIONS = {"simulation", "environment", "protected_area", "safe_area", "obstacles", "attackers", "defenders",
-            "finite_time", "formation", "herding", "strategy", "sensing", "name", "description"}
+            "finite_time", "formation", "herding", "strategy", "sensing", "strings", "name", "description"}
 
 
 def scenario_from_dict(data: dict, source: str = "<scenario>") -> _core.Scenario:
@@ -203,6 +206,10 @@ def scenario_from_dict(data: dict, source: str = "<scenario>") -> _core.Scenario
     if "sensing" in data:
         rd.fill(sensing, rd.table(data, "sensing"), "sensing")
     s.sensing = sensing
+    strings = _core.StringsParams()
+    if "strings" in data:
+        rd.fill(strings, rd.table(data, "strings"), "strings")
+    s.strings = strings
     strategy = _core.StrategyParams()
     if "strategy" in data:
         rd.fill(strategy, rd.table(data, "strategy"), "strategy")

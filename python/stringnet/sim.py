@@ -9,10 +9,30 @@ import numpy as np
 
 from . import _core
 
-__all__ = ["SimulationResult", "simulate", "RATIO_NAMES", "PHASE_NAMES"]
+__all__ = ["SimulationResult", "simulate", "saturation_notes", "RATIO_NAMES", "PHASE_NAMES"]
 
-RATIO_NAMES = ("dd", "ad", "aa", "ao", "do")
+RATIO_NAMES = ("dd", "ad", "aa", "ao", "do", "as")
 PHASE_NAMES = ("idle", "gathering", "formation", "herding")
+
+# The phases whose proofs assume unsaturated defender inputs: Theorem 1 (gathering's
+# finite-time tracker, the formation's linear tracker) and Theorem 2 (herding, which
+# tracks the formation with Theorem 1's argument).
+UNSATURATED_PROOFS = {"gathering": "Theorem 1", "formation": "Theorem 1", "herding": "Theorem 2"}
+
+
+def saturation_notes(summary: dict, limit: float = 0.5) -> list[str]:
+    """One sentence per phase whose proof assumes unsaturated inputs and in which some
+    defender's input was at u_md on more than `limit` of the phase's steps."""
+    notes = []
+    for phase, theorem in UNSATURATED_PROOFS.items():
+        entry = summary["saturation"][phase]
+        fractions = entry["defenders"]
+        if not entry["steps"] or not fractions or max(fractions) <= limit:
+            continue
+        worst = max(range(len(fractions)), key=fractions.__getitem__)
+        notes.append(f"{phase}: defender {worst}'s input was at u_md on {100 * fractions[worst]:.0f} % of the "
+                     f"phase's {entry['steps']} steps ({theorem} assumes unsaturated inputs)")
+    return notes
 
 
 @dataclass
@@ -20,7 +40,8 @@ class SimulationResult:
     """A run's arrays (one row per recorded step) and its summary.
 
     ``ratios[:, k]`` are the critical ratios Delta of the Simulations section in the
-    order of ``RATIO_NAMES``; ``strings[:, k]`` says whether the string joining roles
+    order of ``RATIO_NAMES`` (the paper's five, then ``as``: the attackers' string
+    potential's R_hat over the distance to the nearest string); ``strings[:, k]`` says whether the string joining roles
     k and k + 1 (mod N_d) exists, ``summary["roles"][k]`` being the defender that plays
     role D_{k+1}. Controls at a step are those applied over the step that ended there.
     """

@@ -4,7 +4,8 @@
 // the defenders' plan: only the defenders and strings they sense.
 //
 // G_a (left open by the paper): attackers closer than neighbor_radius are neighbours,
-// one edge class with the potential `neighbor` (R^_aa, R~_aa).
+// one edge class with the blended term `neighbor` (R^_aa, R~_aa and the reference's
+// doublet). The gamma-agent term is k_a^r (r_p - r_ai) - k_v v_ai.
 #pragma once
 
 #include <utility>

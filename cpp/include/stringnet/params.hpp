@@ -35,33 +35,55 @@ struct PairAvoidance {
 };
 
 // An avoidance term toward a beta/delta-agent on an obstacle's superelliptic contour.
-// The contour clears the rectangle by `clearance` (Superellipse::around); the term is
-// blended over the superelliptic distance E, from E = xi^m + level_offsets.lo
-// (sigma = 1) to E = xi^m + level_offsets.hi (sigma = 0). The default offsets 2 and
-// 16 are the published rule's blending levels.
+// The contour clears the rectangle by `clearance` (Superellipse::around). The term is
+// blended either over the superelliptic distance E (the paper), from E = xi^m +
+// level_offsets.lo (sigma = 1) to E = xi^m + level_offsets.hi (sigma = 0), the default
+// offsets 2 and 16 being the published rule's blending levels; or over the Euclidean
+// distance from the contour, by `distance_blend` [m], as the reference's doublets are
+// given. Levels make a band whose width in metres grows with the obstacle and differs
+// between its sides (10-40 m for 20-250 m obstacles); distance makes the same band
+// around every obstacle.
+enum class ObstacleBlend { Levels = 0, Distance = 1 };
+
 struct ObstacleAvoidance {
   Potential potential;
-  double clearance = 1.0;         // [m] contour's clearance around the rectangle
+  double clearance = 1.0;            // [m] contour's clearance around the rectangle
   Doublet level_offsets{2.0, 16.0};  // superelliptic levels above xi^m [-]
+  ObstacleBlend blend_over = ObstacleBlend::Levels;
+  Doublet distance_blend{30.0, 40.0};  // [m] from the contour, with blend_over = distance
 
+  // With blend_over = distance, also distance_blend.lo >= potential.R_hat: the term is
+  // whole (sigma = 1) wherever the safety distance can be reached.
   void validate(std::string_view name = "ObstacleAvoidance") const;
 };
 
 // The attackers' flocking controller, eqs. (att_flock_control1-3, att_flock_control).
+//
+// The defaults are the reference adversary (REFERENCE_VALUES.md, attacker rows): every
+// potential, doublet and gain as the authors used them, the goal gain at the low end
+// of their range 0.003-0.03 and their velocity feedback on the goal term. These
+// attackers fear defenders and strings little (mu = 0.5: pulled with a force F they
+// settle mu / F, some centimetres, beyond R_hat), so that only barrier strings
+// (`[strings] model = "barrier"`) are sure to hold them.
 struct FlockingParams {
   double radius = 0.5;                     // rho_a [m]
   double max_accel = 9.0;                  // u_ma [m/s^2]
-  double k_goal = 0.01;                    // k_a^r, gamma-agent gain toward r_p [1/s^2]
+  double k_goal = 0.003;                   // k_a^r, gamma-agent gain toward r_p [1/s^2]
+  // The gamma-agent's velocity feedback (Olfati-Saber's navigational term -c2 v_ai,
+  // r_p being at rest), the reference's "velocity gain of about 0.1" [1/s].
+  double k_goal_velocity = 0.1;
   double neighbor_radius = 60.0;           // G_a: attackers closer than this are neighbours [m]
   double defender_sensing_radius = 150.0;  // rho_a^s for defenders [m]
   double string_sensing_radius = 300.0;    // sensing radius for strings [m]
-  Potential neighbor{6.0, 30.0, 10.0, 0.1};                  // V_ai^ai' over G_a
-  PairAvoidance defender{{8.4, 66.0, 50.0, 0.5}, {61.0, 66.0}};  // eq. att_flock_control2
-  PairAvoidance string{{8.4, 76.0, 50.0, 0.5}, {61.0, 66.0}};    // eq. att_flock_control3
-  ObstacleAvoidance obstacle{{6.0, 38.0, 45.0, 2.0}, 1.0, {2.0, 16.0}};  // beta-agents
+  PairAvoidance neighbor{{6.0, 30.0, 10.0, 0.1}, {19.0, 22.5}};  // V_ai^ai' over G_a
+  PairAvoidance defender{{8.4, 66.0, 0.5, 0.5}, {61.0, 66.0}};   // eq. att_flock_control2
+  PairAvoidance string{{8.4, 76.0, 0.5, 0.5}, {61.0, 66.0}};     // eq. att_flock_control3
+  // beta-agents, blended over the distance from the contour as the reference's doublet
+  ObstacleAvoidance obstacle{{6.0, 38.0, 1.5, 2.0}, 1.0, {2.0, 16.0}, ObstacleBlend::Distance, {30.0, 40.0}};
 
-  // Besides each field's own rule: neighbor.R_hat >= 2 radius, obstacle.clearance >=
-  // radius, and each blended term's upper blending distance within its sensing radius.
+  // Besides each field's own rule: neighbor.potential.R_hat >= 2 radius,
+  // neighbor.blend.hi <= neighbor_radius, obstacle.clearance >= radius, and each
+  // blended term's upper blending distance within its sensing radius.
   void validate(std::string_view name = "FlockingParams") const;
 };
 

@@ -65,6 +65,22 @@ struct SensingParams {
   void validate(std::string_view name = "sensing") const;
 };
 
+// What a closed string is to the attackers. The paper: "a barrier through which the
+// attackers cannot escape". Either way the strings never restrict the defenders (the
+// paper's assumption), and an attacker that leaves through a gap where no string is
+// (an open side of the semicircle, the net before it closes) is free to, but once the
+// net is closed every attacker must be inside it.
+enum class StringModel {
+  Barrier = 0,  // physical: an attacker that reaches a string stops there (inelastic contact)
+  Sensed = 1,   // a boundary sensed through its potential only: crossing it is an escape
+};
+
+struct StringsParams {
+  StringModel model = StringModel::Barrier;
+
+  void validate(std::string_view /*name*/ = "strings") const {}  // an enum: nothing else to check
+};
+
 struct Scenario {
   SimulationParams simulation;
   StringNetParams params;
@@ -76,8 +92,12 @@ struct Scenario {
   double sensing_radius = 1.0;  // rho_d^s of Z_d^s around r_p [m]
   SensingParams sensing;
   StrategyParams strategy;
+  StringsParams strings;
 
-  // Numeric rules and geometry, naming the scenario key: ParameterError.
+  // Numeric rules and geometry, naming the scenario key: ParameterError. A start state
+  // in collision (agents within a safety distance of each other or of an obstacle) is
+  // not an input error: the run ends at t = 0 as a collision, and broken_assumptions()
+  // says so before it starts.
   void validate() const;
 };
 

@@ -2,16 +2,25 @@
 // StringNet and herding it to S, stepped at a fixed dt.
 //
 // Each step: the controls are computed from the state at its start and held; the
-// dynamics are integrated; then the events are judged on the new state and on the
-// sweep of the step, in this order: collision, escaped, breached, herded; and only
-// then may phases and strings change. A collision is judged before any potential is
-// evaluated, so no run produces NaN or infinity.
+// dynamics are integrated; barrier strings stop the attackers that reach them; then
+// the events are judged on the new state and on the sweep of the step, in this order:
+// collision, escaped, breached, herded; and only then may phases and strings change.
+// A collision is judged before any potential is evaluated (the start state and every
+// state set from outside included), so no run produces NaN or infinity and no state
+// makes step() throw.
+//
+// escaped: with sensed strings, an attacker's centre crossed a string during the step;
+// with either model, once the net is closed an attacker is outside its polygon.
+// herded: the net is closed and every attacker and every defender is wholly inside S
+// (Theorem 2 brings the whole formation into S, rho_s > rho_sn^max).
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <string>
 #include <vector>
 
+#include "stringnet/barrier.hpp"
 #include "stringnet/defense.hpp"
 #include "stringnet/metrics.hpp"
 #include "stringnet/scenario.hpp"
@@ -31,10 +40,17 @@ struct Recording {
   std::vector<double> attacker_r, attacker_v, attacker_u;
   std::vector<double> defender_r, defender_v, defender_u;
   std::vector<double> acom, herd;    // [step][xy]: ACoM estimate, virtual agent
-  std::vector<double> ratios;        // [step][5]
+  std::vector<double> ratios;        // [step][kRatioCount]
   std::vector<std::uint8_t> phase;   // Phase per step
   std::vector<std::uint8_t> strings; // [step][N_d]: edge k joins roles k and k + 1
   std::size_t steps() const { return time.size(); }
+};
+
+// Steps at which each agent's input was at its bound, per phase (Phase order). The
+// proofs of Theorems 1 and 2 assume unsaturated defenders.
+struct SaturationCounts {
+  std::array<long, 4> steps{};
+  std::array<std::vector<long>, 4> defenders, attackers;
 };
 
 struct RunSummary {
@@ -43,13 +59,17 @@ struct RunSummary {
   double t_final = 0.0;
   long steps = 0;  // steps integrated
   PhaseTimes phase_times;
-  std::array<double, 5> max_ratios{};
+  Ratios max_ratios{};
   int attackers_in_safe_area = 0;
   std::vector<int> roles;  // roles[k]: defender playing D_{k+1}
   Vec2 gathering_center = Vec2::Zero();
   double path_heading = 0.0;
   std::vector<Vec2> expected_path;
   double wall_seconds = 0.0;
+  int defenders_in_safe_area = 0;
+  ContactStats contacts;
+  double closest_string = INFINITY;  // the closest an attacker's centre came to a string [m]
+  SaturationCounts saturation;
 };
 
 class Simulator {
@@ -63,14 +83,16 @@ class Simulator {
   RunSummary run(Recording* record);
 
   // Replace the defenders' (or attackers') states with measured ones before the next
-  // step: the MAVLink bridge steps the loop on vehicles' telemetry. Rows must match.
+  // step: the MAVLink bridge steps the loop on vehicles' telemetry. Rows must match and
+  // values be finite (ParameterError). The next step() judges the new state first: a
+  // collision in it ends the run.
   void set_defenders(const Points& r, const Points& v);
   void set_attackers(const Points& r, const Points& v);
   // The inputs applied over the last step (computed from the state at its start).
   const Points& defender_controls() const { return u_def_; }
   const Points& attacker_controls() const { return u_att_; }
   const Defense& defense() const { return defense_; }
-  const std::array<double, 5>& ratios() const { return ratios_; }
+  const Ratios& ratios() const { return ratios_; }
 
   const Scenario& scenario() const { return scenario_; }
   const Derived& derived() const { return derived_; }
@@ -82,6 +104,11 @@ class Simulator {
 
  private:
   void judge(const SwarmState& before, const std::vector<StringEdge>& strings);
+  bool judge_collision(const std::vector<StringEdge>& strings, const char* when);
+  void resolve_contacts(const SwarmState& before);
+  bool escaped_through(const SwarmState& before, const std::vector<StringEdge>& strings);
+  bool outside_net();
+  void count_saturation();
   void record_into(Recording& rec) const;
 
   Scenario scenario_;
@@ -93,7 +120,9 @@ class Simulator {
   Points u_att_, u_def_;
   Vec2 u_herd_ = Vec2::Zero();
   NeighborGrid grid_;
-  std::array<double, 5> ratios_{};
+  Ratios ratios_{};
+  BarrierContacts contacts_;
+  bool net_was_closed_ = false, state_set_ = false;
   double t_ = 0.0;
   long step_index_ = 0, total_steps_ = 0;
   RunSummary summary_;

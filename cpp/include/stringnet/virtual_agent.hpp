@@ -19,6 +19,8 @@ namespace stringnet {
 
 // beta/delta-agent of the agent `self` on contour `s`.
 MovingPoint contour_agent(const Superellipse& s, const MovingPoint& self);
+// The same from the contour point nearest to the agent, already found.
+MovingPoint contour_agent(const ContourPoint& nearest, const MovingPoint& self);
 
 // A circle that may move (center velocity), e.g. the attackers' connectivity region.
 struct Circle {

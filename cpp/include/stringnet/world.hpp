@@ -3,6 +3,7 @@
 // (delta-agents), each with its own clearance, and the protected and safe areas.
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "stringnet/scenario.hpp"
@@ -10,17 +11,20 @@
 
 namespace stringnet {
 
-// An obstacle's contour for one kind of agent, with the blending levels of its
-// avoidance term (xi^m + the offsets) and the half-extents of the zone where that
-// term is active (E < levels.hi), a box that rules most points out without a pow().
+// An obstacle's contour for one kind of agent, with the blending of its avoidance term
+// (superelliptic levels xi^m + the offsets, or distances from the contour) and the
+// half-extents of a box around the zone where that term is active, which rules most
+// points out without a pow().
 struct ObstacleZone {
   Superellipse contour;
-  Doublet levels;
+  Doublet levels;                     // absolute superelliptic levels
+  std::optional<Doublet> distances;   // set: blend over the distance from the contour [m]
   Vec2 half_extent = Vec2::Zero();
 
-  ObstacleZone(const Superellipse& c, const Doublet& offsets);
-  // E < levels.hi, tested on the box first.
-  bool active(const Vec2& r, double* E) const;
+  explicit ObstacleZone(const Superellipse& c, const ObstacleAvoidance& term);
+  // Is the term active at r (sigma > 0, the paper's N^o)? Then E (the superelliptic
+  // distance), sigma and the nearest contour point are set. Tested on the box first.
+  bool active(const Vec2& r, double* E, double* sigma, ContourPoint* nearest) const;
 };
 
 struct World {

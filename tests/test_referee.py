@@ -1,0 +1,160 @@
+"""The referee: strings that hold, a net that must hold every attacker, an honest herded,
+coincident agents as collisions, saturation reported."""
+
+import numpy as np
+import pytest
+
+import stringnet as sn
+from scenario_helpers import modified
+
+
+def stepped_to(phase: sn.Phase, scenario=None) -> sn.Simulator:
+    """The paper scenario stepped until the defenders enter `phase`."""
+    sim = sn.Simulator(scenario or sn.load_scenario(sn.bundled_scenario()))
+    while sim.phase != phase:
+        assert sim.step(), sim.reason
+    return sim
+
+
+def ring(center, radius, n, phase=0.0):
+    angles = phase + 2 * np.pi * np.arange(n) / n
+    return np.asarray(center) + radius * np.column_stack([np.cos(angles), np.sin(angles)])
+
+
+@pytest.fixture(scope="module")
+def herding():
+    return stepped_to(sn.Phase.herding)
+
+
+def test_the_net_is_closed_when_herding_starts(herding):
+    assert all(herding.strings) and herding.outcome == "running"
+
+
+def test_an_attacker_outside_the_net_when_it_closes_has_escaped():
+    sim = stepped_to(sn.Phase.formation)
+    assert not sim.strings[-1]  # the closing string is still missing
+    # The defenders on their polygon places around the attackers' centre C, so that the closing
+    # string forms at once; attacker 0 far outside the polygon, the others inside it, their mean C.
+    C = np.array([300.0, 150.0])
+    d = np.array([0.0, 150.0])
+    attackers = np.vstack([C + d, C - d / 3 + ring([0.0, 0.0], 8.0, 3)])
+    assert np.allclose(attackers.mean(axis=0), C)
+    nd = len(sim.roles)
+    theta_g = sim.summary()["path_heading"] - np.pi / 2
+    angles = theta_g + np.pi * (2 * np.arange(nd) + 1) / nd
+    r = np.empty((nd, 2))
+    r[sim.roles] = C + sim.derived.rho_sn * np.column_stack([np.cos(angles), np.sin(angles)])
+    sim.set_defenders(r, np.zeros_like(r))
+    sim.set_attackers(attackers, np.zeros_like(attackers))
+    assert sim.step() and all(sim.strings)  # closed between steps
+    assert not sim.step()
+    assert sim.outcome == "escaped" and sim.reason == "attacker 0 was outside the net when it closed"
+
+
+def place_net(sim, center, radius, attackers):
+    """Defenders on a ring in role order (so the polygon is the ring), attackers where given."""
+    roles = sim.roles
+    r = np.empty((len(roles), 2))
+    r[roles] = ring(center, radius, len(roles))
+    sim.set_defenders(r, np.zeros_like(r))
+    sim.set_attackers(np.asarray(attackers, dtype=float), np.zeros((len(attackers), 2)))
+
+
+def test_an_attacker_placed_outside_the_closed_net_has_escaped():
+    sim = stepped_to(sn.Phase.herding)
+    assert sim.step()  # the net's first judged step: every attacker inside it
+    center = np.array([0.0, 600.0])  # open ground, clear of P, S and the obstacles
+    inside = ring(center, 20.0, 4)
+    place_net(sim, center, 80.0, np.vstack([inside[:3], center + [200.0, 0.0]]))
+    assert not sim.step()
+    assert sim.outcome == "escaped" and sim.reason == "attacker 3 is outside the closed net"
+
+
+def test_herded_waits_for_every_defender_to_be_inside_the_safe_area():
+    scenario = sn.load_scenario(sn.bundled_scenario())
+    S = scenario.safe_area
+    center = np.asarray(S.center)
+    attackers = ring(center, 20.0, 4)
+    # All attackers inside S and inside the closed net, one defender a metre outside S: running.
+    sim = stepped_to(sn.Phase.herding, scenario)
+    place_net(sim, center, 80.0, attackers)
+    r = np.asarray(sim.defender_positions).copy()
+    out = sim.roles[0]
+    r[out] = center + (S.radius + 1.0) * (r[out] - center) / np.linalg.norm(r[out] - center)
+    sim.set_defenders(r, np.zeros_like(r))
+    assert sim.step() and sim.outcome == "running"
+    assert sim.summary()["attackers_in_safe_area"] == 4 and sim.summary()["defenders_in_safe_area"] == 4
+    # The same net wholly inside S: herded at once.
+    place_net(sim, center, 80.0, attackers)
+    assert not sim.step()
+    assert sim.outcome == "herded"
+    assert sim.summary()["defenders_in_safe_area"] == 5
+
+
+@pytest.mark.parametrize("phase", list(sn.Phase.__members__.values()))
+def test_coincident_defenders_are_a_collision_in_every_phase(phase):
+    sim = stepped_to(phase)
+    r, v = np.asarray(sim.defender_positions).copy(), np.asarray(sim.defender_velocities).copy()
+    r[1] = r[0]
+    sim.set_defenders(r, v)
+    assert not sim.step()  # never an exception
+    assert sim.outcome == "collision"
+    assert sim.reason == "defenders 0 and 1 in the state set from outside"
+    assert sim.summary()["outcome"] == "collision" and not sim.step()
+
+
+@pytest.mark.parametrize("phase", [sn.Phase.idle, sn.Phase.formation])
+def test_coincident_attackers_are_a_collision(phase):
+    sim = stepped_to(phase)
+    r, v = np.asarray(sim.attacker_positions).copy(), np.asarray(sim.attacker_velocities).copy()
+    r[2] = r[3]
+    sim.set_attackers(r, v)
+    assert not sim.step() and sim.outcome == "collision" and sim.reason.startswith("attackers 2 and 3")
+
+
+def test_a_measured_state_must_be_finite():
+    sim = sn.Simulator(sn.load_scenario(sn.bundled_scenario()))
+    r = np.asarray(sim.defender_positions).copy()
+    r[2, 1] = np.nan
+    with pytest.raises(ValueError, match=r"set_defenders: r\[2\]\[1\]: must be finite"):
+        sim.set_defenders(r, np.zeros_like(r))
+    with pytest.raises(ValueError, match=r"set_attackers: v\[0\]\[0\]: must be finite"):
+        sim.set_attackers(sim.attacker_positions, np.full((4, 2), np.inf))
+
+
+def test_saturation_fractions_match_the_recorded_inputs():
+    scenario = sn.load_scenario(sn.bundled_scenario())
+    result = sn.simulate(scenario)
+    sat = result.summary["saturation"]
+    # Controls recorded at step k were applied over the step that ended there, in the phase
+    # recorded at step k - 1 (phases change between steps).
+    phase_of_step = result.phase[:-1]
+    u_d = result.defender_control_norms[1:]
+    u_a = result.attacker_control_norms[1:]
+    for code, name in enumerate(sn.PHASE_NAMES):
+        steps = phase_of_step == code
+        assert sat[name]["steps"] == steps.sum()
+        if steps.any():
+            at_md = (u_d[steps] >= scenario.params.defenders.max_accel * (1 - 1e-9)).mean(axis=0)
+            at_ma = (u_a[steps] >= scenario.params.attackers.max_accel * (1 - 1e-9)).mean(axis=0)
+            np.testing.assert_allclose(sat[name]["defenders"], at_md)
+            np.testing.assert_allclose(sat[name]["attackers"], at_ma)
+    notes = sn.saturation_notes(result.summary)
+    assert [n.split(":")[0] for n in notes] == ["formation"]  # the one phase at u_md more than half its steps
+    assert "Theorem 1 assumes unsaturated inputs" in notes[0]
+
+
+def test_the_sensed_model_reports_its_own_outcome_and_ratio():
+    s = sn.simulate(modified(lambda d: d.update(strings={"model": "sensed"})), record=False).summary
+    assert s["outcome"] == "herded", s["reason"]
+    # The string potential's R_hat over the closest approach: the reference attackers come within
+    # centimetres of it, which only the potential's steepness holds.
+    assert s["max_ratios"]["as"] == pytest.approx(8.4 / s["contacts"]["closest_approach"])
+    assert 0.98 < s["max_ratios"]["as"] < 1.0 and s["contacts"]["count"] == 0
+
+
+def test_a_bad_string_model_names_the_key_and_the_choices():
+    with pytest.raises(sn.ScenarioError, match=r"strings\.model: must be one of barrier, sensed, got 'rope'"):
+        modified(lambda d: d.update(strings={"model": "rope"}))
+    with pytest.raises(sn.ScenarioError, match=r"strings\.tension: unknown key"):
+        modified(lambda d: d.update(strings={"tension": 3.0}))
