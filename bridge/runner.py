@@ -1,14 +1,25 @@
 """``stringnet bridge``: fly a scenario's defenders on MAVLink vehicles.
 
 Pre-flight (per vehicle): HEARTBEAT, distinct system ids, GLOBAL_POSITION_INT at 20 Hz
-through MAV_CMD_SET_MESSAGE_INTERVAL (ACK and measured rate checked), the GUIDED
-limits read with PARAM_REQUEST_READ, GUIDED, arming retried until a deadline of vehicle
-time, a takeoff right after each accepted arm, then every defender at altitude.
+through MAV_CMD_SET_MESSAGE_INTERVAL (ACK and measured rate checked), then, read with
+PARAM_REQUEST_READ (repeated every second, within PARAM_DEADLINE), the GUIDED limits and
+what the response model needs: WPNAV_SPEED, WPNAV_ACCEL, PSC_JERK_XY. Each value must be
+finite and in ArduPilot's documented range, and the scenario's defenders must not need
+more than the vehicle gives (defenders.max_accel against WPNAV_ACCEL, the top speed
+max_accel / drag against WPNAV_SPEED); otherwise exit 2 before anything arms, one line
+naming the vehicle, the parameter and the scenario key; a margin under THIN_MARGIN is a
+warning. That takes about a second of vehicle time. Then GUIDED, arming retried until a
+deadline of vehicle time, a takeoff right after each accepted arm, every defender at
+altitude. There is no identification manoeuvre: the response is modelled from the
+parameters (bridge/response.py).
 
 Mission: the core steps the closed loop at the control rate on the vehicles' measured
 states (the attackers are simulated and react to them); each defender's acceleration
-becomes a velocity setpoint (stringnet.bridge.setpoints: the model integrated over one
-period, led by the vehicles' velocity lag) sent every period.
+becomes a velocity setpoint sent every period (stringnet.bridge.setpoints): by default
+led by the ArduCopter response modelled from that vehicle's parameters (the prediction
+over its delay, its jerk and acceleration limits), with --velocity-lag by a first-order
+lag of that time constant instead. A used parameter that changes mid-flight (PARAM_VALUE)
+is taken if valid; an invalid one is a failsafe.
 
 One clock (stringnet.bridge.clock): mission time is the reference vehicle's time_boot_ms
 (the first defender's), and each vehicle's telemetry age is measured in its own vehicle
@@ -16,8 +27,8 @@ time. Periods, staleness and deadlines count in vehicle time, so a SITL at --spe
 works unchanged; a vehicle whose time goes back by more than 1 s has rebooted, and a fix
 older than the newest one received (reordered on the way) is dropped.
 
-Failsafes: telemetry older than the timeout or a vehicle leaving GUIDED (a pilot took
-over) ends the mission: that vehicle is never commanded again, every other defender gets
+Failsafes: telemetry older than the timeout, a vehicle leaving GUIDED (a pilot took
+over) or an invalid PARAM_VALUE of a used parameter ends the mission: that vehicle is never commanded again, every other defender gets
 a zero-velocity setpoint at once, then the final action; the outcome is `aborted`, exit
 status 3. Ctrl-C (130), SIGTERM (143) and any exception (after the traceback) stop the
 same way. Staleness must last STALE_CONFIRM_WALL of wall time in which the bridge was
@@ -47,7 +58,8 @@ import stringnet as sn
 from . import frames, setpoints
 from .clock import MissionClock
 from .link import BridgeInputError, Link, TLog, check_url, read_signing_key
-from .vehicle import BRAKE, GUIDED, LAND, LOITER, RTL, VELOCITY_LAG
+from .response import BRIDGE_PARAMETERS, PARAMETERS, RESPONSES, ResponseParams
+from .vehicle import BRAKE, GUIDED, LAND, LOITER, RTL
 
 FINAL_ACTIONS = {"loiter": LOITER, "brake": BRAKE, "land": LAND, "rtl": RTL}
 MODE_NAMES = {GUIDED: "GUIDED", LOITER: "LOITER", BRAKE: "BRAKE", LAND: "LAND", RTL: "RTL", 0: "STABILIZE"}
@@ -55,6 +67,8 @@ STALE_CONFIRM_WALL = 0.05  # wall seconds of reading a staleness must last befor
 PAUSE_WALL = 0.05          # a wall gap between two checks this long: the bridge itself was paused
 STALE_HARD_WALL = 1.0      # wall seconds after which a staleness fires whatever the pauses
 DEFAULT_ORIGIN = (42.2936, -83.7166)  # where --sim places its vehicles when no --origin is given
+PARAM_DEADLINE = 20.0      # vehicle seconds for the telemetry rate and every parameter
+THIN_MARGIN = 0.1          # a vehicle limit within this fraction above the scenario's need: a warning
 
 
 class Abort(Exception):
@@ -80,11 +94,12 @@ class BridgeConfig:
     out: Path | None = None
     heartbeat_timeout: float = 10.0  # wall seconds for the first HEARTBEAT
     telemetry_timeout: float = 1.0   # vehicle seconds
-    velocity_lag: float | None = None  # vehicle seconds setpoints lead by; None: 0, or the emulator's with --sim
+    velocity_lag: float | None = None  # first-order lead [vehicle s]; None: the modelled ArduCopter response
     arm_deadline: float = 90.0       # vehicle seconds
     sim: bool = False
     speedup: float = 1.0
     sim_faults: list[str] = field(default_factory=list)  # extra `stringnet vehicle` arguments per vehicle
+    sim_response: str = "arducopter"  # the emulators' response model with --sim
 
 
 @dataclass
@@ -105,6 +120,12 @@ class Vehicle:
     stale_since: float | None = None   # wall time its telemetry was first seen too old
     stale_reading: float = 0.0         # wall seconds of reading since then (pauses excluded)
     fixes: list = field(default_factory=list)  # (vehicle time) of recent GLOBAL_POSITION_INT
+    bad_param: str | None = None       # the first invalid PARAM_VALUE of a used parameter, in words
+    lead: setpoints.ResponseLead | None = None
+
+    @property
+    def name(self) -> str:
+        return f"{self.kind} {self.index} ({self.link.url})"
 
 
 class Bridge:
@@ -123,9 +144,12 @@ class Bridge:
             raise BridgeInputError(f"--altitude {cfg.altitude:g}: must be above 0 m")
         if not (cfg.rate > 0 and math.isfinite(cfg.rate)):
             raise BridgeInputError(f"--rate {cfg.rate:g}: must be positive")
-        self.velocity_lag = 0.0 if cfg.velocity_lag is None else cfg.velocity_lag
-        if not (self.velocity_lag >= 0 and math.isfinite(self.velocity_lag)):
+        self.velocity_lag = cfg.velocity_lag
+        if self.velocity_lag is not None and not (self.velocity_lag >= 0 and math.isfinite(self.velocity_lag)):
             raise BridgeInputError(f"--velocity-lag {self.velocity_lag:g}: must be a finite number of seconds >= 0")
+        if cfg.sim_response not in RESPONSES:
+            raise BridgeInputError(f"--sim-response {cfg.sim_response}: must be one of {', '.join(RESPONSES)}")
+        self.flying = False  # the mission loop runs: an invalid parameter is then a failsafe
         if cfg.final_action not in FINAL_ACTIONS:
             raise BridgeInputError(f"--final-action {cfg.final_action}: must be one of {', '.join(FINAL_ACTIONS)}")
         self.key = read_signing_key(cfg.signing_key) if cfg.signing_key else None
@@ -187,9 +211,41 @@ class Bridge:
                     v.fixes = [f for f in v.fixes if t - f < 2.0] + [t]
                 elif kind == "PARAM_VALUE":
                     name = msg.param_id if isinstance(msg.param_id, str) else msg.param_id.decode()
-                    v.params[name.rstrip("\x00")] = msg.param_value
+                    self.take_param(v, name.rstrip("\x00"), msg.param_value)
                 got.append((v, msg))
         return got
+
+    def take_param(self, v: Vehicle, name: str, value: float) -> None:
+        """Keep a parameter; one the bridge uses must be valid (finite, in range)."""
+        if name not in BRIDGE_PARAMETERS:
+            v.params[name] = value
+            return
+        rule = PARAMETERS[name].check(value)
+        if rule is not None:
+            reason = f"{v.name}: PARAM_VALUE {name} = {value:g}: {rule}"
+            if self.flying:
+                raise Abort(reason, lost=None)
+            v.bad_param = v.bad_param or reason
+            return
+        v.params[name] = value
+        if self.flying:  # a valid change mid-flight: fly on it
+            v.lead = setpoints.ResponseLead(ResponseParams.from_vehicle(v.params))
+
+    def check_against_scenario(self) -> None:
+        """Refuse a scenario whose defenders need more than a vehicle gives; warn on a thin margin."""
+        p = self.scenario.params
+        needs = {"WPNAV_ACCEL": (p.defenders.max_accel, "defenders.max_accel", "m/s^2"),
+                 "WPNAV_SPEED": (p.defenders.max_accel / p.environment.drag,
+                                 "defenders.max_accel / environment.drag (the top speed)", "m/s")}
+        for v in self.defenders:
+            for name, (need, key, unit) in needs.items():
+                gives = v.params[name] * PARAMETERS[name].scale
+                if gives < need:
+                    raise BridgeInputError(f"{v.name}: {name} gives {gives:g} {unit}, below the scenario's {key} "
+                                           f"= {need:g} {unit}")
+                if gives < need * (1.0 + THIN_MARGIN):
+                    self.say(f"warning: {v.name}: {name} gives {gives:g} {unit}, within {THIN_MARGIN:.0%} of the "
+                             f"scenario's {key} = {need:g} {unit}: a thin margin")
 
     def wait_for(self, predicate, vehicle_seconds: float | None = None, wall_seconds: float | None = None, what=""):
         """Pump until predicate() is true; raise Abort when the deadline passes."""
@@ -243,33 +299,31 @@ class Bridge:
             if result != mavlink.MAV_RESULT_ACCEPTED:
                 raise Abort(f"{v.kind} {v.index}: GLOBAL_POSITION_INT at 20 Hz refused (result {result})", status=4)
             v.fixes = []  # measure the rate actually received from here on
-        # The rate actually received, and the GUIDED limits (requests repeated: links lose packets).
-        wanted = ("WPNAV_SPEED", "WPNAV_ACCEL")
+        # The rate actually received, and the parameters (requests repeated: links lose packets).
         start = self.clock.now()
         last_request = -math.inf
-        while not all(len(x.fixes) >= 2 and x.fixes[-1] - x.fixes[0] >= 1.0 and set(wanted) <= set(x.params)
-                      for x in self.vehicles):
-            if self.clock.now() - start > 20.0:
+        while not all(len(x.fixes) >= 2 and x.fixes[-1] - x.fixes[0] >= 1.0 and
+                      (x.bad_param or set(BRIDGE_PARAMETERS) <= set(x.params)) for x in self.vehicles):
+            if self.clock.now() - start > PARAM_DEADLINE:
                 raise Abort("no telemetry or parameters from every defender", status=4)
             if self.clock.now() - last_request > 1.0:
                 last_request = self.clock.now()
                 for v in self.vehicles:
-                    for name in wanted:
+                    for name in BRIDGE_PARAMETERS:
                         if name not in v.params:
                             v.link.send(v.link.mav.param_request_read_encode(v.sysid, 1, name.encode(), -1))
             self.pump()
             time.sleep(0.002)
         for v in self.vehicles:
+            if v.bad_param:
+                raise BridgeInputError(v.bad_param)
+        self.check_against_scenario()
+        for v in self.vehicles:
             span = v.fixes[-1] - v.fixes[0]
             rate = (len(v.fixes) - 1) / span if span > 0 else 0.0
             if rate < 10.0:
                 self.say(f"warning: defender {v.index} sends GLOBAL_POSITION_INT at {rate:.1f} Hz, 20 Hz asked")
-            p = self.scenario.params
-            speed, accel = v.params["WPNAV_SPEED"] / 100.0, v.params["WPNAV_ACCEL"] / 100.0
-            if p.defenders.max_accel / p.environment.drag > speed or p.defenders.max_accel > accel:
-                self.say(f"warning: defender {v.index}'s GUIDED limits (WPNAV_SPEED {speed:g} m/s, WPNAV_ACCEL {accel:g} "
-                         f"m/s^2) are below the scenario's defenders ({p.defenders.max_accel / p.environment.drag:g} m/s, "
-                         f"{p.defenders.max_accel:g} m/s^2)")
+            v.lead = setpoints.ResponseLead(ResponseParams.from_vehicle(v.params))
         for v in self.vehicles:
             if self.command(v, mavlink.MAV_CMD_DO_SET_MODE, mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, GUIDED) != mavlink.MAV_RESULT_ACCEPTED:
                 raise Abort(f"{v.kind} {v.index} ({v.link.url}): GUIDED refused", status=4)
@@ -352,7 +406,10 @@ class Bridge:
         period = 1.0 / cfg.rate
         next_tick = self.clock.now()
         phase = sim.phase
-        self.say(f"mission: origin {origin[0]:.7f}, {origin[1]:.7f}; phase {phase.name}")
+        lead = "first-order, --velocity-lag %g s" % self.velocity_lag if self.velocity_lag is not None else \
+            "the ArduCopter response of each vehicle's parameters"
+        self.say(f"mission: origin {origin[0]:.7f}, {origin[1]:.7f}; setpoints lead by {lead}; phase {phase.name}")
+        self.flying = True
         while True:
             self.pump()
             self.check_failsafes()
@@ -369,23 +426,29 @@ class Bridge:
                 sim.set_attackers(*self.measured(origin, self.attackers))
             running = sim.step()
             u = sim.defender_controls
+            if not running:  # the run has ended (an event judged on the measured state): no more setpoints
+                self.record(sim, r, vel, u)
+                return {**sim.summary(), **self.link_health()}
             commands = [(self.defenders, vel, u)]
             if self.attackers:  # attacker vehicles fly the attackers' flocking controller
                 commands.append((self.attackers, self.measured(origin, self.attackers)[1], sim.attacker_controls))
             for fleet, velocities, controls in commands:
                 for v in fleet:
-                    limits = setpoints.VehicleLimits(speed=v.params.get("WPNAV_SPEED", 1000.0) / 100.0,
-                                                     accel=v.params.get("WPNAV_ACCEL", 250.0) / 100.0)
-                    sp = setpoints.velocity_setpoint(velocities[v.index], controls[v.index], s.params.environment.drag,
-                                                     period, limits, v.relative_alt, cfg.altitude,
-                                                     lag=self.velocity_lag)
+                    limits = setpoints.VehicleLimits(speed=v.params["WPNAV_SPEED"] / 100.0,
+                                                     accel=v.params["WPNAV_ACCEL"] / 100.0)
+                    if self.velocity_lag is None:
+                        sp = setpoints.lead_setpoint(v.lead, now, velocities[v.index], controls[v.index],
+                                                     s.params.environment.drag, period, limits, v.relative_alt,
+                                                     cfg.altitude)
+                    else:
+                        sp = setpoints.velocity_setpoint(velocities[v.index], controls[v.index],
+                                                         s.params.environment.drag, period, limits, v.relative_alt,
+                                                         cfg.altitude, lag=self.velocity_lag)
                     v.link.send(setpoints.set_position_target(v.link.mav, int(now * 1000), v.sysid, sp))
             self.record(sim, r, vel, u)
             if sim.phase != phase:
                 phase = sim.phase
                 self.say(f"t = {sim.time:7.1f} s: phase {phase.name}")
-            if not running:
-                return {**sim.summary(), **self.link_health()}
 
     def record(self, sim, r, vel, u) -> None:
         rec = self.records
@@ -532,13 +595,12 @@ def start_emulators(cfg: BridgeConfig) -> tuple[BridgeConfig, list[subprocess.Po
             port = probe.getsockname()[1]
         lat, lon, _ = frames.enu_to_geodetic(np.array([x, y, 0.0]), origin)
         cmd = [sys.executable, "-m", "stringnet", "vehicle", "--listen", f"udpin:127.0.0.1:{port}", "--sysid", str(k + 1),
-               "--home", f"{lat:.9f},{lon:.9f},0", "--speedup", f"{cfg.speedup:g}"]
+               "--home", f"{lat:.9f},{lon:.9f},0", "--speedup", f"{cfg.speedup:g}", "--response", cfg.sim_response]
         if cfg.signing_key:
             cmd += ["--signing-key", str(cfg.signing_key)]
         if k < len(cfg.sim_faults) and cfg.sim_faults[k]:
             cmd += cfg.sim_faults[k].split()
         procs.append(subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
         urls.append(f"udpout:127.0.0.1:{port}")
-    lag = VELOCITY_LAG if cfg.velocity_lag is None else cfg.velocity_lag
-    cfg = BridgeConfig(**{**cfg.__dict__, "defenders": urls, "origin": (lat0, lon0), "sim": False, "velocity_lag": lag})
+    cfg = BridgeConfig(**{**cfg.__dict__, "defenders": urls, "origin": (lat0, lon0), "sim": False})
     return cfg, procs

@@ -16,17 +16,39 @@ with which that lag ends the period at the model's v(T) (the change is capped at
 the vehicle's acceleration limit can use, WPNAV_ACCEL * (T + tau)). tau = 0 sends v(T). The horizontal
 setpoint is clamped to the vehicle's speed limit; the vertical one holds the altitude, a
 proportional term on the altitude error clamped to the climb and descent limits.
+
+That first-order lead is what ``--velocity-lag`` asks for. By default the bridge instead
+leads by the response ArduCopter actually has (``ResponseLead``, bridge/response.py): a
+setpoint acts INPUT_DELAY after it is sent, through the vehicle's own jerk-limited shaper.
+The shaper depends on the setpoints alone, so the bridge runs a copy of it. Each period:
+
+1. prediction over the delay: the copy is advanced through the setpoints still on their
+   way, to the target velocity v_d the vehicle will have when this setpoint starts to act;
+2. the model's velocity one period on from there, v_goal = v_d e^(-C_d T) + u (1 - e^(-C_d T)) / C_d;
+3. the shaper's acceleration that ends the period at v_goal: the mean acceleration needed,
+   what the jerk limit lets the shaper's acceleration reach in a period (a linear ramp from
+   its present value), capped at WPNAV_ACCEL;
+4. the setpoint that makes the shaper ask for that acceleration: ArduCopter's square-root
+   controller is linear below WPNAV_ACCEL, so the velocity error is the acceleration over its
+   gain PSC_JERK_XY / WPNAV_ACCEL, added to the shaper's velocity at mid-period.
+
+The copy is re-anchored on the measured velocity when they part by more than
+RESYNC_ERROR (a setpoint lost on the way, a GUID_TIMEOUT, a mode the bridge did not fly).
 """
 
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from .frames import enu_to_ned
+from .response import MODEL_STEP, ResponseParams, Shaper
+
+RESYNC_ERROR = 1.0  # m/s between the shaper copy and the measured velocity that re-anchors the copy
 
 # Velocity only: ignore position, acceleration, yaw and yaw rate (3527).
 VELOCITY_TYPE_MASK = (
@@ -89,3 +111,79 @@ def set_position_target(mav, time_boot_ms: int, target_system: int, v_ned: np.nd
     return mav.set_position_target_local_ned_encode(
         int(time_boot_ms) & 0xFFFFFFFF, target_system, 1, mavlink.MAV_FRAME_LOCAL_NED, VELOCITY_TYPE_MASK,
         0.0, 0.0, 0.0, float(v_ned[0]), float(v_ned[1]), float(v_ned[2]), 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+class ResponseLead:
+    """One vehicle's ArduCopter-response lead (module docstring, steps 1-4), in ENU."""
+
+    def __init__(self, params: ResponseParams):
+        self.params = params
+        self.shaper = Shaper(params)
+        self.in_flight: deque = deque()  # (vehicle time it acts, setpoint) of setpoints sent
+        self.acting = (0.0, 0.0)
+        self.t: float | None = None
+
+    def _advance(self, shaper: Shaper, queue: deque, acting, t0: float, t1: float):
+        """Step `shaper` from t0 to t1 through the setpoints in `queue` (consumed)."""
+        t = t0
+        while t < t1 - 1e-9:
+            while queue and queue[0][0] <= t + 1e-9:
+                acting = queue.popleft()[1]
+            dt = min(MODEL_STEP, t1 - t)
+            shaper.step(acting, dt)
+            t += dt
+        return acting
+
+    def setpoint(self, now: float, v_enu, u_enu, drag: float, period: float) -> np.ndarray:
+        """The horizontal ENU velocity setpoint to send at vehicle time `now`."""
+        p = self.params
+        v_meas = (float(v_enu[0]), float(v_enu[1]))
+        if self.t is None or now < self.t:
+            self.shaper.reset(v_meas)
+            self.in_flight.clear()
+            self.acting, self.t = v_meas, now
+        self.acting = self._advance(self.shaper, self.in_flight, self.acting, self.t, now)
+        self.t = now
+        if math.hypot(self.shaper.vel[0] - v_meas[0], self.shaper.vel[1] - v_meas[1]) > RESYNC_ERROR:
+            self.shaper.reset(v_meas)
+        # 1. Where the vehicle's target will be when this setpoint starts to act.
+        ahead = self.shaper.copy()
+        self._advance(ahead, deque(self.in_flight), self.acting, now, now + p.input_delay)
+        v_d, a_0 = np.array(ahead.vel), np.array(ahead.accel)
+        # 2. The defender model's velocity one period on from there.
+        decay = math.exp(-drag * period)
+        v_goal = v_d * decay + np.asarray(u_enu, dtype=float)[:2] * (1.0 - decay) / drag
+        # 3. The shaper acceleration that ends the period there, within its jerk and ceiling.
+        reach = p.jerk_max * period  # how far its acceleration moves in one period
+        needed = (v_goal - v_d) / period - a_0  # the mean acceleration's change wanted
+        size = float(np.hypot(*needed))
+        half = reach / 2.0  # a full-period ramp moves the mean by half its end value
+        if size >= half:
+            change = needed / size * reach if size > 0 else needed
+        else:  # a ramp of length D/jerk then held: mean change D (1 - D / (2 reach)) = size
+            d = reach * (1.0 - math.sqrt(1.0 - size / half))
+            change = needed / size * d if size > 0 else needed
+        accel = a_0 + change
+        accel_size = float(np.hypot(*accel))
+        if accel_size > p.accel_max:
+            accel *= p.accel_max / accel_size
+        # 4. The setpoint whose error makes the shaper's linear square-root controller ask that.
+        v_mid = v_d + (v_goal - v_d) / 2.0
+        sp = v_mid + accel / p.shaper_gain
+        self.in_flight.append((now + p.input_delay, (float(sp[0]), float(sp[1]))))
+        return sp
+
+
+def lead_setpoint(lead: ResponseLead, now: float, v_enu, u_enu, drag: float, period: float, limits: VehicleLimits,
+                  altitude: float, target_altitude: float, k_altitude: float = 1.0) -> np.ndarray:
+    """The NED velocity [m/s] to command: horizontal from `lead`, clamped to the speed
+    limit; vertical from the altitude error, as velocity_setpoint does."""
+    if not (drag > 0 and period > 0):
+        raise ValueError("drag and period must be positive")
+    v = lead.setpoint(now, v_enu, u_enu, drag, period)
+    speed = float(np.hypot(*v))
+    if speed > limits.speed:
+        v = v * (limits.speed / speed)
+        lead.in_flight[-1] = (lead.in_flight[-1][0], (float(v[0]), float(v[1])))
+    climb = float(np.clip(k_altitude * (target_altitude - altitude), -limits.descent, limits.climb))
+    return enu_to_ned(np.array([v[0], v[1], climb]))

@@ -5,8 +5,12 @@ It reproduces what ``ARDUCOPTER_FACTS.md`` records of ArduCopter SITL: custom mo
 refused during a warm-up (about 43 s of vehicle time), SET_POSITION_TARGET_LOCAL_NED
 ignored outside GUIDED, a stop after GUID_TIMEOUT (3 s) without a setpoint, a disarm
 DISARM_DELAY (10 s) after arming without a takeoff, a hold on a frame or mask it does
-not accept, velocity tracking with a first-order lag under an acceleration limit, and
-GLOBAL_POSITION_INT and LOCAL_POSITION_NED relative to its own home. Time is vehicle
+not accept, horizontal velocity tracking as ArduCopter's GUIDED does it
+(bridge/response.py: the delay, the jerk-limited ramp, the WPNAV_ACCEL ceiling, the small
+overshoot, modelled from its own parameters; ``response="first-order"`` keeps the earlier
+first-order lag), and GLOBAL_POSITION_INT and LOCAL_POSITION_NED relative to its own home.
+It answers PARAM_REQUEST_READ and, like ArduCopter, sends PARAM_VALUE when a parameter
+changes (the ``param_at`` fault knob). Time is vehicle
 time: at ``speedup`` K it runs K times faster than the wall clock.
 
 ``Copter`` is the vehicle itself (no I/O, stepped by the caller); ``serve`` puts one on a
@@ -26,6 +30,7 @@ import numpy as np
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from .frames import enu_to_geodetic, ned_to_enu
+from .response import PARAMETERS, RESPONSES, FirstOrderResponse, GuidedResponse, ResponseParams
 
 GUIDED, LOITER, RTL, LAND, BRAKE, STABILIZE = 4, 5, 6, 9, 17, 0
 MODES = {"STABILIZE": STABILIZE, "GUIDED": GUIDED, "LOITER": LOITER, "RTL": RTL, "LAND": LAND, "BRAKE": BRAKE}
@@ -41,22 +46,40 @@ class CopterParams:
 
     values: dict = field(default_factory=lambda: {
         "WPNAV_SPEED": 1000.0, "WPNAV_SPEED_UP": 250.0, "WPNAV_SPEED_DN": 150.0, "WPNAV_ACCEL": 250.0,
+        "PSC_JERK_XY": 5.0, "PSC_POSXY_P": 1.0, "PSC_VELXY_P": 2.0, "PSC_VELXY_I": 1.0,
         "GUID_TIMEOUT": 3.0, "DISARM_DELAY": 10.0, "LAND_SPEED": 50.0, "RTL_ALT": 1500.0})
 
+    def usable(self) -> dict:
+        """The values the copter flies on: one it reports but that breaks its documented
+        range (a faulty or forged value, a fault knob) is replaced by the default."""
+        defaults = CopterParams().values
+        return {k: (v if k not in PARAMETERS or PARAMETERS[k].check(v) is None else defaults[k])
+                for k, v in self.values.items()}
 
-VELOCITY_LAG = 0.4  # s, the emulated copter's velocity time constant
+
+VELOCITY_LAG = 0.4  # s, the first-order model's velocity time constant (--response first-order)
+VERTICAL_LAG = 0.4  # s, the vertical velocity's time constant (climbs and descents)
 
 
 class Copter:
     """ArduCopter-like kinematics and mode logic in vehicle time (seconds since boot)."""
 
     def __init__(self, sysid: int, home: tuple[float, float, float], warmup: float = 43.0, lag: float = VELOCITY_LAG,
-                 params: CopterParams | None = None):
+                 params: CopterParams | None = None, response: str = "arducopter"):
+        if response not in RESPONSES:
+            raise ValueError(f"--response {response}: must be one of {', '.join(RESPONSES)}")
         self.sysid = sysid
         self.home = home
         self.warmup = warmup
         self.lag = lag
-        self.params = (params or CopterParams()).values
+        self.response_kind = response
+        self.param_set = params or CopterParams()
+        self.params = self.param_set.values
+        flown = self.param_set.usable()
+        if response == "first-order":
+            self.response = FirstOrderResponse(lag, flown["WPNAV_ACCEL"] / 100.0)
+        else:
+            self.response = GuidedResponse(ResponseParams.from_vehicle(flown))
         self.t = 0.0
         self.mode = STABILIZE
         self.armed = False
@@ -157,18 +180,18 @@ class Copter:
         return np.zeros(3)  # LOITER, BRAKE, STABILIZE: hold position
 
     def step(self, dt: float) -> None:
-        """Advance vehicle time by dt: the velocity follows the desired one through a
-        first-order lag, its change limited to WPNAV_ACCEL horizontally."""
+        """Advance vehicle time by dt: the horizontal velocity follows the desired one
+        through the response model, the vertical one through a first-order lag under
+        twice WPNAV_ACCEL."""
         p = self.params
         self.t += dt
         desired = self._desired_velocity()
-        change = (desired - self.vel) * (1.0 - math.exp(-dt / self.lag))
-        limit = p["WPNAV_ACCEL"] / 100.0 * dt
-        h = float(np.linalg.norm(change[:2]))
-        if h > limit:
-            change[:2] *= limit / h
-        change[2] = float(np.clip(change[2], -2 * limit, 2 * limit))
-        self.vel = self.vel + change
+        self.response.command(desired[:2])
+        horizontal = self.response.advance(dt)
+        vertical_limit = 2.0 * self.param_set.usable()["WPNAV_ACCEL"] / 100.0 * dt
+        climb = float(np.clip((desired[2] - self.vel[2]) * -math.expm1(-dt / VERTICAL_LAG), -vertical_limit,
+                              vertical_limit))
+        self.vel = np.array([horizontal[0], horizontal[1], self.vel[2] + climb])
         self.pos = self.pos + self.vel * dt
         if self.pos[2] > 0.0:  # the ground
             self.pos[2], self.vel[2] = 0.0, min(self.vel[2], 0.0)
@@ -181,12 +204,15 @@ class Copter:
 
 def serve(conn, copter: Copter, speedup: float = 1.0, rate: float = 200.0, loss: float = 0.0, latency: float = 0.0,
           silent_at: float | None = None, mode_change_at: tuple[float, int] | None = None, duration: float | None = None,
-          seed: int = 0, stop=None, reboot_at: float | None = None) -> None:
+          seed: int = 0, stop=None, reboot_at: float | None = None,
+          param_at: tuple[float, str, float] | None = None) -> None:
     """Run `copter` on a pymavlink connection until `stop()` is true or `duration` of
     vehicle time has passed. Faults: `loss` drops that fraction of the packets each way,
     `latency` delays outgoing packets (vehicle seconds), `silent_at` stops all output from
     that vehicle time, `mode_change_at` = (time, mode) changes mode as a pilot would,
-    `reboot_at` reboots the vehicle (its clock starts again from zero, on the ground)."""
+    `reboot_at` reboots the vehicle (its clock starts again from zero, on the ground),
+    `param_at` = (time, name, value) sets a parameter and announces it with PARAM_VALUE,
+    as ArduCopter does when a ground station changes one."""
     rng = random.Random(seed)
     mav = conn.mav
     mav.srcSystem, mav.srcComponent = copter.sysid, 1
@@ -219,6 +245,11 @@ def serve(conn, copter: Copter, speedup: float = 1.0, rate: float = 200.0, loss:
             elif msg_id == mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED:
                 p, v = copter.pos, copter.vel
                 send(mav.local_position_ned_encode(boot_ms, *map(float, p), *map(float, v)))
+
+    def param_value(name: str) -> None:
+        names = list(copter.params)
+        send(mav.param_value_encode(name.encode(), float(copter.params[name]), mavlink.MAV_PARAM_TYPE_REAL32,
+                                    len(names), names.index(name)))
 
     def ack(command: int, ok: bool) -> None:
         send(mav.command_ack_encode(command, mavlink.MAV_RESULT_ACCEPTED if ok else mavlink.MAV_RESULT_FAILED))
@@ -256,9 +287,7 @@ def serve(conn, copter: Copter, speedup: float = 1.0, rate: float = 200.0, loss:
             elif kind == "PARAM_REQUEST_READ":
                 name = msg.param_id.rstrip("\x00") if isinstance(msg.param_id, str) else msg.param_id.decode().rstrip("\x00")
                 if name in copter.params:
-                    names = list(copter.params)
-                    send(mav.param_value_encode(name.encode(), float(copter.params[name]),
-                                                mavlink.MAV_PARAM_TYPE_REAL32, len(names), names.index(name)))
+                    param_value(name)
         # Advance vehicle time with the wall clock; telemetry at the requested intervals
         # of vehicle time, emitted step by step so a loaded host does not thin it out.
         now = time.monotonic()
@@ -269,9 +298,14 @@ def serve(conn, copter: Copter, speedup: float = 1.0, rate: float = 200.0, loss:
                 copter.set_mode(mode_change_at[1])
                 mode_change_at = None
             if reboot_at is not None and copter.t >= reboot_at:
-                copter.__init__(copter.sysid, copter.home, copter.warmup, copter.lag)
+                copter.__init__(copter.sysid, copter.home, copter.warmup, copter.lag, copter.param_set,
+                                copter.response_kind)
                 last_sent.clear()
                 reboot_at = None
+            if param_at is not None and copter.t >= param_at[0]:
+                copter.params[param_at[1]] = param_at[2]
+                param_value(param_at[1])
+                param_at = None
             telemetry()
         while outbox and outbox[0][0] <= copter.t:
             _, msg = outbox.popleft()
@@ -295,15 +329,21 @@ def main(args) -> int:
 
     try:
         check_url(args.listen)
-        parts = [float(x) for x in args.home.split(",")]
-        if len(parts) not in (2, 3):
-            raise ValueError
-        home = (parts[0], parts[1], parts[2] if len(parts) == 3 else 0.0)
+        home = parse_home(args.home)
         mode_at = None
         if args.mode_at:
             t, name = args.mode_at.split(":")
             mode_at = (float(t), MODES[name.upper()])
+        params = CopterParams()
+        for item in args.param or []:
+            name, value = parse_param(item, "--param")
+            params.values[name] = value
+        param_at = None
+        if args.param_at:
+            t, _, item = args.param_at.partition(":")
+            param_at = (float(t), *parse_param(item, "--param-at"))
         key = read_signing_key(args.signing_key) if args.signing_key else None
+        copter = Copter(args.sysid, home, lag=args.lag, params=params, response=args.response)
     except (ValueError, KeyError, BridgeInputError) as exc:
         print(f"stringnet vehicle: bad argument: {exc}", file=sys.stderr)
         return 2
@@ -313,11 +353,33 @@ def main(args) -> int:
     stopping = []
     _signal.signal(_signal.SIGTERM, lambda *a: stopping.append(1))
     try:
-        serve(conn, Copter(args.sysid, home), speedup=args.speedup, loss=args.loss, latency=args.latency,
+        serve(conn, copter, speedup=args.speedup, loss=args.loss, latency=args.latency,
               silent_at=args.silent_at, mode_change_at=mode_at, seed=args.sysid, stop=lambda: bool(stopping),
-              reboot_at=args.reboot_at)
+              reboot_at=args.reboot_at, param_at=param_at)
     except KeyboardInterrupt:
         pass
     finally:
         conn.close()
     return 0
+
+
+def parse_home(text: str) -> tuple[float, float, float]:
+    """--home LAT,LON[,ALT] (degrees, metres), e.g. -35.36,149.16,584."""
+    try:
+        parts = [float(x) for x in text.split(",")]
+    except ValueError:
+        parts = []
+    if len(parts) not in (2, 3) or not all(math.isfinite(x) for x in parts) or abs(parts[0]) > 90 or abs(parts[1]) > 180:
+        raise ValueError(f"--home {text!r}: must be LAT,LON[,ALT] (degrees within +-90, +-180; metres)")
+    return (parts[0], parts[1], parts[2] if len(parts) == 3 else 0.0)
+
+
+def parse_param(text: str, option: str) -> tuple[str, float]:
+    """NAME=VALUE of a parameter the emulator has (VALUE may be nan or inf: a fault knob)."""
+    name, sep, value = text.partition("=")
+    if not sep or name not in CopterParams().values:
+        raise ValueError(f"{option} {text!r}: must be NAME=VALUE with NAME one of {', '.join(CopterParams().values)}")
+    try:
+        return name, float(value)
+    except ValueError:
+        raise ValueError(f"{option} {text!r}: VALUE must be a number") from None

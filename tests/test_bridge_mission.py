@@ -98,6 +98,22 @@ def test_sim_mission_is_herded_over_mavlink_with_a_tlog(tmp_path):
     assert dump.returncode == 0 and dump.stdout.count("SET_POSITION_TARGET_LOCAL_NED") == len(sent)
 
 
+def test_defenders_within_r_hat_of_each_other_are_a_collision_and_a_safe_stop(tmp_path):
+    # Two vehicles 1 m apart (R_hat 2 m): the first measured state ends the run as a collision,
+    # never a traceback, and every vehicle gets the safe stop.
+    text = Path(COPTER).read_text()
+    starts = "positions = [[10.0, -25.0], [20.0, -10.0], [20.0, 10.0], [10.0, 25.0]]"
+    assert starts in text
+    scenario = tmp_path / "touching.toml"
+    scenario.write_text(text.replace(starts, starts.replace("[20.0, -10.0]", "[10.0, -24.0]")))
+    code, out, err = run([sys.executable, "-m", "stringnet", "bridge", str(scenario), *TIMEOUT, "--sim", "--speedup", "20",
+                          "--out", str(tmp_path / "o")])
+    assert code == 0 and "Traceback" not in err, out + err
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert summary["outcome"] == "collision" and summary["reason"] == "defenders 0 and 1 at the start"
+    assert "safe stop: zero velocity sent" in out
+
+
 def test_twenty_percent_packet_loss_on_every_link(tmp_path):
     # At speedup 10 and with the default 1 s staleness limit: no failsafe may fire.
     faults = sum((["--sim-fault", "--loss 0.2"] for _ in range(4)), [])
@@ -154,7 +170,7 @@ def test_an_exception_in_the_loop_stops_safely_then_shows_the_traceback(tmp_path
     from stringnet.bridge import runner
 
     calls = {"n": 0}
-    real = runner.setpoints.velocity_setpoint
+    real = runner.setpoints.lead_setpoint
 
     def failing(*args, **kwargs):
         calls["n"] += 1
@@ -162,7 +178,7 @@ def test_an_exception_in_the_loop_stops_safely_then_shows_the_traceback(tmp_path
             raise RuntimeError("injected failure")
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(runner.setpoints, "velocity_setpoint", failing)
+    monkeypatch.setattr(runner.setpoints, "lead_setpoint", failing)
     tlog = tmp_path / "t.tlog"
     cfg = runner.BridgeConfig(scenario=Path(COPTER), defenders=[], sim=True, speedup=20.0, tlog=tlog, telemetry_timeout=3.0)
     assert runner.run_bridge(cfg) == 1
@@ -261,10 +277,19 @@ def test_bad_input_exits_2_before_anything_arms(args, message):
 
 def test_attackers_can_be_vehicles_too(tmp_path):
     """--attackers URL,...: three more emulated copters flown by the flocking controller,
-    past the scenario's obstacle (the setpoints lead by the emulators' velocity lag)."""
+    past the scenario's obstacle (the setpoints lead by the emulators' response).
+
+    The reference attackers' obstacle term (mu = 0.089 at this scale) holds a simulated
+    attacker 0.3 m beyond R_hat; a vehicle that answers its setpoints a few tenths of a
+    second late overshoots that (a collision at 55.9 s, measured), so these attacker
+    vehicles fear the obstacle about ten times more (mu = 1)."""
     from stringnet.bridge import frames
 
-    scenario = COPTER
+    text = Path(COPTER).read_text()
+    reference = "potential = { R_hat = 2.14, R_tilde = 13.6, mu = 0.089, zeta = 0.667 }"
+    assert reference in text
+    scenario = str(tmp_path / "copter_vehicles.toml")
+    Path(scenario).write_text(text.replace(reference, reference.replace("mu = 0.089", "mu = 1.0")))
     procs, urls = [], []
     try:
         for k, (x, y) in enumerate(sn.load_scenario(scenario).attacker_positions):
@@ -327,3 +352,65 @@ def test_a_vehicle_that_reboots_aborts_the_mission(tmp_path):
     assert code == 3, out + err
     assert "defender 1" in out and "clock went backwards (a reboot)" in out
     check_safe_stop(tlog, lost_sysid=2)
+
+
+@pytest.mark.parametrize("value, rule", [("nan", "WPNAV_ACCEL = nan: must be a finite number"),
+                                         ("0", "WPNAV_ACCEL = 0: must be in [50, 500] cm/s^2")])
+def test_an_invalid_wpnav_accel_at_preflight_exits_2_before_anything_arms(value, rule):
+    code, out, err = run(bridge_cmd("--sim", "--speedup", "20", "--sim-fault", f"--param WPNAV_ACCEL={value}"), timeout=60)
+    assert code == 2, out + err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert "defender 0 (udpout:127.0.0.1:" in err and rule in err
+    assert "armed" not in out
+
+
+def test_a_vehicle_that_gives_less_than_the_scenario_needs_exits_2_before_anything_arms():
+    code, out, err = run(bridge_cmd("--sim", "--speedup", "20", "--sim-fault", "", "--sim-fault",
+                                    "--param WPNAV_ACCEL=200"), timeout=60)
+    assert code == 2, out + err
+    assert err.count("\n") == 1 and "defender 1 (udpout:127.0.0.1:" in err
+    assert "WPNAV_ACCEL gives 2 m/s^2, below the scenario's defenders.max_accel = 2.5 m/s^2" in err
+    assert "armed" not in out
+
+
+def test_a_thin_margin_is_a_warning():
+    code, out, err = run(bridge_cmd("--sim", "--speedup", "20", "--arm-deadline", "1"), timeout=60)
+    assert "WPNAV_ACCEL gives 2.5 m/s^2, within 10% of the scenario's defenders.max_accel" in out
+
+
+@pytest.mark.parametrize("value", ["nan", "0"])
+def test_an_invalid_wpnav_accel_mid_flight_is_a_failsafe(tmp_path, value):
+    tlog = tmp_path / "t.tlog"
+    code, out, err = run(bridge_cmd("--sim", "--speedup", "20", "--tlog", str(tlog), "--sim-fault", "",
+                                    "--sim-fault", f"--param-at 58:WPNAV_ACCEL={value}"))
+    assert code == 3, out + err
+    assert f"abort: defender 1 (udpout:127.0.0.1:" in out and f"PARAM_VALUE WPNAV_ACCEL = {value}" in out
+    assert "mission: origin" in out and out.index("mission: origin") < out.index("abort:")  # it was flying
+    check_safe_stop(tlog)
+
+
+def test_southern_coordinates_are_accepted_by_bridge_and_vehicle(tmp_path):
+    # --origin with a minus sign: the emulators start around ArduPilot's default SITL home.
+    code, out, err = run(bridge_cmd("--sim", "--speedup", "20", "--origin", "-35.363261,149.165230",
+                                    "--arm-deadline", "1"), timeout=60)
+    assert "expected one argument" not in err and code == 4, out + err  # past parsing, to the arming deadline
+    assert "origin -35.3632610, 149.1652300" not in out  # (the mission never started)
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    vehicle = subprocess.Popen([sys.executable, "-m", "stringnet", "vehicle", "--listen", f"udpin:127.0.0.1:{port}",
+                                "--sysid", "9", "--home", "-35.36,149.16,584", "--speedup", "20"],
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    gcs = mavutil.mavlink_connection(f"udpout:127.0.0.1:{port}", source_system=255, dialect="ardupilotmega")
+    try:
+        pos = None
+        deadline = time.monotonic() + 20
+        while pos is None and time.monotonic() < deadline:  # until the vehicle has started listening
+            gcs.mav.heartbeat_send(mavlink.MAV_TYPE_GCS, mavlink.MAV_AUTOPILOT_INVALID, 0, 0, 0)
+            pos = gcs.recv_match(type="GLOBAL_POSITION_INT", blocking=True, timeout=0.3)
+        assert pos is not None, vehicle.poll()
+        assert abs(pos.lat * 1e-7 + 35.36) < 1e-6 and abs(pos.lon * 1e-7 - 149.16) < 1e-6 and abs(pos.alt - 584000) < 10
+    finally:
+        gcs.close()
+        vehicle.terminate()
+        vehicle.wait(10)

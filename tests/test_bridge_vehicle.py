@@ -21,8 +21,8 @@ def run_for(copter, seconds, dt=0.01):
         copter.step(dt)
 
 
-def airborne(alt=10.0):
-    c = Copter(1, HOME)
+def airborne(alt=10.0, response="arducopter"):
+    c = Copter(1, HOME, response=response)
     run_for(c, 44.0)
     assert c.set_mode(GUIDED) and c.arm(True)[0] and c.takeoff(alt)
     run_for(c, 12.0)
@@ -56,8 +56,8 @@ def test_takeoff_climbs_to_the_altitude_and_holds():
     assert c.altitude <= 5.0 + 1e-9  # no overshoot
 
 
-def test_velocity_tracking_has_a_lag_and_an_acceleration_limit():
-    c = airborne()
+def test_the_first_order_option_has_a_lag_and_an_acceleration_limit():
+    c = airborne(response="first-order")
     c.velocity_command(mavlink.MAV_FRAME_LOCAL_NED, setpoints.VELOCITY_TYPE_MASK, np.array([2.0, 1.0, 0.0]))
     speeds = []
     for _ in range(250):
@@ -66,6 +66,28 @@ def test_velocity_tracking_has_a_lag_and_an_acceleration_limit():
         c.setpoint_at = c.t  # a fresh setpoint every step
     assert np.max(np.diff(speeds)) <= 2.5 * 0.01 + 1e-9  # WPNAV_ACCEL
     np.testing.assert_allclose(c.vel[:2], [2.0, 1.0], atol=0.02)  # the facts: (2.00, 1.01) after 2.5 s
+
+
+def test_a_guided_step_responds_as_the_sitl_measurements():
+    # ARDUCOPTER_FACTS.md: a 2 m/s step reaches 10 % at 0.40 s, 63 % at 0.88 s, 90 % at
+    # 1.42 s, with a peak acceleration of 2.5 m/s^2; nothing moves for the first 0.2 s.
+    c = airborne()
+    c.velocity_command(mavlink.MAV_FRAME_LOCAL_NED, setpoints.VELOCITY_TYPE_MASK, np.array([2.0, 0.0, 0.0]))
+    t0, dt, speeds = c.t, 0.01, []
+    for _ in range(300):
+        c.step(dt)
+        speeds.append(c.vel[0])
+    speeds = np.array(speeds)
+    times = (np.arange(len(speeds)) + 1) * dt
+
+    def reached(fraction):
+        return times[np.argmax(speeds >= fraction * 2.0)]
+
+    assert abs(speeds[int(0.15 / dt)]) < 0.03
+    for fraction, measured in ((0.1, 0.40), (0.63, 0.88), (0.9, 1.42)):
+        assert abs(reached(fraction) - measured) < 0.15, (fraction, reached(fraction))  # 90 %: 1.55 s here
+    assert 2.3 < np.max(np.diff(speeds)) / dt < 2.9
+    assert speeds.max() < 2.0 * 1.03  # a small overshoot at most
 
 
 def test_setpoints_are_ignored_outside_guided_and_stop_after_guid_timeout():
@@ -90,7 +112,7 @@ def test_a_bad_frame_or_force_bit_holds():
         run_for(c, 2.0)
         c.velocity_command(frame, mask, np.array([3.0, 0.0, 0.0]))
         c.setpoint_at = c.t
-        run_for(c, 2.0)
+        run_for(c, 4.0)  # ArduCopter's brake from 3 m/s: a jerk-limited ramp, then the drag's tail
         assert abs(c.vel[0]) < 0.05 and c.hold
 
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -27,6 +28,24 @@ from .scenario import ScenarioError, bundled_scenario, load_scenario
 DEFAULT_RHO_AC = 54.0
 DEFAULT_RHO_SN_MAX = 300.0
 
+# Options whose value is LAT,LON[,...]: a value starting with a minus sign (a southern
+# latitude, as ArduPilot's default SITL home at -35.36) would read as an option to argparse.
+COORDINATE_OPTIONS = ("--origin", "--home")
+COORDINATES = re.compile(r"^-\d+(\.\d*)?(,-?\d+(\.\d*)?)+$")
+
+
+def _join_coordinates(argv: list[str]) -> list[str]:
+    """`--origin -35.36,149.16` as `--origin=-35.36,149.16`, so argparse takes it as the value."""
+    out, k = [], 0
+    while k < len(argv):
+        if argv[k] in COORDINATE_OPTIONS and k + 1 < len(argv) and COORDINATES.match(argv[k + 1]):
+            out.append(f"{argv[k]}={argv[k + 1]}")
+            k += 2
+        else:
+            out.append(argv[k])
+            k += 1
+    return out
+
 
 def _scenario_path(arg: str | None) -> Path:
     return Path(arg) if arg else bundled_scenario("cdc2019")
@@ -37,7 +56,7 @@ def _fmt(t):
 
 
 def _run(args: argparse.Namespace) -> int:
-    from .sim import simulate
+    from .sim import saturation_notes, simulate
 
     path = _scenario_path(args.scenario)
     scenario = load_scenario(path)
@@ -54,15 +73,18 @@ def _run(args: argparse.Namespace) -> int:
     print(f"  herded into the safe area      {_fmt(times['herded'])}")
     ratios = ", ".join(f"{k} {v:.3f}" for k, v in s["max_ratios"].items())
     print(f"max critical ratios: {ratios}")
+    contacts = s["contacts"]
+    if contacts["closest_approach"] is not None:
+        print(f"attacker-string contacts: {contacts['count']} (largest closing speed {contacts['max_normal_speed']:.2f} m/s); "
+              f"closest approach {contacts['closest_approach']:.2f} m")
+    for note in saturation_notes(s):
+        print(f"saturated: {note}")
     print(f"outcome: {s['outcome']} at t = {s['t_final']:.2f} s ({s['reason']}); "
           f"{s['steps']} steps in {s['wall_seconds']:.3f} s")
     if args.out:
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
-        summary = {key: s[key] for key in ("outcome", "reason", "t_final", "phase_times", "max_ratios",
-                                           "attackers_in_safe_area", "steps", "wall_seconds", "warnings", "derived",
-                                           "roles", "gathering_center", "path_heading", "expected_path")}
-        summary["scenario"] = str(path)
+        summary = dict(s, scenario=str(path))
         (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
         result.save_npz(out / "trajectory.npz")
         from .plot import animate, plot_metrics, plot_paths
@@ -157,7 +179,7 @@ def _bridge(args: argparse.Namespace) -> int:
                        final_action=args.final_action, out=Path(args.out) if args.out else None, sim=args.sim,
                        speedup=args.speedup, telemetry_timeout=args.telemetry_timeout, arm_deadline=args.arm_deadline,
                        sim_faults=args.sim_fault or [], heartbeat_timeout=args.heartbeat_timeout,
-                       velocity_lag=args.velocity_lag)
+                       velocity_lag=args.velocity_lag, sim_response=args.sim_response)
     return run_bridge(cfg)
 
 
@@ -231,9 +253,12 @@ def _parser() -> argparse.ArgumentParser:
     bridge.add_argument("--telemetry-timeout", type=float, default=1.0, help="stale telemetry failsafe [vehicle s]")
     bridge.add_argument("--arm-deadline", type=float, default=90.0, help="arming retries until [vehicle s]")
     bridge.add_argument("--velocity-lag", type=float, default=None,
-                        help="the vehicles' velocity time constant, which setpoints lead by [vehicle s] "
-                             "(default: 0; with --sim the emulator's 0.4)")
+                        help="override: treat the vehicles as a first-order velocity lag of this time constant "
+                             "and lead setpoints by it [vehicle s] (default: compensate the ArduCopter GUIDED "
+                             "response modelled from each vehicle's parameters)")
     bridge.add_argument("--heartbeat-timeout", type=float, default=10.0, help="wait this long for each HEARTBEAT [s]")
+    bridge.add_argument("--sim-response", default="arducopter", choices=["arducopter", "first-order"],
+                        help="--sim: the emulators' response model (first-order: a 0.4 s lag)")
     bridge.add_argument("--sim-fault", action="append", help=argparse.SUPPRESS)
     bridge.set_defaults(run=_bridge)
     vehicle = sub.add_parser("vehicle", help="an emulated ArduCopter on a MAVLink connection")
@@ -247,6 +272,13 @@ def _parser() -> argparse.ArgumentParser:
     vehicle.add_argument("--silent-at", type=float, default=None, help="stop sending at this vehicle time [s]")
     vehicle.add_argument("--mode-at", default=None, help="T:MODE, e.g. 80:LOITER: a pilot's mode change")
     vehicle.add_argument("--reboot-at", type=float, default=None, help="reboot at this vehicle time [s]")
+    vehicle.add_argument("--response", default="arducopter", choices=["arducopter", "first-order"],
+                         help="horizontal velocity response: ArduCopter's GUIDED (default) or a first-order lag")
+    vehicle.add_argument("--lag", type=float, default=0.4, help="--response first-order: its time constant [s]")
+    vehicle.add_argument("--param", action="append", metavar="NAME=VALUE",
+                         help="report this parameter value (repeatable; nan allowed: a faulty vehicle)")
+    vehicle.add_argument("--param-at", default=None, metavar="T:NAME=VALUE",
+                         help="at vehicle time T set the parameter and send its PARAM_VALUE")
     vehicle.set_defaults(run=_vehicle)
     bounds = sub.add_parser("bounds", help="print Theorem 1's b_d and N_d^min for the default parameters")
     bounds.add_argument("--rho-ac", type=float, default=DEFAULT_RHO_AC, help="attackers' connectivity radius [m]")
@@ -258,7 +290,7 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     parser = _parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_join_coordinates(sys.argv[1:] if argv is None else list(argv)))
     if getattr(args, "animate", False) and not args.out:
         parser.error("--animate needs --out DIR")
     for name in ("workers", "batch", "threads"):
