@@ -27,6 +27,10 @@ A campaign file (TOML)::
     noise = [0.0, 5.0]           # sensing.position_noise [m]
     "formation.c0" = [0.8, 0.9]  # or any dotted scenario key
 
+A ``[field]`` table (the keys of ``stringnet.fields``) draws each run's whole world,
+obstacles, swarm, defenders and S, from the run's seed instead; the base then gives the
+parameters only, and ``[perturb]`` must be absent.
+
 Every run has a stable id (``c<cell>-r<rep>``) and a seed derived from the master seed
 and that id; the perturbations and the sensing noise draw from it. Unknown keys, empty
 lists, negative counts and values the scenario rejects are errors before any run.
@@ -57,6 +61,7 @@ import numpy as np
 
 from . import _core
 from .bench import swarm
+from .fields import FieldError, check_field_keys, field_dict
 from .scenario import ScenarioError, bundled_scenario, scenario_from_dict
 
 __all__ = ["CampaignError", "Campaign", "load_campaign", "run_campaign", "wilson_interval", "bundled_campaign"]
@@ -112,6 +117,7 @@ class Campaign:
     master_seed: int
     perturb: dict
     grid: dict[str, list]
+    field_keys: dict | None = None  # generator keys (stringnet.fields): each run draws its world
     fingerprint: str = ""
     cells: list[dict] = field(default_factory=list)
 
@@ -126,7 +132,8 @@ class Campaign:
 
     def spec(self) -> dict:
         """What a worker needs to build any run (plain data: picklable)."""
-        return {"base": self.base, "perturb": self.perturb, "grid": list(self.grid), "source": self.source}
+        return {"base": self.base, "perturb": self.perturb, "grid": list(self.grid), "source": self.source,
+                "field": self.field_keys}
 
 
 def _set_dotted(data: dict, key: str, value: Any) -> None:
@@ -165,8 +172,8 @@ def load_campaign(path: str | Path) -> Campaign:
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise CampaignError(f"{src}: not valid TOML: {exc}") from None
     for key in data:
-        if key not in ("campaign", "overrides", "perturb", "grid"):
-            fail(key, "unknown section (known: campaign, grid, overrides, perturb)")
+        if key not in ("campaign", "overrides", "perturb", "grid", "field"):
+            fail(key, "unknown section (known: campaign, field, grid, overrides, perturb)")
     head = data.get("campaign")
     if not isinstance(head, dict):
         fail("campaign", "missing (required)")
@@ -247,12 +254,30 @@ def load_campaign(path: str | Path) -> Campaign:
             for v in values:
                 if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v) or v < 0 or (key == "speed_ratio" and v == 0):
                     fail(k, f"must list {'positive' if key == 'speed_ratio' else 'non-negative'} numbers, got {v!r}")
+        elif key.startswith("field."):  # a generator key, per cell
+            if "field" not in data:
+                fail(k, "names a [field] key, but the campaign has no [field]")
+            for v in values:
+                try:
+                    check_field_keys({key[len("field."):]: v}, where="grid.field")
+                except FieldError as exc:
+                    raise CampaignError(f"{src}: {exc}") from None
         elif key not in SPECIAL and _is_unknown_key(base, key, values[0], src):
             fail(k, f"unknown parameter (neither one of {', '.join(sorted(SPECIAL))} nor a scenario key)")
 
+    field_keys = data.get("field")
+    if field_keys is not None:
+        if not isinstance(field_keys, dict):
+            fail("field", "must be a table of generator keys")
+        if "perturb" in data:
+            fail("perturb", "cannot go with [field]: a field draws the whole world")
+        try:
+            check_field_keys(field_keys)
+        except FieldError as exc:
+            raise CampaignError(f"{src}: {exc}") from None
     campaign = Campaign(source=src, name=str(head.get("name", path.stem)), base=base,
                         runs_per_cell=head["runs_per_cell"], master_seed=head["master_seed"], perturb=clean,
-                        grid=flat_grid)
+                        grid=flat_grid, field_keys=field_keys)
     keys = list(flat_grid)
     campaign.cells = [dict(zip(keys, combo)) for combo in itertools.product(*(flat_grid[k] for k in keys))]
     campaign.fingerprint = hashlib.sha256(json.dumps({"spec": campaign.spec(), "runs": campaign.runs_per_cell,
@@ -309,8 +334,24 @@ def _disc(rng: np.random.Generator, radius: float, n: int | None = None) -> np.n
 
 def build_scenario(spec: dict, values: dict, seed: int | None) -> _core.Scenario:
     """The scenario of one run: the base, the cell's grid values, then (given a seed)
-    the seeded perturbations and sensing-noise seed."""
+    the seeded perturbations and sensing-noise seed. With a [field], the run's seed
+    (0 for the up-front check of a cell) draws the whole world instead."""
     data = copy.deepcopy(spec["base"])
+    if spec.get("field") is not None:
+        keys = dict(spec["field"])
+        for key, value in values.items():
+            if key in ("n_attackers", "n_defenders"):
+                keys[key] = value  # the field draws them where they start
+            elif key.startswith("field."):
+                keys[key[len("field."):]] = value
+            elif key in ("speed_ratio", "noise"):
+                raise CampaignError(f"grid.{key}: not with a [field] (name the scenario key instead)")
+            else:
+                _set_dotted(data, key, value)
+        world = field_dict(data, keys, 0 if seed is None else seed)
+        if seed is not None:
+            world.setdefault("sensing", {})["seed"] = int(seed)
+        return scenario_from_dict(world, spec.get("source", "<campaign>"))
     att, dfn = data["attackers"], data["defenders"]
     pos = np.asarray(att["positions"], dtype=float)
     vel = np.asarray(att.get("velocities", np.zeros_like(pos)), dtype=float).reshape(-1, 2)

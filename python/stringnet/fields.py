@@ -1,0 +1,198 @@
+"""Seeded obstacle fields: whole scenarios in the style of the paper's figure, for
+judging the defence on worlds it was not tuned on.
+
+``field_scenario(base, keys, seed)`` takes every parameter from a base scenario (a
+parsed scenario file) and draws the world from `seed`:
+
+- P at the origin with the base's radius; the swarm's centre ``attacker_distance`` from
+  P in a uniform direction, ``n_attackers`` on a hexagonal lattice of the attackers'
+  desired spacing, all heading for P at ``attacker_speed``;
+- S ``safe_distance`` from P, at least 60 degrees off the swarm's approach, its radius
+  the smallest multiple of 5 m that holds the net with b_d to spare
+  (rho_sn + b_d + rho_d, the rule of the bundled scenarios);
+- ``n_defenders`` starting ``near_p`` (on a ring 60-100 m around P), ``spread`` (uniform
+  over the disc of ``field_radius`` around P, outside P) or ``mixed`` (half each);
+- ``n_obstacles`` rectangles with sides in ``obstacle_size``: a share ``on_route`` of
+  them centred on the swarm's approach to P or on the route from P's side to S (with a
+  lateral offset of up to one obstacle size), the rest scattered over the field; none
+  within ``clearance`` of P, S, an agent's start or another obstacle;
+- the defenders' sensing zone reaching 150 m beyond the swarm.
+
+Every key is a value or an inclusive range ``[lo, hi]`` drawn uniformly (integers for
+the counts). A draw that cannot place its obstacles is drawn again from the same
+generator; after ``MAX_DRAWS`` the field is refused with a FieldError.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from typing import Any
+
+import numpy as np
+
+from . import _core
+from .bench import swarm
+from .scenario import ScenarioError, scenario_from_dict
+
+__all__ = ["FIELD_DEFAULTS", "FieldError", "check_field_keys", "field_scenario"]
+
+FIELD_DEFAULTS: dict[str, Any] = {
+    "n_attackers": [3, 8],
+    "n_defenders": [5, 8],
+    "n_obstacles": [1, 8],
+    "obstacle_size": [20.0, 250.0],     # each side [m]
+    "attacker_distance": [900.0, 1100.0],  # swarm centre from P [m]
+    "attacker_speed": [4.0, 5.5],       # [m/s]
+    "safe_distance": [500.0, 900.0],    # S's centre from P [m]
+    "field_radius": 1000.0,             # where `spread` defenders and scattered obstacles go [m]
+    "defender_start": "near_p",         # near_p | spread | mixed
+    "on_route": 0.6,                    # share of obstacles on the approach or the route to S
+    "clearance": 40.0,                  # obstacles' free margin around P, S, starts, each other [m]
+}
+COUNT_KEYS = ("n_attackers", "n_defenders", "n_obstacles")
+DEFENDER_STARTS = ("near_p", "spread", "mixed")
+MAX_DRAWS = 200
+
+
+class FieldError(ValueError):
+    """A field specification that cannot be drawn: names the key and the rule."""
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def check_field_keys(keys: dict, where: str = "field") -> dict:
+    """The keys with the defaults filled in, each checked (FieldError naming it)."""
+    out = dict(FIELD_DEFAULTS)
+    for key, value in keys.items():
+        name = f"{where}.{key}"
+        if key not in FIELD_DEFAULTS:
+            raise FieldError(f"{name}: unknown key (known: {', '.join(sorted(FIELD_DEFAULTS))})")
+        if key == "defender_start":
+            if value not in DEFENDER_STARTS:
+                raise FieldError(f"{name}: must be one of {', '.join(DEFENDER_STARTS)}, got {value!r}")
+        else:
+            pair = value if isinstance(value, list) else [value, value]
+            if len(pair) != 2 or not all(_is_number(v) for v in pair) or pair[0] > pair[1]:
+                raise FieldError(f"{name}: must be a number or a range [lo, hi] with lo <= hi, got {value!r}")
+            if key in COUNT_KEYS and not all(isinstance(v, int) for v in pair):
+                raise FieldError(f"{name}: must be whole numbers, got {value!r}")
+            low = {"n_attackers": 1, "n_defenders": 2, "n_obstacles": 0}.get(key, 0.0)
+            if pair[0] < low or (key not in COUNT_KEYS and key not in ("on_route", "clearance") and pair[0] <= 0):
+                raise FieldError(f"{name}: must be {'at least ' + str(low) if key in COUNT_KEYS else 'positive'}, got {value!r}")
+            if key == "on_route" and pair[1] > 1:
+                raise FieldError(f"{name}: is a share, at most 1, got {value!r}")
+        out[key] = value
+    return out
+
+
+def _draw(rng: np.random.Generator, value, integer: bool = False):
+    lo, hi = (value if isinstance(value, list) else [value, value])
+    return int(rng.integers(lo, hi + 1)) if integer else float(rng.uniform(lo, hi))
+
+
+def _unit(angle: float) -> np.ndarray:
+    return np.array([math.cos(angle), math.sin(angle)])
+
+
+def _rect_distance(center, size, p) -> float:
+    d = np.maximum(np.abs(np.asarray(p) - center) - np.asarray(size) / 2, 0.0)
+    return float(np.hypot(*d))
+
+
+def _rects_gap(a_center, a_size, b_center, b_size) -> float:
+    d = np.maximum(np.abs(np.asarray(a_center) - b_center) - (np.asarray(a_size) + b_size) / 2, 0.0)
+    return float(np.hypot(*d))
+
+
+def field_scenario(base: dict, keys: dict, seed: int, source: str = "<field>") -> _core.Scenario:
+    """The seeded field's scenario (validated)."""
+    return scenario_from_dict(field_dict(base, keys, seed), source)
+
+
+def field_dict(base: dict, keys: dict, seed: int) -> dict:
+    """The seeded field as a scenario dict: the base's parameters, a drawn world."""
+    spec = check_field_keys(keys)
+    rng = np.random.default_rng(seed)
+    for _ in range(MAX_DRAWS):
+        data = _try_draw(base, spec, rng)
+        if data is not None:
+            return data
+    raise FieldError(f"field (seed {seed}): no placement of the obstacles found in {MAX_DRAWS} draws; "
+                     "fewer or smaller obstacles, a larger field_radius or a smaller clearance")
+
+
+def _try_draw(base: dict, spec: dict, rng: np.random.Generator) -> dict | None:
+    data = copy.deepcopy(base)
+    data.pop("obstacles", None)
+    p_radius = float(data["protected_area"]["radius"])
+    data["protected_area"]["center"] = [0.0, 0.0]
+    n_a = _draw(rng, spec["n_attackers"], integer=True)
+    n_d = _draw(rng, spec["n_defenders"], integer=True)
+    n_o = _draw(rng, spec["n_obstacles"], integer=True)
+    # The swarm.
+    approach = rng.uniform(0.0, 2 * math.pi)
+    acom = _draw(rng, spec["attacker_distance"]) * _unit(approach)
+    aa = data.get("attackers", {}).get("neighbor", {}).get("potential", {})
+    spacing = float(aa.get("R_hat", 6.0)) + float(aa.get("R_tilde", 30.0))
+    attackers = swarm(n_a, acom, spacing)
+    heading = -acom / np.linalg.norm(acom)
+    speed = _draw(rng, spec["attacker_speed"])
+    data["attackers"]["positions"] = attackers.tolist()
+    data["attackers"]["velocities"] = np.tile(speed * heading, (n_a, 1)).tolist()
+    # S, off the approach.
+    s_angle = approach + rng.uniform(math.pi / 3, 5 * math.pi / 3)
+    s_center = _draw(rng, spec["safe_distance"]) * _unit(s_angle)
+    data["safe_area"]["center"] = s_center.tolist()
+    # The defenders.
+    field_radius = _draw(rng, spec["field_radius"])
+    start = spec["defender_start"]
+    near = n_d if start == "near_p" else (0 if start == "spread" else n_d // 2)
+    ring = rng.uniform(0.0, 2 * math.pi) + 2 * math.pi * np.arange(near) / max(near, 1)
+    defenders = [rng.uniform(60.0, 100.0) * _unit(a) for a in ring]
+    while len(defenders) < n_d:
+        r = field_radius * math.sqrt(rng.uniform())
+        p = r * _unit(rng.uniform(0.0, 2 * math.pi))
+        if r > p_radius + 60.0 and all(np.linalg.norm(p - q) > 20.0 for q in defenders):
+            defenders.append(p)
+    defenders = np.array(defenders)
+    data["defenders"]["positions"] = defenders.tolist()
+    data["defenders"].pop("velocities", None)
+    data["defenders"]["sensing_radius"] = float(np.linalg.norm(acom)) + 150.0 + spacing * math.sqrt(n_a)
+    # S's radius by the bundled rule, from the plan this world gets (with a provisional S).
+    data["safe_area"]["radius"] = 0.5 * (float(np.linalg.norm(s_center)) - p_radius)  # rho_sn does not depend on it
+    try:
+        derived = _core.derive(scenario_from_dict(copy.deepcopy(data), "<field>"))
+    except ScenarioError:
+        return None
+    s_radius = 5.0 * math.ceil((derived.rho_sn + derived.b_d + float(data["defenders"]["radius"])) / 5.0)
+    data["safe_area"]["radius"] = s_radius
+    if np.linalg.norm(s_center) <= p_radius + s_radius + 50.0:
+        return None
+    # The obstacles.
+    clearance = _draw(rng, spec["clearance"])
+    share = _draw(rng, spec["on_route"])
+    keep_clear = [(np.zeros(2), p_radius + clearance), (s_center, s_radius + clearance)]
+    keep_clear += [(a, clearance) for a in attackers] + [(d, clearance) for d in defenders]
+    obstacles: list[tuple[np.ndarray, np.ndarray]] = []
+    for _k in range(n_o):
+        for _attempt in range(50):
+            size = np.array([_draw(rng, spec["obstacle_size"]), _draw(rng, spec["obstacle_size"])])
+            if rng.uniform() < share:
+                # On the approach (swarm to P) or on the route (P's side to S).
+                a, b = (acom, np.zeros(2)) if rng.uniform() < 0.5 else (np.zeros(2), s_center)
+                along = a + rng.uniform(0.2, 0.8) * (b - a)
+                normal = np.array([-(b - a)[1], (b - a)[0]]) / np.linalg.norm(b - a)
+                center = along + rng.uniform(-1.0, 1.0) * float(size.max()) * normal
+            else:
+                center = field_radius * math.sqrt(rng.uniform()) * _unit(rng.uniform(0.0, 2 * math.pi))
+            if all(_rect_distance(center, size, p) > m for p, m in keep_clear) and \
+                    all(_rects_gap(center, size, c, s) > clearance for c, s in obstacles):
+                obstacles.append((center, size))
+                break
+        else:
+            return None
+    data["obstacles"] = [{"center": c.tolist(), "size": s.tolist()} for c, s in obstacles]
+    return data

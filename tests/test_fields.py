@@ -1,0 +1,123 @@
+"""Seeded obstacle fields: reproducible, within their keys, clear where they promise."""
+
+import math
+
+import numpy as np
+import pytest
+
+import stringnet as sn
+from stringnet.campaign import CampaignError, build_scenario, load_campaign
+from stringnet.fields import FIELD_DEFAULTS, FieldError, field_dict, field_scenario
+from scenario_helpers import paper_dict
+
+
+def rect_distance(center, size, p):
+    d = np.maximum(np.abs(np.asarray(p) - center) - np.asarray(size) / 2, 0.0)
+    return float(np.hypot(*d))
+
+
+@pytest.mark.parametrize("seed", range(12))
+@pytest.mark.parametrize("start", ["near_p", "spread", "mixed"])
+def test_a_field_keeps_its_keys_and_its_clearances(seed, start):
+    keys = {"defender_start": start, "clearance": 40.0}
+    data = field_dict(paper_dict(), keys, seed)
+    s = sn.scenario_from_dict(data)  # a valid scenario
+    attackers, defenders = np.asarray(s.attacker_positions), np.asarray(s.defender_positions)
+    lo, hi = FIELD_DEFAULTS["n_attackers"]
+    assert lo <= len(attackers) <= hi
+    lo, hi = FIELD_DEFAULTS["n_defenders"]
+    assert lo <= len(defenders) <= hi
+    lo, hi = FIELD_DEFAULTS["n_obstacles"]
+    assert lo <= len(s.obstacles) <= hi
+    distance = np.linalg.norm(attackers.mean(axis=0))
+    assert 900.0 - 1e-9 <= distance <= 1100.0 + 1e-9
+    if start == "near_p":
+        assert np.all((np.linalg.norm(defenders, axis=1) >= 60.0) & (np.linalg.norm(defenders, axis=1) <= 100.0))
+    else:
+        assert np.all(np.linalg.norm(defenders, axis=1) <= FIELD_DEFAULTS["field_radius"])
+    # S holds the net with b_d to spare, rounded up to 5 m.
+    d = sn.derive(s)
+    need = d.rho_sn + d.b_d + s.params.defenders.radius
+    assert s.safe_area.radius == 5.0 * math.ceil(need / 5.0)
+    # Obstacles: sides in range, clear of P, S, every start and each other by the clearance.
+    P, S = s.protected_area, s.safe_area
+    for k, o in enumerate(s.obstacles):
+        size = np.array([o.width, o.height])
+        assert np.all((size >= 20.0) & (size <= 250.0))
+        assert rect_distance(o.center, size, P.center) > P.radius + 40.0
+        assert rect_distance(o.center, size, S.center) > S.radius + 40.0
+        for p in np.vstack([attackers, defenders]):
+            assert rect_distance(o.center, size, p) > 40.0
+        for q in s.obstacles[k + 1:]:
+            gap = np.maximum(np.abs(np.asarray(o.center) - q.center) - (size + [q.width, q.height]) / 2, 0.0)
+            assert np.hypot(*gap) > 40.0
+    assert "the start state is a collision" not in " ".join(sn.broken_assumptions(s, d))
+
+
+def test_the_same_seed_draws_the_same_field_and_another_seed_another():
+    a, b, c = (field_dict(paper_dict(), {}, seed) for seed in (5, 5, 6))
+    assert a == b and a != c
+
+
+def test_fixed_values_are_kept():
+    s = field_scenario(paper_dict(), {"n_attackers": 4, "n_defenders": 6, "n_obstacles": 3,
+                                      "attacker_distance": 1000.0}, seed=3)
+    assert (len(s.attacker_positions), len(s.defender_positions), len(s.obstacles)) == (4, 6, 3)
+    assert np.linalg.norm(np.asarray(s.attacker_positions).mean(axis=0)) == pytest.approx(1000.0)
+
+
+@pytest.mark.parametrize(
+    "keys, message",
+    [
+        ({"n_trees": 3}, r"field\.n_trees: unknown key"),
+        ({"n_obstacles": [3, 1]}, r"field\.n_obstacles: must be a number or a range \[lo, hi\] with lo <= hi"),
+        ({"n_attackers": 2.5}, r"field\.n_attackers: must be whole numbers"),
+        ({"n_defenders": 1}, r"field\.n_defenders: must be at least 2"),
+        ({"obstacle_size": [-5.0, 20.0]}, r"field\.obstacle_size: must be positive"),
+        ({"on_route": 1.5}, r"field\.on_route: is a share, at most 1"),
+        ({"defender_start": "everywhere"}, r"field\.defender_start: must be one of near_p, spread, mixed"),
+        ({"attacker_distance": float("nan")}, r"field\.attacker_distance: must be a number"),
+    ],
+)
+def test_bad_keys_name_the_key_and_the_rule(keys, message):
+    with pytest.raises(FieldError, match=message):
+        field_dict(paper_dict(), keys, 0)
+
+
+def test_an_impossible_field_is_refused_not_hung():
+    with pytest.raises(FieldError, match=r"no placement of the obstacles found in 200 draws"):
+        field_dict(paper_dict(), {"n_obstacles": 1, "clearance": 3000.0}, 0)  # nowhere is 3 km from every start
+
+
+CAMPAIGN = """
+[campaign]
+name = "fields"
+base = "cdc2019"
+runs_per_cell = 2
+master_seed = 3
+
+[field]
+n_obstacles = [2, 4]
+defender_start = "mixed"
+
+[grid]
+n_defenders = [5, 6]
+"""
+
+
+def test_a_campaign_field_draws_each_run_from_its_seed(tmp_path):
+    path = tmp_path / "fields.toml"
+    path.write_text(CAMPAIGN)
+    campaign = load_campaign(path)
+    runs = campaign.runs()
+    worlds = [build_scenario(campaign.spec(), {"n_defenders": r["n_defenders"]}, r["seed"]) for r in runs]
+    assert [len(w.defender_positions) for w in worlds] == [r["n_defenders"] for r in runs]
+    assert len({tuple(np.asarray(w.attacker_positions).ravel()) for w in worlds}) == len(runs)  # every run its own world
+    again = build_scenario(campaign.spec(), {"n_defenders": runs[0]["n_defenders"]}, runs[0]["seed"])
+    assert np.array_equal(again.attacker_positions, worlds[0].attacker_positions)
+    path.write_text(CAMPAIGN + "\n[perturb]\nacom_radius = 10.0\n")
+    with pytest.raises(CampaignError, match=r"perturb: cannot go with \[field\]"):
+        load_campaign(path)
+    path.write_text(CAMPAIGN.replace('defender_start = "mixed"', 'defender_start = "far"'))
+    with pytest.raises(CampaignError, match=r"field\.defender_start: must be one of"):
+        load_campaign(path)
