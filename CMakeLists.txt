@@ -29,6 +29,7 @@ add_library(stringnet_core STATIC
   cpp/src/params.cpp
   cpp/src/grid.cpp
   cpp/src/path.cpp
+  cpp/src/reference.cpp
   cpp/src/assignment.cpp
   cpp/src/scenario.cpp
   cpp/src/world.cpp

@@ -612,6 +612,12 @@ py::dict summary_dict(const RunSummary& s) {
   std::vector<std::vector<double>> path;
   for (const auto& v : s.expected_path) path.push_back({v.x(), v.y()});
   d["expected_path"] = path;
+  std::vector<std::vector<std::vector<double>>> routes;
+  for (const auto& route : s.defender_routes) {
+    routes.emplace_back();
+    for (const auto& v : route) routes.back().push_back({v.x(), v.y()});
+  }
+  d["defender_routes"] = routes;
   return d;
 }
 
@@ -650,6 +656,9 @@ void bind_simulation(py::module_& m) {
       .field("integrator", &SimulationParams::integrator, "rk4 (default), euler or exact")
       .field("record_every", &SimulationParams::record_every, "keep every k-th step")
       .finish();
+  py::enum_<GatheringRoute>(m, "GatheringRoute", "How a defender goes to its gathering slot.")
+      .value("planned", GatheringRoute::Planned)
+      .value("direct", GatheringRoute::Direct);
   StructBinder<StrategyParams>(m, "StrategyParams", "The defenders' plan; None: derived.")
       .field("rho_ac", &StrategyParams::rho_ac, "attackers' connectivity radius [m]")
       .field("tracking_bound", &StrategyParams::tracking_bound, "b_d [m]")
@@ -661,6 +670,11 @@ void bind_simulation(py::module_& m) {
       .field("epsilon", &StrategyParams::epsilon, "formation starts when ||r_df^g - r_ac|| < epsilon [m]")
       .field("b_close", &StrategyParams::b_close, "in-place tolerance for strings and phases [m]")
       .field("replan_period", &StrategyParams::replan_period, "re-planning period of the expected path while gathering [s]")
+      .field("gathering_route", &StrategyParams::gathering_route, "planned (paths around the obstacles) or direct")
+      .field("path_clearance", &StrategyParams::path_clearance, "planned paths' margin beyond the obstacle's R_hat [m]")
+      .field("path_input", &StrategyParams::path_input, "the share of u_md a planned path's reference asks [-]")
+      .field("path_fillet", &StrategyParams::path_fillet, "largest corner arc of a planned path [m]")
+      .field("path_corner_cut", &StrategyParams::path_corner_cut, "largest distance of a corner arc from its corner [m]")
       .finish();
   py::enum_<StringModel>(m, "StringModel", "What a closed string is to the attackers.")
       .value("barrier", StringModel::Barrier)
@@ -855,6 +869,7 @@ void bind_simulation(py::module_& m) {
         r.gathering_center = s.defense().gathering_center();
         r.path_heading = s.defense().path_heading();
         r.expected_path = s.defense().expected_path();
+        r.defender_routes = s.defense().first_routes();
         return summary_dict(r);
       }, "The run so far, as stringnet run reports it.");
 }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Geometry>
+
 #include "stringnet/assignment.hpp"
 #include "stringnet/path.hpp"
 #include "stringnet/vector_ops.hpp"
@@ -12,6 +14,9 @@ namespace stringnet {
 namespace {
 
 Vec2 unit(double theta) { return {std::cos(theta), std::sin(theta)}; }
+
+// A route's end near an obstacle: the obstacle grows to this share of the end's distance.
+constexpr double kEndShare = 0.999;
 
 // Finite-time tracker of eq. (def_control1) without u_col: tracks (xi, eta, eta').
 Vec2 finite_time(const FiniteTimeParams& p, double drag, const Vec2& r, const Vec2& v, const Vec2& xi,
@@ -27,6 +32,99 @@ Defense::Defense(const Scenario& s, const Derived& d, const World& w)
   edges_.assign(static_cast<std::size_t>(nd_), false);
   roles_.resize(static_cast<std::size_t>(nd_));
   for (int k = 0; k < nd_; ++k) roles_[static_cast<std::size_t>(k)] = k;
+  // Paths keep off every obstacle's defender contour by R_hat, the clearance and what a
+  // corner arc may cut: the contour's widest offset from its rectangle, over the obstacles.
+  const StrategyParams& st = s.strategy;
+  double widest = 0.0;
+  for (std::size_t k = 0; k < w.defender_zones.size(); ++k) {
+    const Superellipse& c = w.defender_zones[k].contour;
+    const double scale = std::pow(1.0 + c.level, 1.0 / (2.0 * c.n));
+    widest = std::max({widest, c.a * scale - w.obstacles[k].width / 2, c.b * scale - w.obstacles[k].height / 2});
+  }
+  route_margin_ = widest + s.params.defenders.obstacle.potential.R_hat + st.path_clearance + st.path_corner_cut;
+  route_profile_.input = st.path_input * s.params.defenders.max_accel;
+  route_profile_.drag = s.params.environment.drag;
+  route_profile_.fillet_radius = st.path_fillet;
+  route_profile_.corner_cut = st.path_corner_cut;
+}
+
+PathReference Defense::route(const Vec2& from, const Vec2& velocity, int role, double t) const {
+  // Around the obstacles, grown by the route margin, and around the other roles' slots by
+  // the defenders' blending distance: once a defender is in place, the others' routes
+  // must not run through it (nor wait to, as start offsets would).
+  // An end closer to an obstacle than the margin shrinks that obstacle's growth to it
+  // (the planner would drop a grown obstacle that holds an end, and cut close by it).
+  const Vec2 slot_point = place(role, Vec2::Zero());
+  std::vector<Rectangle> keep_out;
+  for (const Rectangle& r : world_.obstacles) {
+    auto gap = [&](const Vec2& p) {
+      return std::hypot(std::max(std::abs(p.x() - r.center.x()) - r.width / 2, 0.0),
+                        std::max(std::abs(p.y() - r.center.y()) - r.height / 2, 0.0));
+    };
+    const double m = std::min(route_margin_, kEndShare * std::min(gap(from), gap(slot_point)));
+    keep_out.push_back({r.center, r.width + 2 * m, r.height + 2 * m});
+  }
+  const double keep = scenario_.params.defenders.defender.blend.hi;
+  for (int k = 0; k < nd_; ++k)
+    if (k != role) keep_out.push_back({place(k, Vec2::Zero()), 2 * keep, 2 * keep});
+  const Vec2 slot = place(role, Vec2::Zero());
+  const std::vector<Vec2> path = shortest_path(from, slot, keep_out, 0.0);
+  const Vec2 first = path.size() > 1 ? Vec2(path[1] - path[0]) : Vec2::Zero();
+  const double along = first.norm() > 0.0 ? velocity.dot(first.normalized()) : 0.0;
+  return PathReference(path, route_profile_, t, std::max(along, 0.0));
+}
+
+void Defense::plan_routes(const SwarmState& s, double t) {
+  routes_.clear();
+  if (scenario_.strategy.gathering_route != GatheringRoute::Planned) return;
+  for (int k = 0; k < nd_; ++k) {
+    const int j = roles_[static_cast<std::size_t>(k)];
+    routes_.push_back(route(s.defender_r.row(j).transpose(), s.defender_v.row(j).transpose(), k, t));
+  }
+  // De-confliction by start offsets: the longest route goes first; each next one waits,
+  // in steps of kDelayStep, until its reference keeps the defenders' blending distance
+  // from every reference already fixed (the shortest paths of several defenders share
+  // the same obstacle corners, and the defenders' own potential is weak: mu = 0.5).
+  constexpr double kDelayStep = 2.0, kMaxDelay = 60.0, kSampleStep = 1.0;  // [s]
+  const double keep = scenario_.params.defenders.defender.blend.hi;
+  // Routes whose boxes stay apart by `keep` cannot meet: most pairs need no sampling.
+  std::vector<Eigen::AlignedBox2d> boxes;
+  for (const PathReference& r : routes_) {
+    Eigen::AlignedBox2d box;
+    for (const Vec2& p : r.sampled(keep)) box.extend(p);
+    boxes.push_back(box);
+  }
+  std::vector<int> order(static_cast<std::size_t>(nd_));
+  for (int k = 0; k < nd_; ++k) order[static_cast<std::size_t>(k)] = k;
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    return routes_[static_cast<std::size_t>(a)].duration() > routes_[static_cast<std::size_t>(b)].duration();
+  });
+  std::vector<int> fixed;
+  for (int k : order) {
+    PathReference& mine = routes_[static_cast<std::size_t>(k)];
+    const PathReference original = mine;
+    for (double delay = 0.0; delay <= kMaxDelay; delay += kDelayStep) {
+      mine = original;
+      mine.delay(delay);
+      const double end = mine.start_time() + mine.duration();
+      bool clear = true;
+      for (int other : fixed) {
+        if (boxes[static_cast<std::size_t>(k)].exteriorDistance(boxes[static_cast<std::size_t>(other)]) > keep) continue;
+        for (double tau = t; tau <= end && clear; tau += kSampleStep)
+          clear = (mine.at(tau).position - routes_[static_cast<std::size_t>(other)].at(tau).position).norm() >= keep;
+        if (!clear) break;
+      }
+      if (clear) break;
+    }
+    fixed.push_back(k);
+  }
+}
+
+std::vector<std::vector<Vec2>> Defense::planned_routes() const {
+  constexpr double kDrawSpacing = 5.0;  // [m]
+  std::vector<std::vector<Vec2>> out;
+  for (const PathReference& r : routes_) out.push_back(r.sampled(kDrawSpacing));
+  return out;
 }
 
 double Defense::gaussian() {
@@ -78,10 +176,15 @@ void Defense::plan_path() {
 }
 
 void Defense::assign_slots(const SwarmState& s) {
-  // Slots by least total travel distance (Hungarian), not by index.
+  // Slots by least total travel (Hungarian), not by index: the travel time along each
+  // planned path, or the straight distance when the defenders go straight.
+  const bool planned = scenario_.strategy.gathering_route == GatheringRoute::Planned;
   Eigen::MatrixXd cost(nd_, nd_);
   for (int j = 0; j < nd_; ++j)
-    for (int k = 0; k < nd_; ++k) cost(j, k) = (s.defender_r.row(j).transpose() - place(k, Vec2::Zero())).norm();
+    for (int k = 0; k < nd_; ++k) {
+      const Vec2 from = s.defender_r.row(j).transpose(), slot = place(k, Vec2::Zero());
+      cost(j, k) = planned ? route(from, s.defender_v.row(j).transpose(), k, 0.0).duration() : (from - slot).norm();
+    }
   const std::vector<int> slot_of = min_cost_assignment(cost);
   for (int j = 0; j < nd_; ++j) roles_[static_cast<std::size_t>(slot_of[static_cast<std::size_t>(j)])] = j;
 }
@@ -116,16 +219,28 @@ bool Defense::net_closed() const {
 
 void Defense::update(double t, const SwarmState& s, const Vec2& herd_r, const Vec2& /*herd_v*/, bool* herd_started) {
   *herd_started = false;
+  now_ = t;
   sense(s);
   if (phase_ == Phase::Idle && sensed_ever_) {
     times_.detected = t;
     phase_ = Phase::Gathering;
     plan_path();
     assign_slots(s);
+    plan_routes(s, t);
+    first_routes_ = planned_routes();
     last_plan_ = t;
   } else if (phase_ == Phase::Gathering && t - last_plan_ >= scenario_.strategy.replan_period - 1e-9 &&
              (r_ac_ - r_df_g_).norm() > derived_.rho_df_s + derived_.rho_ac) {
     plan_path();  // roles stay: strings may already join them
+    // New routes from where the defenders are once a slot has moved off its route's end
+    // by more than a tenth of the route (at least 2 b_close); less, the end of the route
+    // hands over to the slot itself.
+    bool moved = false;
+    for (std::size_t k = 0; k < routes_.size(); ++k) {
+      const double off = (routes_[k].at(INFINITY).position - place(static_cast<int>(k), Vec2::Zero())).norm();
+      moved = moved || off > std::max(2.0 * derived_.b_close, 0.1 * routes_[k].length());
+    }
+    if (moved) plan_routes(s, t);
     last_plan_ = t;
   }
   if (phase_ == Phase::Idle || phase_ == Phase::Herding) return;
@@ -219,7 +334,17 @@ void Defense::controls(const SwarmState& s, const Vec2& herd_r, const Vec2& herd
         u = drag * v - P.finite_time.k_ft_velocity * sig(v, P.finite_time.alpha_velocity);  // hold still
         break;
       case Phase::Gathering:
-        u = finite_time(P.finite_time, drag, r, v, place(k, herd_r), Vec2::Zero(), Vec2::Zero());
+        if (routes_.empty()) {
+          u = finite_time(P.finite_time, drag, r, v, place(k, herd_r), Vec2::Zero(), Vec2::Zero());
+        } else {  // the route's moving reference: (xi, eta, eta') of eq. def_control1
+          const PathReference& route = routes_[static_cast<std::size_t>(k)];
+          if (now_ >= route.start_time() + route.duration()) {  // arrived: the slot itself, which may have moved
+            u = finite_time(P.finite_time, drag, r, v, place(k, herd_r), Vec2::Zero(), Vec2::Zero());
+          } else {
+            const PathReference::Sample ref = route.at(now_);
+            u = finite_time(P.finite_time, drag, r, v, ref.position, ref.velocity, ref.acceleration);
+          }
+        }
         break;
       case Phase::Formation: {
         // eq. (def_control2): linear tracking of the polygon around the ACoM, plus the

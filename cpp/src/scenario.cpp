@@ -71,6 +71,11 @@ void StrategyParams::validate(std::string_view name) const {
     if (v) check::positive(check::join(name, key), *v);
   check::positive(check::join(name, "b_close"), b_close);
   check::positive(check::join(name, "replan_period"), replan_period);
+  check::non_negative(check::join(name, "path_clearance"), path_clearance);
+  check::positive(check::join(name, "path_input"), path_input);
+  check::less_equal(check::join(name, "path_input"), path_input, "1 (all of u_md)", 1.0);
+  check::positive(check::join(name, "path_fillet"), path_fillet);
+  check::positive(check::join(name, "path_corner_cut"), path_corner_cut);
 }
 
 void SensingParams::validate(std::string_view name) const {

@@ -269,6 +269,7 @@ RunSummary Simulator::run(Recording* rec) {
   summary_.gathering_center = defense_.gathering_center();
   summary_.path_heading = defense_.path_heading();
   summary_.expected_path = defense_.expected_path();
+  summary_.defender_routes = defense_.first_routes();
   return summary_;
 }
 

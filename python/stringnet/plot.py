@@ -78,6 +78,11 @@ def plot_paths(result: SimulationResult, scenario: _core.Scenario, path: str | P
     expected = np.asarray(result.summary.get("expected_path") or np.empty((0, 2)))
     if len(expected):
         ax.plot(expected[:, 0], expected[:, 1], color="0.5", lw=0.8, ls="-.", label="expected path")
+    for n, route in enumerate(result.summary.get("defender_routes") or []):
+        route = np.asarray(route)
+        if len(route) > 1:
+            ax.plot(route[:, 0], route[:, 1], color="#286090", lw=0.8, ls=":", alpha=0.8,
+                    label="planned routes to the slots" if n == 0 else None)
     for n, k in enumerate(net_snapshots(result)):
         for seg in _net_segments(result, k):
             ax.plot(seg[:, 0], seg[:, 1], color="#f0ad4e", lw=1.6, label="StringNet" if n == 0 and seg is not None else None)

@@ -18,6 +18,7 @@
 
 #include "stringnet/flocking.hpp"
 #include "stringnet/params.hpp"
+#include "stringnet/reference.hpp"
 #include "stringnet/scenario.hpp"
 #include "stringnet/world.hpp"
 
@@ -53,6 +54,10 @@ class Defense {
   Vec2 gathering_center() const { return r_df_g_; }
   double path_heading() const { return theta_ac_; }
   const std::vector<Vec2>& expected_path() const { return path_; }
+  // The defenders' planned routes to their slots in role order, sampled: the latest plan,
+  // and the first (made at detection).
+  std::vector<std::vector<Vec2>> planned_routes() const;
+  const std::vector<std::vector<Vec2>>& first_routes() const { return first_routes_; }
 
   // Where role k should be now (slot, polygon place or herding place) and how it moves.
   Vec2 place(int role, const Vec2& herd_r) const;
@@ -62,6 +67,9 @@ class Defense {
   double gaussian();  // standard normal from noise_ (Box-Muller: the same draws everywhere)
   void plan_path();  // r_df^g and theta_ac* from the ACoM estimate
   void assign_slots(const SwarmState& s);
+  // Planned gathering: each role's reference from its defender's state at time t.
+  PathReference route(const Vec2& from, const Vec2& velocity, int role, double t) const;
+  void plan_routes(const SwarmState& s, double t);
   double angle(int role) const;
   Vec2 collision_avoidance(int j, const SwarmState& s) const;
 
@@ -82,6 +90,11 @@ class Defense {
   double theta_ac_ = 0.0;
   double last_plan_ = 0.0;
   std::vector<Vec2> path_;
+  std::vector<PathReference> routes_;  // by role, while gathering along planned paths
+  std::vector<std::vector<Vec2>> first_routes_;
+  double route_margin_ = 0.0;          // obstacles grown by this for the defenders' paths [m]
+  PathProfile route_profile_;
+  double now_ = 0.0;                   // time of the state the last update saw
 };
 
 }  // namespace stringnet

@@ -33,6 +33,12 @@ struct SimulationParams {
   void validate(std::string_view name = "simulation") const;
 };
 
+// How a defender goes to its gathering slot: along a planned path (the shortest path
+// around the obstacles, grown by the defenders' safety distance and a margin, tracked as
+// a moving reference with a bounded-input speed profile), or straight at the slot with
+// only the potential-field avoidance (the paper's gathering).
+enum class GatheringRoute { Planned = 0, Direct = 1 };
+
 // The defenders' plan. Unset quantities are derived (derive() documents each rule);
 // given ones are checked against the paper's inequalities.
 struct StrategyParams {
@@ -49,6 +55,15 @@ struct StrategyParams {
   // replan_period until the attackers reach the semicircle (||r_ac - r_df^g|| <=
   // rho_df_s + rho_ac): the flock need not take the path first predicted [s].
   double replan_period = 1.0;
+  GatheringRoute gathering_route = GatheringRoute::Planned;
+  // The planned paths: obstacles grown by the defenders' contour, their obstacle
+  // potential's R_hat and this clearance [m] (plus path_corner_cut, which the corner
+  // arcs may take back); the reference asks at most path_input u_md of its follower
+  // (T-RO 2021 plans with 0.8 u_md, leaving the rest for tracking and avoidance).
+  double path_clearance = 10.0;    // [m]
+  double path_input = 0.8;         // of u_md [-]
+  double path_fillet = 20.0;       // largest corner arc [m]
+  double path_corner_cut = 5.0;    // largest distance of a corner arc from its corner [m]
 
   // Each given quantity positive and finite (the paper's inequalities: Scenario::validate).
   void validate(std::string_view name = "strategy") const;

@@ -65,6 +65,7 @@ struct RunSummary {
   Vec2 gathering_center = Vec2::Zero();
   double path_heading = 0.0;
   std::vector<Vec2> expected_path;
+  std::vector<std::vector<Vec2>> defender_routes;  // planned routes to the slots, role order (the first plan)
   double wall_seconds = 0.0;
   int defenders_in_safe_area = 0;
   ContactStats contacts;

@@ -1,0 +1,192 @@
+#include "stringnet/reference.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace stringnet {
+namespace {
+
+constexpr double kGridSpacing = 0.5;  // arc length between profile samples [m]
+constexpr int kMaxGrid = 40000;       // a longer path takes a coarser grid
+constexpr double kMinDeflection = 1e-9;
+
+double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+Vec2 left(const Vec2& d) { return {-d.y(), d.x()}; }
+
+// The fastest steady speed on a curve of curvature kappa: sqrt((C_d v)^2 + (v^2 kappa)^2) = u.
+double speed_limit(double input, double drag, double kappa) {
+  if (kappa == 0.0) return input / drag;
+  const double k2 = kappa * kappa;
+  const double x = (-drag * drag + std::sqrt(drag * drag * drag * drag + 4.0 * input * input * k2)) / (2.0 * k2);
+  return std::sqrt(std::max(x, 0.0));
+}
+
+// What is left of the input along the path at speed v on curvature kappa.
+double along_budget(double input, double v, double kappa) {
+  const double lateral = v * v * std::abs(kappa);
+  return std::sqrt(std::max(input * input - lateral * lateral, 0.0));
+}
+
+}  // namespace
+
+PathReference::PathReference(const std::vector<Vec2>& path, const PathProfile& profile, double start_time,
+                             double start_speed)
+    : t0_(start_time) {
+  std::vector<Vec2> pts;
+  for (const Vec2& p : path)
+    if (pts.empty() || (p - pts.back()).norm() > 1e-9) pts.push_back(p);
+  if (pts.empty()) pts.push_back(Vec2::Zero());
+  end_ = pts.back();
+  if (pts.size() < 2) {
+    Piece still;
+    still.start = pts.front();
+    pieces_.push_back(still);
+    s_ = {0.0};
+    v_ = {0.0};
+    times_ = {0.0};
+    return;
+  }
+  // Corner arcs: tangent lengths T = R tan(theta / 2), at most half of each neighbouring
+  // segment, and the arc within corner_cut of its corner: R (1 / cos(theta / 2) - 1).
+  const std::size_t n = pts.size();
+  std::vector<double> tangent_length(n, 0.0), radius(n, 0.0), deflection(n, 0.0);
+  for (std::size_t i = 1; i + 1 < n; ++i) {
+    const Vec2 d1 = (pts[i] - pts[i - 1]).normalized(), d2 = (pts[i + 1] - pts[i]).normalized();
+    const double theta = std::acos(std::clamp(d1.dot(d2), -1.0, 1.0));
+    if (theta < kMinDeflection) continue;
+    const double half_tan = std::tan(theta / 2.0);
+    double R = profile.fillet_radius;
+    const double bulge = 1.0 / std::cos(theta / 2.0) - 1.0;
+    if (bulge > 0.0) R = std::min(R, profile.corner_cut / bulge);
+    const double room = 0.5 * std::min((pts[i] - pts[i - 1]).norm(), (pts[i + 1] - pts[i]).norm());
+    R = std::min(R, room / half_tan);
+    radius[i] = R;
+    tangent_length[i] = R * half_tan;
+    deflection[i] = cross(d1, d2) >= 0.0 ? theta : -theta;
+  }
+  double s = 0.0;
+  Vec2 cursor = pts.front();
+  for (std::size_t i = 1; i < n; ++i) {
+    const Vec2 d = (pts[i] - pts[i - 1]).normalized();
+    const Vec2 line_end = pts[i] - tangent_length[i] * d;
+    Piece line;
+    line.start = cursor;
+    line.direction = d;
+    line.length = (line_end - cursor).norm();
+    line.s0 = s;
+    if (line.length > 0.0) pieces_.push_back(line), s += line.length;
+    cursor = line_end;
+    if (i + 1 < n && radius[i] > 0.0) {
+      Piece arc;
+      arc.arc = true;
+      arc.radius = radius[i];
+      arc.turn = deflection[i];
+      const double side = arc.turn > 0.0 ? 1.0 : -1.0;
+      arc.center = cursor + side * arc.radius * left(d);
+      const Vec2 from_center = cursor - arc.center;
+      arc.angle0 = std::atan2(from_center.y(), from_center.x());
+      arc.length = arc.radius * std::abs(arc.turn);
+      arc.s0 = s;
+      pieces_.push_back(arc);
+      s += arc.length;
+      const Vec2 d2 = (pts[i + 1] - pts[i]).normalized();
+      cursor = pts[i] + tangent_length[i] * d2;
+    }
+  }
+  if (pieces_.empty()) {  // every segment vanished into arcs of zero length
+    Piece still;
+    still.start = end_;
+    pieces_.push_back(still);
+  }
+  // The speed profile on a grid: the limit of each point's curvature, forward (speeding
+  // up within the input left after the drag and the turn), backward (slowing down to rest).
+  const double L = s;
+  const int cells = std::clamp(static_cast<int>(std::ceil(L / kGridSpacing)), 1, kMaxGrid);
+  const double ds = L / cells;
+  s_.resize(cells + 1);
+  v_.resize(cells + 1);
+  std::vector<double> kappa(cells + 1);
+  for (int k = 0; k <= cells; ++k) {
+    s_[k] = k * ds;
+    Vec2 p, t;
+    geometry(s_[k], &p, &t, &kappa[k]);
+    v_[k] = speed_limit(profile.input, profile.drag, kappa[k]);
+  }
+  v_[0] = std::min(v_[0], std::max(start_speed, 0.0));
+  v_[cells] = 0.0;
+  for (int k = 0; k < cells; ++k) {
+    // The cell's constant acceleration a = (v1^2 - v0^2) / (2 ds) plus the drag at its end
+    // speed within the budget: v1^2 + 2 ds C_d v1 = v0^2 + 2 ds B (B from the end speed).
+    double v1 = v_[k + 1];
+    for (int pass = 0; pass < 2; ++pass) {
+      const double B = along_budget(profile.input, v1, std::max(std::abs(kappa[k]), std::abs(kappa[k + 1])));
+      const double c = ds * profile.drag;
+      v1 = std::min(v_[k + 1], -c + std::sqrt(c * c + v_[k] * v_[k] + 2.0 * ds * B));
+    }
+    v_[k + 1] = std::max(v1, 0.0);
+  }
+  for (int k = cells; k > 0; --k) {
+    const double b = along_budget(profile.input, v_[k], kappa[k]);
+    v_[k - 1] = std::min(v_[k - 1], std::sqrt(v_[k] * v_[k] + 2.0 * b * ds));
+  }
+  times_.assign(cells + 1, 0.0);
+  for (int k = 0; k < cells; ++k) times_[k + 1] = times_[k] + 2.0 * ds / std::max(v_[k] + v_[k + 1], 1e-12);
+}
+
+void PathReference::geometry(double s, Vec2* point, Vec2* tangent, double* curvature) const {
+  std::size_t k = 0;
+  while (k + 1 < pieces_.size() && s >= pieces_[k + 1].s0) ++k;
+  const Piece& p = pieces_[k];
+  const double along = std::clamp(s - p.s0, 0.0, p.length);
+  if (!p.arc) {
+    *point = p.start + along * p.direction;
+    *tangent = p.direction;
+    *curvature = 0.0;
+    return;
+  }
+  const double side = p.turn > 0.0 ? 1.0 : -1.0;
+  const double phi = p.angle0 + side * along / p.radius;
+  *point = p.center + p.radius * Vec2(std::cos(phi), std::sin(phi));
+  *tangent = side * Vec2(-std::sin(phi), std::cos(phi));
+  *curvature = side / p.radius;
+}
+
+PathReference::Sample PathReference::at(double t) const {
+  Sample out;
+  const double tau = t - t0_;
+  if (times_.size() < 2 || tau >= times_.back()) {
+    out.position = end_;
+    return out;
+  }
+  Vec2 tangent;
+  double kappa;
+  if (tau <= 0.0) {  // waiting to start: at rest on the first point
+    geometry(0.0, &out.position, &tangent, &kappa);
+    return out;
+  }
+  const std::size_t k = static_cast<std::size_t>(std::upper_bound(times_.begin(), times_.end(), tau) - times_.begin()) - 1;
+  const double ds = s_[k + 1] - s_[k];
+  const double a = (v_[k + 1] * v_[k + 1] - v_[k] * v_[k]) / (2.0 * ds);  // constant along the cell
+  const double dt = tau - times_[k];
+  const double v = v_[k] + a * dt;
+  const double s = s_[k] + v_[k] * dt + 0.5 * a * dt * dt;
+  geometry(std::min(s, s_[k + 1]), &out.position, &tangent, &kappa);
+  out.velocity = v * tangent;
+  out.acceleration = a * tangent + v * v * kappa * left(tangent);
+  return out;
+}
+
+std::vector<Vec2> PathReference::sampled(double spacing) const {
+  std::vector<Vec2> out;
+  const double L = length();
+  const int n = std::max(1, static_cast<int>(std::ceil(L / std::max(spacing, 1e-6))));
+  for (int k = 0; k <= n; ++k) {
+    Vec2 p, t;
+    double kappa;
+    geometry(L * k / n, &p, &t, &kappa);
+    out.push_back(p);
+  }
+  return out;
+}
+
+}  // namespace stringnet

@@ -1,0 +1,101 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "eigen_testing.hpp"
+#include "stringnet/path.hpp"
+#include "stringnet/reference.hpp"
+
+using namespace stringnet;
+
+namespace {
+
+// The input a follower needs for the reference at time t (drag compensated, as the
+// tracker does): ||C_d v + a||, with a the reference's acceleration (tangential and
+// centripetal), since the reference's velocity is along its tangent.
+double input_needed(const PathReference::Sample& s, double drag) { return (drag * s.velocity + s.acceleration).norm(); }
+
+double rect_distance(const Rectangle& r, const Vec2& p) {
+  const double dx = std::max(std::abs(p.x() - r.center.x()) - r.width / 2, 0.0);
+  const double dy = std::max(std::abs(p.y() - r.center.y()) - r.height / 2, 0.0);
+  return std::hypot(dx, dy);
+}
+
+}  // namespace
+
+TEST(PathReference, AStraightPathStartsAndEndsAtRestWithinItsInput) {
+  PathProfile profile;
+  profile.input = 0.8 * 18.4;
+  profile.drag = 1.5;
+  const PathReference ref({{0, 0}, {300, 0}}, profile, 10.0);
+  EXPECT_NEAR(ref.length(), 300.0, 1e-9);
+  EXPECT_EIGEN_NEAR(ref.at(5.0).position, Vec2(0, 0), 1e-12);  // waiting before its start
+  EXPECT_EIGEN_NEAR(ref.at(5.0).velocity, Vec2(0, 0), 1e-12);
+  const double end = 10.0 + ref.duration();
+  EXPECT_EIGEN_NEAR(ref.at(end + 1.0).position, Vec2(300, 0), 1e-12);
+  EXPECT_EIGEN_NEAR(ref.at(end + 1.0).velocity, Vec2(0, 0), 1e-12);
+  // Never faster than u / C_d, never more input than `input` (the grid's discretisation
+  // allows a little), and the duration no shorter than at top speed throughout.
+  double top = 0.0, most = 0.0;
+  for (double t = 10.0; t < end; t += 0.01) {
+    const PathReference::Sample s = ref.at(t);
+    top = std::max(top, s.velocity.norm());
+    most = std::max(most, input_needed(s, profile.drag));
+  }
+  EXPECT_LE(top, profile.input / profile.drag + 1e-9);
+  EXPECT_GT(top, 0.95 * profile.input / profile.drag);  // it does get up to speed on 300 m
+  EXPECT_LE(most, profile.input * 1.02);
+  EXPECT_GT(ref.duration(), 300.0 / (profile.input / profile.drag));
+}
+
+TEST(PathReference, PositionAndVelocityAreContinuousAndConsistentRoundCorners) {
+  PathProfile profile;
+  profile.input = 14.7;
+  profile.drag = 1.5;
+  const PathReference ref({{0, 0}, {100, 0}, {100, 80}, {20, 120}}, profile, 0.0, 4.0);
+  const double dt = 1e-3;
+  double most = 0.0;
+  int jumps = 0;
+  for (double t = 0.01; t < ref.duration() - dt; t += 0.05) {
+    const PathReference::Sample a = ref.at(t - dt), b = ref.at(t), c = ref.at(t + dt);
+    // The velocity is the derivative of the position, the acceleration that of the velocity
+    // (but where a line meets an arc: the curvature, and so the acceleration, jumps there).
+    EXPECT_EIGEN_NEAR((c.position - a.position) / (2 * dt), b.velocity, 2e-2);
+    jumps += ((c.velocity - a.velocity) / (2 * dt) - b.acceleration).norm() > 0.2;
+    most = std::max(most, input_needed(b, profile.drag));
+  }
+  EXPECT_LE(jumps, 8);  // two corners: four line-arc junctions, each at most two samples
+  EXPECT_LE(most, profile.input * 1.02);
+}
+
+// Shortest paths around random fields of rectangles, rounded: a fine sampling of every
+// rounded path stays outside each rectangle grown by the planning margin less the corner
+// cut the arcs are allowed (and so outside the rectangle by at least that).
+TEST(PathReference, RoundedShortestPathsNeverEnterTheGrownObstacles) {
+  std::mt19937_64 rng(2019);
+  std::uniform_real_distribution<double> pos(-400.0, 400.0), side(20.0, 250.0);
+  PathProfile profile;
+  profile.input = 14.7;
+  profile.drag = 1.5;
+  profile.fillet_radius = 20.0;
+  profile.corner_cut = 5.0;
+  const double margin = 25.0;
+  int checked = 0;
+  for (int field = 0; field < 200; ++field) {
+    std::vector<Rectangle> rects;
+    for (int k = 0; k < 6; ++k) rects.push_back({{pos(rng), pos(rng)}, side(rng), side(rng)});
+    const Vec2 a(-600, pos(rng)), b(600, pos(rng));
+    const std::vector<Vec2> path = shortest_path(a, b, rects, margin);
+    const PathReference ref(path, profile, 0.0);
+    for (const Vec2& p : ref.sampled(0.25))
+      for (const Rectangle& r : rects) {
+        // A rectangle that held an end is ignored by the planner.
+        if (rect_distance(r, a) < margin || rect_distance(r, b) < margin) continue;
+        ASSERT_GE(rect_distance(r, p), margin - profile.corner_cut - 1e-6) << "field " << field;
+        ++checked;
+      }
+  }
+  EXPECT_GT(checked, 100000);
+}

@@ -1,0 +1,67 @@
+"""Planned gathering: defenders go round obstacles to their slots along tracked references."""
+
+import numpy as np
+import pytest
+
+import stringnet as sn
+from scenario_helpers import modified
+
+# An obstacle between the defenders' start near P and their gathering slots.
+BLOCK = {"center": [300.0, -60.0], "size": [120.0, 120.0]}
+
+
+def blocked(route):
+    def mod(d):
+        d["obstacles"].append(dict(BLOCK))
+        d.setdefault("strategy", {})["gathering_route"] = route
+    return modified(mod)
+
+
+def rect_distance(center, size, p):
+    d = np.maximum(np.abs(np.asarray(p) - center) - np.asarray(size) / 2, 0.0)
+    return np.hypot(d[..., 0], d[..., 1])
+
+
+def test_defenders_behind_an_obstacle_go_round_it_to_their_slots():
+    s = sn.simulate(blocked("planned"), record=False).summary
+    assert s["outcome"] == "herded", s["reason"]
+    assert s["phase_times"]["gathered"] is not None and s["max_ratios"]["do"] < 1
+    # Straight at the slots, the same defenders hit it.
+    s = sn.simulate(blocked("direct"), record=False).summary
+    assert s["outcome"] == "collision" and s["reason"].startswith("defender") and "obstacle 3" in s["reason"]
+
+
+def test_the_planned_routes_keep_off_the_obstacles():
+    scenario = blocked("planned")
+    sim = sn.Simulator(scenario)
+    while sim.phase != sn.Phase.gathering:
+        assert sim.step()
+    routes = sim.summary()["defender_routes"]
+    assert len(routes) == 5
+    st = scenario.strategy
+    r_hat = scenario.params.defenders.obstacle.potential.R_hat
+    around = 0
+    for route in routes:
+        pts = np.asarray(route)
+        for o in scenario.obstacles:
+            gap = rect_distance(o.center, [o.width, o.height], pts)
+            # Outside the rectangle by the defender's contour offset (>= 0), R_hat and the clearance;
+            # an end nearer than that brings the bound down to it (less what a corner arc may cut).
+            bound = min(r_hat + st.path_clearance, 0.999 * min(gap[0], gap[-1]) - st.path_corner_cut)
+            assert gap.min() >= bound - 1e-6
+        around += rect_distance(BLOCK["center"], BLOCK["size"], pts).min() < 40.0
+    assert around >= 1  # some route does go round the block, close by
+
+
+@pytest.mark.parametrize(
+    "strategy, message",
+    [
+        ({"gathering_route": "teleport"}, r"strategy\.gathering_route: must be one of planned, direct, got 'teleport'"),
+        ({"path_input": 1.5}, r"strategy\.path_input = 1\.5: must be at most 1"),
+        ({"path_clearance": -1.0}, r"strategy\.path_clearance = -1: must be non-negative"),
+        ({"path_fillet": 0.0}, r"strategy\.path_fillet = 0: must be positive"),
+    ],
+)
+def test_bad_planning_keys_name_the_key_and_the_rule(strategy, message):
+    with pytest.raises(sn.ScenarioError, match=message):
+        modified(lambda d: d.setdefault("strategy", {}).update(strategy))
