@@ -23,6 +23,7 @@ def rect_distance(center, size, p):
 
 
 def test_defenders_behind_an_obstacle_go_round_it_to_their_slots():
+    assert sn.StrategyParams().gathering_route == sn.GatheringRoute.planned  # the default
     s = sn.simulate(blocked("planned"), record=False).summary
     assert s["outcome"] == "herded", s["reason"]
     assert s["phase_times"]["gathered"] is not None and s["max_ratios"]["do"] < 1

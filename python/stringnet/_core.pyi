@@ -186,6 +186,10 @@ class SimulationParams(_Struct):
     record_every: int
     def __init__(self, **fields: Any) -> None: ...
 
+class GatheringRoute:
+    planned: ClassVar[GatheringRoute]
+    direct: ClassVar[GatheringRoute]
+
 class StrategyParams(_Struct):
     rho_ac: float | None
     tracking_bound: float | None
@@ -197,6 +201,11 @@ class StrategyParams(_Struct):
     epsilon: float | None
     b_close: float
     replan_period: float
+    gathering_route: GatheringRoute
+    path_clearance: float
+    path_input: float
+    path_fillet: float
+    path_corner_cut: float
     def __init__(self, **fields: Any) -> None: ...
 
 class StringModel:
