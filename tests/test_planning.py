@@ -66,3 +66,22 @@ def test_the_planned_routes_keep_off_the_obstacles():
 def test_bad_planning_keys_name_the_key_and_the_rule(strategy, message):
     with pytest.raises(sn.ScenarioError, match=message):
         modified(lambda d: d.setdefault("strategy", {}).update(strategy))
+
+
+def test_the_gathering_formation_is_the_farthest_that_fits_and_is_reported():
+    s = sn.simulate(sn.load_scenario(sn.bundled_scenario()), record=False).summary
+    g = s["gathering"]
+    # Chosen with the 10 s lead; kept while the defenders stay ahead (the lead at the last check).
+    assert g["found"] and g["lead_time"] >= 0.0
+    assert g["distance_from_p"] > s["derived"]["rho_df_g"] + 300.0  # well beyond the paper's rule here
+    # Where the paper's rule would put it with the defenders going straight: rho_df_g from P.
+    direct = sn.simulate(modified(lambda d: d.setdefault("strategy", {}).update(gathering_route="direct")),
+                         record=False).summary
+    assert not direct["gathering"]["found"]
+    assert np.linalg.norm(direct["gathering_center"]) == pytest.approx(direct["derived"]["rho_df_g"], rel=1e-6)
+
+
+def test_no_formation_that_fits_is_a_warning_before_the_run():
+    slow = modified(lambda d: d.setdefault("strategy", {}).update(gathering_lead=500.0))
+    assert any(w.startswith("no gathering formation fits along the attackers' expected path")
+               for w in sn.broken_assumptions(slow, sn.derive(slow)))

@@ -608,6 +608,11 @@ py::dict summary_dict(const RunSummary& s) {
   d["wall_seconds"] = s.wall_seconds;
   d["roles"] = s.roles;
   d["gathering_center"] = std::vector<double>{s.gathering_center.x(), s.gathering_center.y()};
+  py::dict gathering;
+  gathering["found"] = s.gathering.found;
+  gathering["distance_from_p"] = s.gathering.from_p;
+  gathering["lead_time"] = s.gathering.lead;
+  d["gathering"] = gathering;
   d["path_heading"] = s.path_heading;
   std::vector<std::vector<double>> path;
   for (const auto& v : s.expected_path) path.push_back({v.x(), v.y()});
@@ -675,6 +680,8 @@ void bind_simulation(py::module_& m) {
       .field("path_input", &StrategyParams::path_input, "the share of u_md a planned path's reference asks [-]")
       .field("path_fillet", &StrategyParams::path_fillet, "largest corner arc of a planned path [m]")
       .field("path_corner_cut", &StrategyParams::path_corner_cut, "largest distance of a corner arc from its corner [m]")
+      .field("gathering_lead", &StrategyParams::gathering_lead, "the defenders in place this long before the attackers [s]")
+      .field("gathering_step", &StrategyParams::gathering_step, "between candidate gathering formations along the path [m]")
       .finish();
   py::enum_<StringModel>(m, "StringModel", "What a closed string is to the attackers.")
       .value("barrier", StringModel::Barrier)
@@ -867,6 +874,7 @@ void bind_simulation(py::module_& m) {
         r.phase_times.herded = herded;
         r.roles = s.defense().roles();
         r.gathering_center = s.defense().gathering_center();
+        r.gathering = s.defense().gathering_choice();
         r.path_heading = s.defense().path_heading();
         r.expected_path = s.defense().expected_path();
         r.defender_routes = s.defense().first_routes();

@@ -46,6 +46,7 @@ Defense::Defense(const Scenario& s, const Derived& d, const World& w)
   route_profile_.drag = s.params.environment.drag;
   route_profile_.fillet_radius = st.path_fillet;
   route_profile_.corner_cut = st.path_corner_cut;
+  gathering_rules_ = gathering_rules(s, d);
 }
 
 PathReference Defense::route(const Vec2& from, const Vec2& velocity, int role, double t) const {
@@ -85,7 +86,7 @@ void Defense::plan_routes(const SwarmState& s, double t) {
   // in steps of kDelayStep, until its reference keeps the defenders' blending distance
   // from every reference already fixed (the shortest paths of several defenders share
   // the same obstacle corners, and the defenders' own potential is weak: mu = 0.5).
-  constexpr double kDelayStep = 2.0, kMaxDelay = 60.0, kSampleStep = 1.0;  // [s]
+  constexpr double kDelayStep = 2.0, kMaxDelay = 60.0, kSampleStep = 0.25;  // [s]: two defenders close 5 m in it
   const double keep = scenario_.params.defenders.defender.blend.hi;
   // Routes whose boxes stay apart by `keep` cannot meet: most pairs need no sampling.
   std::vector<Eigen::AlignedBox2d> boxes;
@@ -110,7 +111,10 @@ void Defense::plan_routes(const SwarmState& s, double t) {
       bool clear = true;
       for (int other : fixed) {
         if (boxes[static_cast<std::size_t>(k)].exteriorDistance(boxes[static_cast<std::size_t>(other)]) > keep) continue;
-        for (double tau = t; tau <= end && clear; tau += kSampleStep)
+        // Until both have arrived: one in place must not be passed too close either.
+        const PathReference& theirs = routes_[static_cast<std::size_t>(other)];
+        const double until = std::max(end, theirs.start_time() + theirs.duration());
+        for (double tau = t; tau <= until && clear; tau += kSampleStep)
           clear = (mine.at(tau).position - routes_[static_cast<std::size_t>(other)].at(tau).position).norm() >= keep;
         if (!clear) break;
       }
@@ -159,11 +163,38 @@ void Defense::sense(const SwarmState& s) {
   for (const Vec2& r : sensed_r_) spread_ = std::max(spread_, (r - r_ac_).norm());
 }
 
-void Defense::plan_path() {
+void Defense::plan_path(const SwarmState& s) {
   const Vec2 r_p = world_.protected_area.center;
   // The attackers keep their clearance plus the beta-potential's safety distance.
   const double margin = scenario_.params.attackers.obstacle.clearance + scenario_.params.attackers.obstacle.potential.R_hat;
   path_ = shortest_path(r_ac_, r_p, world_.obstacles, margin);
+  if (scenario_.strategy.gathering_route == GatheringRoute::Planned) {
+    // Once chosen, the formation stays at its distance from P while it fits with the
+    // defenders still ahead of the attackers (the lead was for planning: defenders in
+    // place wait for the attackers to come); else the search goes on inward from there,
+    // never outward (no chasing as the defenders close in).
+    GatheringRules rules = gathering_rules_;
+    GatheringChoice c;
+    if (choice_.found) {
+      GatheringRules keep = rules;
+      keep.farthest = choice_.from_p;
+      keep.lead = 0.0;
+      c = choose_gathering(path_, world_.obstacles, s.defender_r, keep);
+      if (!c.found || c.from_p < choice_.from_p - 1e-6) {
+        rules.farthest = choice_.from_p;
+        c = choose_gathering(path_, world_.obstacles, s.defender_r, rules);
+      }
+    } else {
+      c = choose_gathering(path_, world_.obstacles, s.defender_r, rules);
+    }
+    if (c.found) {
+      choice_ = c;
+      r_df_g_ = c.center;
+      theta_ac_ = std::atan2(c.direction.y(), c.direction.x());
+      return;
+    }
+    choice_.found = false;
+  }
   const PathPoint entry = last_entry(path_, r_p, derived_.rho_df_g);
   if (entry.found) {
     r_df_g_ = entry.point;
@@ -224,21 +255,21 @@ void Defense::update(double t, const SwarmState& s, const Vec2& herd_r, const Ve
   if (phase_ == Phase::Idle && sensed_ever_) {
     times_.detected = t;
     phase_ = Phase::Gathering;
-    plan_path();
+    plan_path(s);
     assign_slots(s);
     plan_routes(s, t);
     first_routes_ = planned_routes();
     last_plan_ = t;
   } else if (phase_ == Phase::Gathering && t - last_plan_ >= scenario_.strategy.replan_period - 1e-9 &&
              (r_ac_ - r_df_g_).norm() > derived_.rho_df_s + derived_.rho_ac) {
-    plan_path();  // roles stay: strings may already join them
+    plan_path(s);  // roles stay: strings may already join them
     // New routes from where the defenders are once a slot has moved off its route's end
-    // by more than a tenth of the route (at least 2 b_close); less, the end of the route
-    // hands over to the slot itself.
+    // by more than 2 b_close; less, the end of the route hands over to the slot itself
+    // (tracked straight, so the hand-over must stay short).
     bool moved = false;
     for (std::size_t k = 0; k < routes_.size(); ++k) {
       const double off = (routes_[k].at(INFINITY).position - place(static_cast<int>(k), Vec2::Zero())).norm();
-      moved = moved || off > std::max(2.0 * derived_.b_close, 0.1 * routes_[k].length());
+      moved = moved || off > 2.0 * derived_.b_close;
     }
     if (moved) plan_routes(s, t);
     last_plan_ = t;

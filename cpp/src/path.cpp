@@ -34,6 +34,26 @@ bool segment_hits_rectangle(const Vec2& p, const Vec2& q, const Rectangle& rect)
   return t1 - t0 > 1e-9;
 }
 
+double rectangle_distance(const Rectangle& r, const Vec2& p) {
+  const double dx = std::max(std::abs(p.x() - r.center.x()) - r.width / 2, 0.0);
+  const double dy = std::max(std::abs(p.y() - r.center.y()) - r.height / 2, 0.0);
+  return std::hypot(dx, dy);
+}
+
+double segment_rectangle_distance(const Vec2& p, const Vec2& q, const Rectangle& r) {
+  const Rectangle closed{r.center, r.width * (1 + 1e-12), r.height * (1 + 1e-12)};
+  if (segment_hits_rectangle(p, q, closed) || rectangle_distance(r, p) == 0.0) return 0.0;
+  double best = std::min(rectangle_distance(r, p), rectangle_distance(r, q));
+  const Vec2 d = q - p;
+  for (double sx : {-1.0, 1.0})
+    for (double sy : {-1.0, 1.0}) {
+      const Vec2 c = r.center + Vec2(sx * r.width / 2, sy * r.height / 2);
+      const double t = d.squaredNorm() > 0 ? std::clamp((c - p).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+      best = std::min(best, (p + t * d - c).norm());
+    }
+  return best;
+}
+
 std::vector<Vec2> shortest_path(const Vec2& start, const Vec2& goal, const std::vector<Rectangle>& obstacles,
                                 double margin) {
   std::vector<Rectangle> grown;

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "stringnet/bounds.hpp"
+#include "stringnet/gathering.hpp"
 #include "stringnet/metrics.hpp"
 #include "stringnet/world.hpp"
 #include "stringnet/path.hpp"
@@ -26,28 +27,6 @@ void check_disc(const std::string& key, const Disc& d) {
   check::finite(key + ".center[0]", d.center.x());
   check::finite(key + ".center[1]", d.center.y());
   check::positive(key + ".radius", d.radius);
-}
-
-// Distance from a point to an axis-aligned rectangle (0 inside).
-double distance_to(const Rectangle& r, const Vec2& p) {
-  const double dx = std::max(std::abs(p.x() - r.center.x()) - r.width / 2, 0.0);
-  const double dy = std::max(std::abs(p.y() - r.center.y()) - r.height / 2, 0.0);
-  return std::hypot(dx, dy);
-}
-
-// Distance from the segment [p, q] to a rectangle (0 if it meets it).
-double segment_distance(const Vec2& p, const Vec2& q, const Rectangle& r) {
-  const Rectangle closed{r.center, r.width * (1 + 1e-12), r.height * (1 + 1e-12)};
-  if (segment_hits_rectangle(p, q, closed) || distance_to(r, p) == 0.0) return 0.0;
-  double best = std::min(distance_to(r, p), distance_to(r, q));
-  const Vec2 d = q - p;
-  for (double sx : {-1.0, 1.0})
-    for (double sy : {-1.0, 1.0}) {
-      const Vec2 c = r.center + Vec2(sx * r.width / 2, sy * r.height / 2);
-      const double t = d.squaredNorm() > 0 ? std::clamp((c - p).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
-      best = std::min(best, (p + t * d - c).norm());
-    }
-  return best;
 }
 
 [[noreturn]] void geometry_error(const std::string& key, const std::string& rule) {
@@ -76,6 +55,8 @@ void StrategyParams::validate(std::string_view name) const {
   check::less_equal(check::join(name, "path_input"), path_input, "1 (all of u_md)", 1.0);
   check::positive(check::join(name, "path_fillet"), path_fillet);
   check::positive(check::join(name, "path_corner_cut"), path_corner_cut);
+  check::non_negative(check::join(name, "gathering_lead"), gathering_lead);
+  check::positive(check::join(name, "gathering_step"), gathering_step);
 }
 
 void SensingParams::validate(std::string_view name) const {
@@ -114,9 +95,9 @@ void Scenario::validate() const {
   // Geometry: P and S clear of the obstacles, agents clear of obstacles and each other.
   for (std::size_t k = 0; k < obstacles.size(); ++k) {
     const std::string key = "obstacles[" + std::to_string(k) + "]";
-    if (distance_to(obstacles[k], protected_area.center) <= protected_area.radius)
+    if (rectangle_distance(obstacles[k], protected_area.center) <= protected_area.radius)
       geometry_error(key, "must not overlap the protected area");
-    if (distance_to(obstacles[k], safe_area.center) <= safe_area.radius)
+    if (rectangle_distance(obstacles[k], safe_area.center) <= safe_area.radius)
       geometry_error(key, "must not overlap the safe area");
   }
   if ((protected_area.center - safe_area.center).norm() <= protected_area.radius + safe_area.radius)
@@ -199,7 +180,7 @@ Derived derive(const Scenario& s) {
     const PathPoint entry = last_entry(shortest_path(acom, s.protected_area.center, s.obstacles, margin),
                                        s.protected_area.center, d.rho_df_g);
     for (const auto& rect : s.obstacles)
-      d.rho_sn_max = std::min(d.rho_sn_max, segment_distance(entry.point, s.safe_area.center, rect) - p.defenders.radius);
+      d.rho_sn_max = std::min(d.rho_sn_max, segment_rectangle_distance(entry.point, s.safe_area.center, rect) - p.defenders.radius);
     d.rho_sn_max = std::max(d.rho_sn_max, 0.0);
   }
   d.epsilon = s.strategy.epsilon.value_or(d.rho_df_s - p.attackers.defender.potential.R_hat);
@@ -259,6 +240,22 @@ std::vector<std::string> broken_assumptions(const Scenario& s, const Derived& d)
   const double margin = p.attackers.obstacle.clearance + p.attackers.obstacle.potential.R_hat;
   const std::vector<Vec2> path = shortest_path(acom, s.protected_area.center, s.obstacles, margin);
   const PathPoint entry = last_entry(path, s.protected_area.center, d.rho_df_g);
+  if (s.strategy.gathering_route == GatheringRoute::Planned && path.size() > 1) {
+    // The formation the defenders will look for at detection (the attackers at the edge of
+    // Z_d^s, or where they start if that is inside it).
+    std::vector<Vec2> seen = path;
+    const PathPoint edge = last_entry(path, s.protected_area.center, s.sensing_radius);
+    if (edge.found) {
+      seen.clear();
+      seen.push_back(edge.point);
+      for (const Vec2& v : path)
+        if ((v - s.protected_area.center).norm() < s.sensing_radius) seen.push_back(v);
+    }
+    if (!choose_gathering(seen, s.obstacles, s.defender_positions, gathering_rules(s, d)).found)
+      say("no gathering formation fits along the attackers' expected path (clear of the obstacles, room to close "
+          "the net, the defenders there " + num(s.strategy.gathering_lead) +
+          " s before the attackers): the defenders gather where the paper's rule puts them");
+  }
   if (entry.found) {
     const double theta = std::atan2(entry.direction.y(), entry.direction.x()) - M_PI / 2;
     double worst = 0.0;

@@ -267,6 +267,7 @@ RunSummary Simulator::run(Recording* rec) {
   if (summary_.outcome != Outcome::Herded) summary_.phase_times = defense_.times();
   summary_.roles = defense_.roles();
   summary_.gathering_center = defense_.gathering_center();
+  summary_.gathering = defense_.gathering_choice();
   summary_.path_heading = defense_.path_heading();
   summary_.expected_path = defense_.expected_path();
   summary_.defender_routes = defense_.first_routes();

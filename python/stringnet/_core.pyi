@@ -206,6 +206,8 @@ class StrategyParams(_Struct):
     path_input: float
     path_fillet: float
     path_corner_cut: float
+    gathering_lead: float
+    gathering_step: float
     def __init__(self, **fields: Any) -> None: ...
 
 class StringModel:

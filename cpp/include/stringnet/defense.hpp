@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "stringnet/flocking.hpp"
+#include "stringnet/gathering.hpp"
 #include "stringnet/params.hpp"
 #include "stringnet/reference.hpp"
 #include "stringnet/scenario.hpp"
@@ -54,6 +55,7 @@ class Defense {
   Vec2 gathering_center() const { return r_df_g_; }
   double path_heading() const { return theta_ac_; }
   const std::vector<Vec2>& expected_path() const { return path_; }
+  const GatheringChoice& gathering_choice() const { return choice_; }
   // The defenders' planned routes to their slots in role order, sampled: the latest plan,
   // and the first (made at detection).
   std::vector<std::vector<Vec2>> planned_routes() const;
@@ -65,7 +67,9 @@ class Defense {
  private:
   void sense(const SwarmState& s);
   double gaussian();  // standard normal from noise_ (Box-Muller: the same draws everywhere)
-  void plan_path();  // r_df^g and theta_ac* from the ACoM estimate
+  // r_df^g and theta_ac* from the ACoM estimate: the farthest formation that fits
+  // (gathering.hpp), kept at its distance from P along the re-planned path while it still fits.
+  void plan_path(const SwarmState& s);
   void assign_slots(const SwarmState& s);
   // Planned gathering: each role's reference from its defender's state at time t.
   PathReference route(const Vec2& from, const Vec2& velocity, int role, double t) const;
@@ -90,6 +94,8 @@ class Defense {
   double theta_ac_ = 0.0;
   double last_plan_ = 0.0;
   std::vector<Vec2> path_;
+  GatheringRules gathering_rules_;
+  GatheringChoice choice_;
   std::vector<PathReference> routes_;  // by role, while gathering along planned paths
   std::vector<std::vector<Vec2>> first_routes_;
   double route_margin_ = 0.0;          // obstacles grown by this for the defenders' paths [m]

@@ -21,6 +21,10 @@ std::vector<Vec2> shortest_path(const Vec2& start, const Vec2& goal, const std::
 // Does the segment [p, q] meet the open rectangle?
 bool segment_hits_rectangle(const Vec2& p, const Vec2& q, const Rectangle& rect);
 
+// Distance from a point, or from the segment [p, q], to a rectangle (0 inside or on it).
+double rectangle_distance(const Rectangle& r, const Vec2& p);
+double segment_rectangle_distance(const Vec2& p, const Vec2& q, const Rectangle& r);
+
 // Where a polyline (its last vertex inside the disc) last enters the circle of
 // radius rho around center, and the polyline's unit direction of travel there.
 // found = false if the polyline never leaves the disc (then: its first vertex).

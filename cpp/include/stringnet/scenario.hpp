@@ -64,6 +64,11 @@ struct StrategyParams {
   double path_input = 0.8;         // of u_md [-]
   double path_fillet = 20.0;       // largest corner arc [m]
   double path_corner_cut = 5.0;    // largest distance of a corner arc from its corner [m]
+  // Where to gather (gathering.hpp): the farthest formation along the expected path that
+  // clears the obstacles, leaves room to close the net and that the defenders reach
+  // gathering_lead before the attackers; candidates gathering_step apart.
+  double gathering_lead = 10.0;    // [s]
+  double gathering_step = 10.0;    // [m]
 
   // Each given quantity positive and finite (the paper's inequalities: Scenario::validate).
   void validate(std::string_view name = "strategy") const;

@@ -63,6 +63,7 @@ struct RunSummary {
   int attackers_in_safe_area = 0;
   std::vector<int> roles;  // roles[k]: defender playing D_{k+1}
   Vec2 gathering_center = Vec2::Zero();
+  GatheringChoice gathering;  // the formation chosen along the expected path (found = false: the paper's rule)
   double path_heading = 0.0;
   std::vector<Vec2> expected_path;
   std::vector<std::vector<Vec2>> defender_routes;  // planned routes to the slots, role order (the first plan)

@@ -1,0 +1,56 @@
+// Where to gather: the semicircular formation of the Gathering section placed along the
+// attackers' expected path, as far from P as it fits.
+//
+// Candidates are points of the expected path (from the ACoM toward P), every `step`
+// metres of arc length, from the ACoM side inward to the paper's rho_df^g from P
+// (rho_df^g > rho_p + d_ac_max is the least the formation phase needs). The first that
+// fits wins:
+//  (a) every slot keeps the slot margin from every obstacle rectangle, and every string
+//      between neighbouring slots the string margin (Assumption 1a, made geometric);
+//  (b) the defenders get there first: the attackers need (their distance along the path
+//      to the formation's centre, less rho_df^s) / v_ma; each slot's nearest defender,
+//      at the defenders' planning speed, needs its straight distance over that speed,
+//      and the whole formation must be in place `lead` seconds before the attackers;
+//  (c) there is room to close the net: the disc of radius rho_sn + b_d + rho_d around the
+//      centre keeps the string margin from every obstacle.
+// With none, the formation stays where the paper's rule puts it (found = false).
+#pragma once
+
+#include <vector>
+
+#include "stringnet/scenario.hpp"
+#include "stringnet/superellipse.hpp"
+#include "stringnet/types.hpp"
+
+namespace stringnet {
+
+struct GatheringRules {
+  double rho_df_s = 1.0, rho_df_g = 1.0, rho_sn = 1.0, b_d = 0.0, rho_d = 0.5;
+  double v_ma = 1.0;           // attackers' top speed [m/s]
+  double defender_speed = 1.0; // the defenders' planning speed [m/s]
+  double slot_margin = 0.0, string_margin = 0.0;  // [m]
+  double lead = 10.0;          // [s]
+  double step = 10.0;          // [m] between candidates
+  double farthest = 1e300;     // no candidate farther from P along the path [m]
+  int defenders = 2;
+};
+
+struct GatheringChoice {
+  bool found = false;
+  Vec2 center = Vec2::Zero();
+  Vec2 direction = Vec2::UnitX();  // the path's direction of travel there (theta_ac*)
+  double from_p = 0.0;             // its distance from P along the path [m]
+  double lead = 0.0;               // how long before the attackers the defenders are in place [s]
+};
+
+// The slot angles of the semicircle for a path direction: theta_df^{g*} + pi k / (N_d - 1).
+std::vector<Vec2> gathering_slots(const Vec2& center, const Vec2& direction, double rho_df_s, int defenders);
+
+// `path` runs from the ACoM to P (its last point).
+GatheringChoice choose_gathering(const std::vector<Vec2>& path, const std::vector<Rectangle>& obstacles,
+                                 const Points& defenders, const GatheringRules& rules);
+
+// The rules for a scenario and its plan (the margins as the defenders' routes use them).
+GatheringRules gathering_rules(const Scenario& s, const Derived& d);
+
+}  // namespace stringnet

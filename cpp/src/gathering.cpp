@@ -1,0 +1,98 @@
+#include "stringnet/gathering.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "stringnet/path.hpp"
+
+namespace stringnet {
+
+std::vector<Vec2> gathering_slots(const Vec2& center, const Vec2& direction, double rho_df_s, int defenders) {
+  const double theta = std::atan2(direction.y(), direction.x()) - M_PI / 2;  // theta_df^{g*}
+  std::vector<Vec2> out;
+  for (int k = 0; k < defenders; ++k) {
+    const double a = theta + M_PI * k / std::max(defenders - 1, 1);
+    out.emplace_back(center + rho_df_s * Vec2(std::cos(a), std::sin(a)));
+  }
+  return out;
+}
+
+GatheringChoice choose_gathering(const std::vector<Vec2>& path, const std::vector<Rectangle>& obstacles,
+                                 const Points& defenders, const GatheringRules& rules) {
+  GatheringChoice out;
+  if (path.size() < 2) return out;
+  // Arc length from P back toward the ACoM: to_p[k] is vertex k's distance from P along the path.
+  std::vector<double> to_p(path.size(), 0.0);
+  for (std::size_t k = path.size() - 1; k > 0; --k) to_p[k - 1] = to_p[k] + (path[k] - path[k - 1]).norm();
+  const double total = to_p.front();
+  auto point_at = [&](double from_p, Vec2* point, Vec2* direction) {
+    std::size_t k = 0;
+    while (k + 2 < path.size() && to_p[k + 1] >= from_p) ++k;  // segment [k, k+1] holds from_p
+    const double length = to_p[k] - to_p[k + 1];
+    const double t = length > 0.0 ? (to_p[k] - from_p) / length : 0.0;
+    *point = path[k] + std::clamp(t, 0.0, 1.0) * (path[k + 1] - path[k]);
+    *direction = length > 0.0 ? Vec2((path[k + 1] - path[k]) / length) : Vec2::UnitX();
+  };
+  const double room = rules.rho_sn + rules.b_d + rules.rho_d + rules.string_margin;
+  for (double from_p = std::min(total - rules.rho_df_s, rules.farthest); from_p >= rules.rho_df_g; from_p -= rules.step) {
+    Vec2 center, direction;
+    point_at(from_p, &center, &direction);
+    const std::vector<Vec2> slots = gathering_slots(center, direction, rules.rho_df_s, rules.defenders);
+    bool fits = true;
+    for (const Rectangle& r : obstacles) {
+      fits = fits && rectangle_distance(r, center) >= room;  // (c)
+      for (std::size_t k = 0; fits && k < slots.size(); ++k) {
+        fits = rectangle_distance(r, slots[k]) >= rules.slot_margin;  // (a)
+        if (fits && k + 1 < slots.size()) fits = segment_rectangle_distance(slots[k], slots[k + 1], r) >= rules.string_margin;
+      }
+      if (!fits) break;
+    }
+    if (!fits) continue;
+    // (b): the attackers' time to the formation against the farthest slot's nearest defender.
+    const double t_attackers = std::max(total - from_p - rules.rho_df_s, 0.0) / rules.v_ma;
+    double t_defenders = 0.0;
+    for (const Vec2& slot : slots) {
+      double nearest = std::numeric_limits<double>::infinity();
+      for (Eigen::Index j = 0; j < defenders.rows(); ++j)
+        nearest = std::min(nearest, (defenders.row(j).transpose() - slot).norm());
+      t_defenders = std::max(t_defenders, nearest / rules.defender_speed);
+    }
+    if (t_defenders + rules.lead > t_attackers) continue;
+    out.found = true;
+    out.center = center;
+    out.direction = direction;
+    out.from_p = from_p;
+    out.lead = t_attackers - t_defenders;
+    return out;
+  }
+  return out;
+}
+
+GatheringRules gathering_rules(const Scenario& s, const Derived& d) {
+  const StringNetParams& p = s.params;
+  GatheringRules g;
+  g.rho_df_s = d.rho_df_s;
+  g.rho_df_g = d.rho_df_g;
+  g.rho_sn = d.rho_sn;
+  g.b_d = d.b_d;
+  g.rho_d = p.defenders.radius;
+  g.v_ma = d.v_ma;
+  g.defender_speed = s.strategy.path_input * d.v_md;
+  // The defenders' contour offset from each rectangle (its widest), then R_hat: strings
+  // keep that; slots also the routes' clearance, so that a defender there is at ease.
+  double widest = 0.0;
+  for (const Rectangle& r : s.obstacles) {
+    const Superellipse c = Superellipse::around(r, p.defenders.obstacle.clearance);
+    const double scale = std::pow(1.0 + c.level, 1.0 / (2.0 * c.n));
+    widest = std::max({widest, c.a * scale - r.width / 2, c.b * scale - r.height / 2});
+  }
+  g.string_margin = widest + p.defenders.obstacle.potential.R_hat;
+  g.slot_margin = g.string_margin + s.strategy.path_clearance;
+  g.lead = s.strategy.gathering_lead;
+  g.step = s.strategy.gathering_step;
+  g.defenders = static_cast<int>(s.defender_positions.rows());
+  return g;
+}
+
+}  // namespace stringnet

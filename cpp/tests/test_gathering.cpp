@@ -1,0 +1,89 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "eigen_testing.hpp"
+#include "stringnet/gathering.hpp"
+
+using namespace stringnet;
+
+namespace {
+
+// A straight expected path from (1000, 0) to P at the origin; three defenders near P.
+GatheringRules rules() {
+  GatheringRules g;
+  g.rho_df_s = 50.0;
+  g.rho_df_g = 200.0;
+  g.rho_sn = 40.0;
+  g.b_d = 10.0;
+  g.rho_d = 0.5;
+  g.v_ma = 6.0;
+  g.defender_speed = 100.0;
+  g.slot_margin = 15.0;
+  g.string_margin = 10.0;
+  g.lead = 10.0;
+  g.step = 10.0;
+  g.defenders = 3;
+  return g;
+}
+
+Points defenders() {
+  Points d(3, 2);
+  d << 50, 20, 40, 0, 50, -20;
+  return d;
+}
+
+const std::vector<Vec2> kPath{{1000, 0}, {0, 0}};
+
+}  // namespace
+
+TEST(GatheringSlots, TheSemicircleFacesAlongThePath) {
+  // Travelling in -x: theta_df^{g*} = pi - pi/2, slots at pi/2, pi, 3 pi/2 around the centre.
+  const std::vector<Vec2> slots = gathering_slots({500, 0}, {-1, 0}, 50.0, 3);
+  ASSERT_EQ(slots.size(), 3u);
+  EXPECT_EIGEN_NEAR(slots[0], Vec2(500, 50), 1e-9);
+  EXPECT_EIGEN_NEAR(slots[1], Vec2(450, 0), 1e-9);
+  EXPECT_EIGEN_NEAR(slots[2], Vec2(500, -50), 1e-9);
+}
+
+TEST(ChooseGathering, TheFarthestFormationTheDefendersReachInTime) {
+  // No obstacle: timing alone. A candidate at distance x from P has the attackers there in
+  // (1000 - x - 50) / 6 s and its farthest slot, (x, +-50), 30 m off a defender's line:
+  // sqrt((x - 50)^2 + 30^2) / 100 s. With the 10 s lead, x = 850 fails (18.0 > 16.7 s) and
+  // x = 840 holds (17.9 <= 18.3 s).
+  const GatheringChoice c = choose_gathering(kPath, {}, defenders(), rules());
+  ASSERT_TRUE(c.found);
+  EXPECT_NEAR(c.from_p, 840.0, 1e-9);
+  EXPECT_EIGEN_NEAR(c.center, Vec2(840, 0), 1e-9);
+  EXPECT_EIGEN_NEAR(c.direction, Vec2(-1, 0), 1e-12);
+  EXPECT_NEAR(c.lead, (1000.0 - 840 - 50) / 6 - std::hypot(790.0, 30.0) / 100.0, 1e-9);
+}
+
+TEST(ChooseGathering, AnObstacleOnThePathPushesTheFormationToItsNearSide) {
+  // A 40 m block at x = 800-840 on the path. Room to close the net needs the centre
+  // 40 + 10 + 0.5 + 10 = 60.5 m clear of it: x <= 739.5 (beyond it, x >= 905 would be
+  // needed and the defenders could not be there in time). The candidates run 950, 940,
+  // ...: the first that fits is 730.
+  const std::vector<Rectangle> block{{{820, 0}, 40, 40}};
+  const GatheringChoice c = choose_gathering(kPath, block, defenders(), rules());
+  ASSERT_TRUE(c.found);
+  EXPECT_NEAR(c.from_p, 730.0, 1e-9);
+  // A slot inside the margin also rules a candidate out: a block beside the path at the
+  // slot (730, 50), 10 m off it, moves the choice closer still.
+  const std::vector<Rectangle> beside{{{820, 0}, 40, 40}, {{730, 70}, 20, 20}};
+  const GatheringChoice d = choose_gathering(kPath, beside, defenders(), rules());
+  ASSERT_TRUE(d.found);
+  EXPECT_LT(d.from_p, 730.0);
+  for (const Vec2& slot : gathering_slots(d.center, d.direction, 50.0, 3))
+    EXPECT_GE(std::hypot(std::max(std::abs(slot.x() - 730) - 10, 0.0), std::max(std::abs(slot.y() - 70) - 10, 0.0)), 15.0);
+}
+
+TEST(ChooseGathering, NoneFitsWhenTheDefendersAreTooSlow) {
+  GatheringRules slow = rules();
+  slow.defender_speed = 1.0;
+  EXPECT_FALSE(choose_gathering(kPath, {}, defenders(), slow).found);
+  // Nor does a formation ever start beyond `farthest`.
+  GatheringRules capped = rules();
+  capped.farthest = 600.0;
+  EXPECT_NEAR(choose_gathering(kPath, {}, defenders(), capped).from_p, 600.0, 1e-9);
+}
