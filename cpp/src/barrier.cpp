@@ -79,7 +79,8 @@ StringContact string_contact(const Vec2& end0_before, const Vec2& end1_before, c
   const Vec2 w = attacker.position - end0.position;
   const double t = w.dot(span) / (length * length);
   const double distance = w.dot(normal);  // signed: negative once through
-  const bool near = t >= 0.0 && t <= 1.0 && distance < radius;
+  // (Strictly inside: an attacker just put at rho_a, to rounding, is not touched again.)
+  const bool near = t >= 0.0 && t <= 1.0 && distance < radius * (1.0 - 1e-12);
   if (!near && !crosses_string(attacker_before, attacker.position, end0_before, end0.position, end1_before, end1.position))
     return out;
   out.contact = true;

@@ -82,17 +82,18 @@ void Defense::plan_routes(const SwarmState& s, double t) {
     const int j = roles_[static_cast<std::size_t>(k)];
     routes_.push_back(route(s.defender_r.row(j).transpose(), s.defender_v.row(j).transpose(), k, t));
   }
-  // De-confliction by start offsets: the longest route goes first; each next one waits,
-  // in steps of kDelayStep, until its reference keeps the defenders' blending distance
-  // from every reference already fixed (the shortest paths of several defenders share
+  // De-confliction by start offsets: the longest route goes first; each next one waits
+  // (starting from rest), in steps of kDelayStep, until its reference keeps the defenders'
+  // blending distance from every reference already fixed (the shortest paths of several defenders share
   // the same obstacle corners, and the defenders' own potential is weak: mu = 0.5).
   constexpr double kDelayStep = 2.0, kMaxDelay = 60.0, kSampleStep = 0.25;  // [s]: two defenders close 5 m in it
   const double keep = scenario_.params.defenders.defender.blend.hi;
   // Routes whose boxes stay apart by `keep` cannot meet: most pairs need no sampling.
+  // (Sampled every keep / 2, a route lies within keep / 4 of its samples' box.)
   std::vector<Eigen::AlignedBox2d> boxes;
   for (const PathReference& r : routes_) {
     Eigen::AlignedBox2d box;
-    for (const Vec2& p : r.sampled(keep)) box.extend(p);
+    for (const Vec2& p : r.sampled(keep / 2)) box.extend(p);
     boxes.push_back(box);
   }
   std::vector<int> order(static_cast<std::size_t>(nd_));
@@ -104,13 +105,13 @@ void Defense::plan_routes(const SwarmState& s, double t) {
   for (int k : order) {
     PathReference& mine = routes_[static_cast<std::size_t>(k)];
     const PathReference original = mine;
-    for (double delay = 0.0; delay <= kMaxDelay; delay += kDelayStep) {
-      mine = original;
-      mine.delay(delay);
+    bool cleared = false;
+    for (double delay = 0.0; delay <= kMaxDelay && !cleared; delay += kDelayStep) {
+      mine = original.delayed(delay);
       const double end = mine.start_time() + mine.duration();
       bool clear = true;
       for (int other : fixed) {
-        if (boxes[static_cast<std::size_t>(k)].exteriorDistance(boxes[static_cast<std::size_t>(other)]) > keep) continue;
+        if (boxes[static_cast<std::size_t>(k)].exteriorDistance(boxes[static_cast<std::size_t>(other)]) > 1.5 * keep) continue;
         // Until both have arrived: one in place must not be passed too close either.
         const PathReference& theirs = routes_[static_cast<std::size_t>(other)];
         const double until = std::max(end, theirs.start_time() + theirs.duration());
@@ -118,8 +119,11 @@ void Defense::plan_routes(const SwarmState& s, double t) {
           clear = (mine.at(tau).position - routes_[static_cast<std::size_t>(other)].at(tau).position).norm() >= keep;
         if (!clear) break;
       }
-      if (clear) break;
+      cleared = clear;
     }
+    // No delay clears it: start at once and leave the parting to the potentials (waiting
+    // a minute would only lose the gathering).
+    if (!cleared) mine = original;
     fixed.push_back(k);
   }
 }
@@ -174,26 +178,25 @@ void Defense::plan_path(const SwarmState& s) {
     // place wait for the attackers to come); else the search goes on inward from there,
     // never outward (no chasing as the defenders close in).
     GatheringRules rules = gathering_rules_;
+    rules.farthest = gathering_farthest_;
     GatheringChoice c;
     if (choice_.found) {
       GatheringRules keep = rules;
-      keep.farthest = choice_.from_p;
       keep.lead = 0.0;
       c = choose_gathering(path_, world_.obstacles, s.defender_r, keep);
-      if (!c.found || c.from_p < choice_.from_p - 1e-6) {
-        rules.farthest = choice_.from_p;
-        c = choose_gathering(path_, world_.obstacles, s.defender_r, rules);
-      }
+      if (!c.found || c.from_p < choice_.from_p - 1e-6) c = choose_gathering(path_, world_.obstacles, s.defender_r, rules);
     } else {
       c = choose_gathering(path_, world_.obstacles, s.defender_r, rules);
     }
     if (c.found) {
+      gathering_farthest_ = c.from_p;
       choice_ = c;
       r_df_g_ = c.center;
       theta_ac_ = std::atan2(c.direction.y(), c.direction.x());
       return;
     }
     choice_.found = false;
+    gathering_farthest_ = derived_.rho_df_g;  // the paper's place from now on, never back out
   }
   const PathPoint entry = last_entry(path_, r_p, derived_.rho_df_g);
   if (entry.found) {

@@ -31,7 +31,7 @@ double along_budget(double input, double v, double kappa) {
 
 PathReference::PathReference(const std::vector<Vec2>& path, const PathProfile& profile, double start_time,
                              double start_speed)
-    : t0_(start_time) {
+    : t0_(start_time), path_(path), profile_(profile) {
   std::vector<Vec2> pts;
   for (const Vec2& p : path)
     if (pts.empty() || (p - pts.back()).norm() > 1e-9) pts.push_back(p);
@@ -98,39 +98,49 @@ PathReference::PathReference(const std::vector<Vec2>& path, const PathProfile& p
     still.start = end_;
     pieces_.push_back(still);
   }
-  // The speed profile on a grid: the limit of each point's curvature, forward (speeding
-  // up within the input left after the drag and the turn), backward (slowing down to rest).
+  // The speed profile on a grid of arc lengths that has a node at every piece's ends, so
+  // that no cell straddles a line and an arc (a short arc would slip between nodes):
+  // each node's limit is that of the curvature on either side, forward (speeding up
+  // within the input left after the drag and the turn), backward (slowing down to rest).
   const double L = s;
   const int cells = std::clamp(static_cast<int>(std::ceil(L / kGridSpacing)), 1, kMaxGrid);
-  const double ds = L / cells;
-  s_.resize(cells + 1);
-  v_.resize(cells + 1);
-  std::vector<double> kappa(cells + 1);
-  for (int k = 0; k <= cells; ++k) {
-    s_[k] = k * ds;
+  s_.clear();
+  for (int k = 0; k <= cells; ++k) s_.push_back(L * k / cells);
+  for (const Piece& p : pieces_) s_.push_back(p.s0), s_.push_back(p.s0 + p.length);
+  std::sort(s_.begin(), s_.end());
+  s_.erase(std::unique(s_.begin(), s_.end(), [](double x, double y) { return y - x < 1e-9; }), s_.end());
+  s_.back() = L;
+  const std::size_t nodes = s_.size();
+  std::vector<double> kappa(nodes - 1);  // each cell's |curvature|, at its middle
+  for (std::size_t c = 0; c + 1 < nodes; ++c) {
     Vec2 p, t;
-    geometry(s_[k], &p, &t, &kappa[k]);
-    v_[k] = speed_limit(profile.input, profile.drag, kappa[k]);
+    geometry(0.5 * (s_[c] + s_[c + 1]), &p, &t, &kappa[c]);
+    kappa[c] = std::abs(kappa[c]);
+  }
+  v_.assign(nodes, 0.0);
+  for (std::size_t k = 0; k < nodes; ++k) {
+    const double left_k = k > 0 ? kappa[k - 1] : 0.0, right_k = k + 1 < nodes ? kappa[k] : 0.0;
+    v_[k] = speed_limit(profile.input, profile.drag, std::max(left_k, right_k));
   }
   v_[0] = std::min(v_[0], std::max(start_speed, 0.0));
-  v_[cells] = 0.0;
-  for (int k = 0; k < cells; ++k) {
+  v_[nodes - 1] = 0.0;
+  for (std::size_t c = 0; c + 1 < nodes; ++c) {
     // The cell's constant acceleration a = (v1^2 - v0^2) / (2 ds) plus the drag at its end
-    // speed within the budget: v1^2 + 2 ds C_d v1 = v0^2 + 2 ds B (B from the end speed).
-    double v1 = v_[k + 1];
-    for (int pass = 0; pass < 2; ++pass) {
-      const double B = along_budget(profile.input, v1, std::max(std::abs(kappa[k]), std::abs(kappa[k + 1])));
-      const double c = ds * profile.drag;
-      v1 = std::min(v_[k + 1], -c + std::sqrt(c * c + v_[k] * v_[k] + 2.0 * ds * B));
-    }
-    v_[k + 1] = std::max(v1, 0.0);
+    // speed within the budget: v1^2 + 2 ds C_d v1 = v0^2 + 2 ds B, B taken at the end's
+    // speed limit (the fastest the cell can end, so the least budget: on the safe side).
+    const double ds = s_[c + 1] - s_[c], drag_ds = ds * profile.drag;
+    const double B = along_budget(profile.input, v_[c + 1], kappa[c]);
+    v_[c + 1] = std::min(v_[c + 1], -drag_ds + std::sqrt(drag_ds * drag_ds + v_[c] * v_[c] + 2.0 * ds * B));
   }
-  for (int k = cells; k > 0; --k) {
-    const double b = along_budget(profile.input, v_[k], kappa[k]);
-    v_[k - 1] = std::min(v_[k - 1], std::sqrt(v_[k] * v_[k] + 2.0 * b * ds));
+  for (std::size_t c = nodes - 1; c > 0; --c) {
+    // Braking over cell c - 1, its budget at the fastest the cell can start (the least).
+    const double ds = s_[c] - s_[c - 1];
+    const double b = along_budget(profile.input, v_[c - 1], kappa[c - 1]);
+    v_[c - 1] = std::min(v_[c - 1], std::sqrt(v_[c] * v_[c] + 2.0 * b * ds));
   }
-  times_.assign(cells + 1, 0.0);
-  for (int k = 0; k < cells; ++k) times_[k + 1] = times_[k] + 2.0 * ds / std::max(v_[k] + v_[k + 1], 1e-12);
+  times_.assign(nodes, 0.0);
+  for (std::size_t c = 0; c + 1 < nodes; ++c)
+    times_[c + 1] = times_[c] + 2.0 * (s_[c + 1] - s_[c]) / std::max(v_[c] + v_[c + 1], 1e-12);
 }
 
 void PathReference::geometry(double s, Vec2* point, Vec2* tangent, double* curvature) const {

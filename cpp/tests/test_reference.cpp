@@ -70,6 +70,30 @@ TEST(PathReference, PositionAndVelocityAreContinuousAndConsistentRoundCorners) {
   EXPECT_LE(most, profile.input * 1.02);
 }
 
+// Sharp turns and corners close together: every corner arc, however short, limits the
+// speed (a grid node at every piece's ends), so the input stays within its bound.
+TEST(PathReference, SharpAndCloseCornersStayWithinTheInput) {
+  PathProfile profile;
+  profile.input = 0.8 * 18.4;
+  profile.drag = 1.5;
+  const std::vector<std::vector<Vec2>> paths{
+      {{0, 0}, {200, 0}, {200 - 200 * std::cos(0.5236), 200 * std::sin(0.5236)}},  // a 150 degree turn
+      {{0, 0}, {200, 0}, {0, 7}},                                                   // about 178 degrees
+      {{0, 0}, {200, 0}, {200.6, 0.6}, {400, 200}},                                 // two 45 degree corners 0.8 m apart
+      {{0, 0}, {200, 0}, {200, 0.3}, {0, 0.3}},                                     // a U-turn on a 0.3 m segment
+  };
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-60.0, 60.0);
+  std::vector<std::vector<Vec2>> all = paths;
+  for (int k = 0; k < 300; ++k) all.push_back({{0, 0}, {u(rng), u(rng)}, {u(rng), u(rng)}, {u(rng), u(rng)}, {u(rng), u(rng)}});
+  for (std::size_t n = 0; n < all.size(); ++n) {
+    const PathReference ref(all[n], profile, 0.0);
+    double most = 0.0;
+    for (double t = 0.0; t < ref.duration(); t += 0.002) most = std::max(most, input_needed(ref.at(t), profile.drag));
+    ASSERT_LE(most, profile.input * 1.05) << "path " << n;
+  }
+}
+
 // Shortest paths around random fields of rectangles, rounded: a fine sampling of every
 // rounded path stays outside each rectangle grown by the planning margin less the corner
 // cut the arcs are allowed (and so outside the rectangle by at least that).

@@ -96,6 +96,7 @@ class Defense {
   std::vector<Vec2> path_;
   GatheringRules gathering_rules_;
   GatheringChoice choice_;
+  double gathering_farthest_ = 1e300;  // no later choice beyond this from P [m]: it only shrinks
   std::vector<PathReference> routes_;  // by role, while gathering along planned paths
   std::vector<std::vector<Vec2>> first_routes_;
   double route_margin_ = 0.0;          // obstacles grown by this for the defenders' paths [m]

@@ -40,7 +40,8 @@ class PathReference {
   // speed applies from the start time on), after the end at rest on the last point.
   Sample at(double t) const;
   double start_time() const { return t0_; }
-  void delay(double by) { t0_ += by; }  // start later, waiting at the first point
+  // The same path started `by` later from rest (it waits at its first point meanwhile).
+  PathReference delayed(double by) const { return by > 0.0 ? PathReference(path_, profile_, t0_ + by, 0.0) : *this; }
   double duration() const { return times_.empty() ? 0.0 : times_.back(); }
   double length() const { return s_.empty() ? 0.0 : s_.back(); }
   // The rounded path, sampled (for drawing and for checks against obstacles).
@@ -62,6 +63,8 @@ class PathReference {
   std::vector<double> s_, v_, times_;
   double t0_ = 0.0;
   Vec2 end_ = Vec2::Zero();
+  std::vector<Vec2> path_;  // as given, for a delayed copy
+  PathProfile profile_;
 };
 
 }  // namespace stringnet
