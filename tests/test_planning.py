@@ -47,8 +47,8 @@ def test_the_planned_routes_keep_off_the_obstacles():
         for o in scenario.obstacles:
             gap = rect_distance(o.center, [o.width, o.height], pts)
             # Outside the rectangle by the defender's contour offset (>= 0), R_hat and the clearance;
-            # an end nearer than that brings the bound down to it (less what a corner arc may cut).
-            bound = min(r_hat + st.path_clearance, 0.999 * min(gap[0], gap[-1]) - st.path_corner_cut)
+            # an end nearer than that brings the bound down to it (its corner arcs then cut 1 cm).
+            bound = min(r_hat + st.path_clearance, 0.999 * min(gap[0], gap[-1]) - 0.01)
             assert gap.min() >= bound - 1e-6
         around += rect_distance(BLOCK["center"], BLOCK["size"], pts).min() < 40.0
     assert around >= 1  # some route does go round the block, close by

@@ -15,8 +15,10 @@ namespace {
 
 Vec2 unit(double theta) { return {std::cos(theta), std::sin(theta)}; }
 
-// A route's end near an obstacle: the obstacle grows to this share of the end's distance.
+// A route's end near an obstacle: the obstacle grows to this share of the end's distance,
+// and the corner arcs then cut at least kLeastCut [m] (tiny arcs: slow corners).
 constexpr double kEndShare = 0.999;
+constexpr double kLeastCut = 0.01;
 
 // Finite-time tracker of eq. (def_control1) without u_col: tracks (xi, eta, eta').
 Vec2 finite_time(const FiniteTimeParams& p, double drag, const Vec2& r, const Vec2& v, const Vec2& xi,
@@ -56,6 +58,7 @@ PathReference Defense::route(const Vec2& from, const Vec2& velocity, int role, d
   // An end closer to an obstacle than the margin shrinks that obstacle's growth to it
   // (the planner would drop a grown obstacle that holds an end, and cut close by it).
   const Vec2 slot_point = place(role, Vec2::Zero());
+  PathProfile profile = route_profile_;
   std::vector<Rectangle> keep_out;
   for (const Rectangle& r : world_.obstacles) {
     auto gap = [&](const Vec2& p) {
@@ -64,6 +67,8 @@ PathReference Defense::route(const Vec2& from, const Vec2& velocity, int role, d
     };
     const double m = std::min(route_margin_, kEndShare * std::min(gap(from), gap(slot_point)));
     keep_out.push_back({r.center, r.width + 2 * m, r.height + 2 * m});
+    // What a corner arc may cut is what the margin has beyond its safe part.
+    profile.corner_cut = std::clamp(m - (route_margin_ - route_profile_.corner_cut), kLeastCut, profile.corner_cut);
   }
   const double keep = scenario_.params.defenders.defender.blend.hi;
   for (int k = 0; k < nd_; ++k)
@@ -72,7 +77,7 @@ PathReference Defense::route(const Vec2& from, const Vec2& velocity, int role, d
   const std::vector<Vec2> path = shortest_path(from, slot, keep_out, 0.0);
   const Vec2 first = path.size() > 1 ? Vec2(path[1] - path[0]) : Vec2::Zero();
   const double along = first.norm() > 0.0 ? velocity.dot(first.normalized()) : 0.0;
-  return PathReference(path, route_profile_, t, std::max(along, 0.0));
+  return PathReference(path, profile, t, std::max(along, 0.0));
 }
 
 void Defense::plan_routes(const SwarmState& s, double t) {
