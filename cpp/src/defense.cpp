@@ -34,21 +34,15 @@ Defense::Defense(const Scenario& s, const Derived& d, const World& w)
   edges_.assign(static_cast<std::size_t>(nd_), false);
   roles_.resize(static_cast<std::size_t>(nd_));
   for (int k = 0; k < nd_; ++k) roles_[static_cast<std::size_t>(k)] = k;
-  // Paths keep off every obstacle's defender contour by R_hat, the clearance and what a
-  // corner arc may cut: the contour's widest offset from its rectangle, over the obstacles.
+  // Routes keep the slots' margin (the defenders' widest contour offset, R_hat and the
+  // clearance) from every obstacle, plus what a corner arc may cut.
   const StrategyParams& st = s.strategy;
-  double widest = 0.0;
-  for (std::size_t k = 0; k < w.defender_zones.size(); ++k) {
-    const Superellipse& c = w.defender_zones[k].contour;
-    const double scale = std::pow(1.0 + c.level, 1.0 / (2.0 * c.n));
-    widest = std::max({widest, c.a * scale - w.obstacles[k].width / 2, c.b * scale - w.obstacles[k].height / 2});
-  }
-  route_margin_ = widest + s.params.defenders.obstacle.potential.R_hat + st.path_clearance + st.path_corner_cut;
+  gathering_rules_ = gathering_rules(s, d);
+  route_margin_ = gathering_rules_.slot_margin + st.path_corner_cut;
   route_profile_.input = st.path_input * s.params.defenders.max_accel;
   route_profile_.drag = s.params.environment.drag;
   route_profile_.fillet_radius = st.path_fillet;
   route_profile_.corner_cut = st.path_corner_cut;
-  gathering_rules_ = gathering_rules(s, d);
 }
 
 PathReference Defense::route(const Vec2& from, const Vec2& velocity, int role, double t) const {
@@ -57,23 +51,18 @@ PathReference Defense::route(const Vec2& from, const Vec2& velocity, int role, d
   // must not run through it (nor wait to, as start offsets would).
   // An end closer to an obstacle than the margin shrinks that obstacle's growth to it
   // (the planner would drop a grown obstacle that holds an end, and cut close by it).
-  const Vec2 slot_point = place(role, Vec2::Zero());
+  const Vec2 slot = place(role, Vec2::Zero());
   PathProfile profile = route_profile_;
   std::vector<Rectangle> keep_out;
   for (const Rectangle& r : world_.obstacles) {
-    auto gap = [&](const Vec2& p) {
-      return std::hypot(std::max(std::abs(p.x() - r.center.x()) - r.width / 2, 0.0),
-                        std::max(std::abs(p.y() - r.center.y()) - r.height / 2, 0.0));
-    };
-    const double m = std::min(route_margin_, kEndShare * std::min(gap(from), gap(slot_point)));
+    const double m = std::min(route_margin_, kEndShare * std::min(rectangle_distance(r, from), rectangle_distance(r, slot)));
     keep_out.push_back({r.center, r.width + 2 * m, r.height + 2 * m});
     // What a corner arc may cut is what the margin has beyond its safe part.
-    profile.corner_cut = std::clamp(m - (route_margin_ - route_profile_.corner_cut), kLeastCut, profile.corner_cut);
+    profile.corner_cut = std::clamp(m - gathering_rules_.slot_margin, kLeastCut, profile.corner_cut);
   }
   const double keep = scenario_.params.defenders.defender.blend.hi;
   for (int k = 0; k < nd_; ++k)
     if (k != role) keep_out.push_back({place(k, Vec2::Zero()), 2 * keep, 2 * keep});
-  const Vec2 slot = place(role, Vec2::Zero());
   const std::vector<Vec2> path = shortest_path(from, slot, keep_out, 0.0);
   const Vec2 first = path.size() > 1 ? Vec2(path[1] - path[0]) : Vec2::Zero();
   const double along = first.norm() > 0.0 ? velocity.dot(first.normalized()) : 0.0;

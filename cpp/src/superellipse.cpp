@@ -51,27 +51,20 @@ struct ArcPiece {
   double y(double u) const { return B * std::pow(w(u), 1.0 / p); }
   // dy/du = -B u^(p-1) w^(1/p - 1)
   double dy(double u) const { return -B * std::pow(u, p - 1.0) * std::pow(w(u), 1.0 / p - 1.0); }
-  // d2y/du2 = -B (p-1) u^(p-2) w^(1/p - 2)
-  double d2y(double u) const {
-    return -B * (p - 1.0) * std::pow(u, p - 2.0) * std::pow(w(u), 1.0 / p - 2.0);
-  }
   double dist2(double u) const {
     const double ex = A * u - x0, ey = y(u) - y0;
     return ex * ex + ey * ey;
   }
-  // g = (1/2) d dist2 / du and its derivative.
+  // g = (1/2) d dist2 / du.
   double g(double u) const { return A * (A * u - x0) + dy(u) * (y(u) - y0); }
-  // Both at once, from two powers: u^(p-2) and w^(1/p - 2) give every other one.
+  // g and dg/du = A^2 + y'^2 + y'' (y - y0), with y'' = -B (p-1) u^(p-2) w^(1/p - 2), at
+  // once from two powers: u^(p-2) and w^(1/p - 2) give every other one.
   std::pair<double, double> g_and_dg(double u) const {
     const double u_p2 = std::pow(u, p - 2.0), u_p1 = u_p2 * u;
     const double wu = 1.0 - u_p1 * u;
     const double w_2 = std::pow(wu, 1.0 / p - 2.0), w_1 = w_2 * wu;
     const double yu = B * w_1 * wu, yp = -B * u_p1 * w_1, ypp = -B * (p - 1.0) * u_p2 * w_2;
     return {A * (A * u - x0) + yp * (yu - y0), A * A + yp * yp + ypp * (yu - y0)};
-  }
-  double dg(double u) const {
-    const double yp = dy(u);
-    return A * A + yp * yp + d2y(u) * (y(u) - y0);
   }
 };
 
