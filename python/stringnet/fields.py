@@ -34,6 +34,7 @@ import numpy as np
 from . import _core
 from .bench import swarm
 from .scenario import ScenarioError, scenario_from_dict
+from .scenario import _is_number as _is_scenario_number
 
 __all__ = ["FIELD_DEFAULTS", "FieldError", "check_field_keys", "field_scenario"]
 
@@ -60,7 +61,7 @@ class FieldError(ValueError):
 
 
 def _is_number(v: Any) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+    return _is_scenario_number(v) and math.isfinite(v)
 
 
 def check_field_keys(keys: dict, where: str = "field") -> dict:
@@ -97,12 +98,8 @@ def _unit(angle: float) -> np.ndarray:
     return np.array([math.cos(angle), math.sin(angle)])
 
 
-def _rect_distance(center, size, p) -> float:
-    d = np.maximum(np.abs(np.asarray(p) - center) - np.asarray(size) / 2, 0.0)
-    return float(np.hypot(*d))
-
-
-def _rects_gap(a_center, a_size, b_center, b_size) -> float:
+def _rects_gap(a_center, a_size, b_center, b_size=(0.0, 0.0)) -> float:
+    """The gap between two axis-aligned rectangles (a point: size 0)."""
     d = np.maximum(np.abs(np.asarray(a_center) - b_center) - (np.asarray(a_size) + b_size) / 2, 0.0)
     return float(np.hypot(*d))
 
@@ -188,7 +185,7 @@ def _try_draw(base: dict, spec: dict, rng: np.random.Generator) -> dict | None:
                 center = along + rng.uniform(-1.0, 1.0) * float(size.max()) * normal
             else:
                 center = field_radius * math.sqrt(rng.uniform()) * _unit(rng.uniform(0.0, 2 * math.pi))
-            if all(_rect_distance(center, size, p) > m for p, m in keep_clear) and \
+            if all(_rects_gap(center, size, p) > m for p, m in keep_clear) and \
                     all(_rects_gap(center, size, c, s) > clearance for c, s in obstacles):
                 obstacles.append((center, size))
                 break
