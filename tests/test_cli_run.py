@@ -26,7 +26,7 @@ def test_run_writes_the_summary_arrays_and_figures(tmp_path, capsys):
     assert summary["derived"]["rho_ac"] == 42.0 and summary["derived"]["rho_sn_max"] == 94.5
     assert summary["derived"]["n_d_min"] == 5
     assert set(summary["saturation"]) == {"idle", "gathering", "formation", "herding"}
-    assert "saturated: formation" in out  # the formation runs at u_md: said, not hidden
+    assert "saturated:" not in out  # no phase whose proof assumes unsaturated inputs ran at u_md
     data = np.load(tmp_path / "trajectory.npz")
     assert set(sn.SimulationResult.ARRAYS) <= set(data.files)
     assert data["attacker_positions"].shape[1:] == (4, 2)

@@ -85,3 +85,50 @@ def test_no_formation_that_fits_is_a_warning_before_the_run():
     slow = modified(lambda d: d.setdefault("strategy", {}).update(gathering_lead=500.0))
     assert any(w.startswith("no gathering formation fits along the attackers' expected path")
                for w in sn.broken_assumptions(slow, sn.derive(slow)))
+
+
+def test_the_net_closes_along_arcs_round_the_swarm():
+    assert sn.StrategyParams().formation_route == sn.FormationRoute.arcs  # the default
+    scenario = sn.load_scenario(sn.bundled_scenario())
+    r = sn.simulate(scenario)
+    s = r.summary
+    assert s["outcome"] == "herded", s["reason"]
+    forming = r.phase == sn.Phase.formation.value
+    roles = s["roles"]
+    rel = r.defender_positions[forming][:, roles] - r.acom[forming][:, None, :]
+    # Angles about the ACoM from the semicircle's first slot direction, in role order:
+    # every role turns the same way, so neighbours never swap (each gap stays positive)
+    # and the ring never folds over itself (the gaps add up to less than a turn).
+    # (Read from pi / (2 N_d) before it: the last role ends pi / N_d short of a full turn.)
+    theta_g = s["path_heading"] - np.pi / 2
+    angle = np.mod(np.arctan2(rel[..., 1], rel[..., 0]) - theta_g + np.pi / (2 * len(roles)), 2 * np.pi)
+    gaps = np.diff(angle, axis=1)
+    assert gaps.min() > 0.0 and gaps.sum(axis=1).max() < 2 * np.pi
+    # No defender cuts a chord toward the swarm: each stays on its arc, within b_d of
+    # the net's radius (straight at their places, the closing ones are pushed in to the
+    # connectivity region's edge: 48 m from the ACoM here, with rho_ac = 42 m).
+    assert np.linalg.norm(rel, axis=2).min() > s["derived"]["rho_sn"] - s["derived"]["b_d"]
+
+
+def test_the_herding_route_keeps_the_nets_footprint_off_the_obstacles():
+    assert sn.StrategyParams().herding_route == sn.HerdingRoute.planned  # the default
+    scenario = sn.load_scenario(sn.bundled_scenario())
+    r = sn.simulate(scenario)
+    h = r.summary["herding_route"]
+    assert h["planned"] and h["found"] and h["duration"] > 0.0
+    path = np.asarray(h["path"])
+    np.testing.assert_allclose(path[-1], scenario.safe_area.center, atol=1e-9)  # it ends in r_s
+    assert np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1)) == pytest.approx(h["length"], rel=1e-3)
+    # Theorem 2's footprint rho_sn + rho_d + rho_bar and the herding clearance, plus the
+    # virtual agent's R_hat: kept from every rectangle (the route's 5 m samples, and the
+    # recorded virtual agent while it tracked the route).
+    d = r.summary["derived"]
+    keep = d["herd_clearance"] + scenario.params.herding.obstacle.potential.R_hat
+    herding = r.phase == sn.Phase.herding.value
+    for ob in scenario.obstacles:
+        size = np.array([ob.width, ob.height])
+        assert rect_distance(ob.center, size, path).min() >= keep - 1e-6
+        assert rect_distance(ob.center, size, r.virtual_agent[herding]).min() >= keep - 2.0
+    # The paper's law alone: no route.
+    direct = sn.simulate(modified(lambda d: d["strategy"].update(herding_route="direct")), record=False).summary
+    assert direct["outcome"] == "herded" and not direct["herding_route"]["found"] and direct["herding_route"]["path"] == []

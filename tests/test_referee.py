@@ -139,7 +139,12 @@ def test_saturation_fractions_match_the_recorded_inputs():
             at_ma = (u_a[steps] >= scenario.params.attackers.max_accel * (1 - 1e-9)).mean(axis=0)
             np.testing.assert_allclose(sat[name]["defenders"], at_md)
             np.testing.assert_allclose(sat[name]["attackers"], at_ma)
-    notes = sn.saturation_notes(result.summary)
+    # Along arcs the formation's reference asks half of u_md: no phase is at u_md for long.
+    assert sn.saturation_notes(result.summary) == []
+    assert max(sat["formation"]["defenders"]) < 0.1
+    # Straight at the places (eq. def_control2 alone) the closing defenders run at u_md.
+    direct = sn.simulate(modified(lambda d: d["strategy"].update(formation_route="direct")), record=False)
+    notes = sn.saturation_notes(direct.summary)
     assert [n.split(":")[0] for n in notes] == ["formation"]  # the one phase at u_md more than half its steps
     assert "Theorem 1 assumes unsaturated inputs" in notes[0]
 

@@ -225,6 +225,10 @@ void bind_params(py::module_& m) {
   StructBinder<HerdingParams>(m, "HerdingParams", "The herding virtual agent of eq. (def_des_control3).")
       .field("k_herd_position", &HerdingParams::k_herd_position, "k1 [1/s^2]")
       .field("max_accel_herd", &HerdingParams::max_accel_herd, "u_md^h < u_ma [m/s^2]")
+      .field("k_route_position", &HerdingParams::k_route_position, "route tracker's position gain [1/s^2]")
+      .field("k_route_velocity", &HerdingParams::k_route_velocity, "route tracker's velocity gain [1/s]")
+      .field("route_input", &HerdingParams::route_input, "the share of u_md^h the route's reference asks [-]")
+      .field("route_braking", &HerdingParams::route_braking, "the route's largest deceleration [m/s^2]")
       .field("obstacle", &HerdingParams::obstacle, "obstacle avoidance of the virtual agent (clearance: margin beyond the footprint)")
       .field("protected_area", &HerdingParams::protected_area, "keeping the formation off the protected area")
       .finish();
@@ -623,6 +627,15 @@ py::dict summary_dict(const RunSummary& s) {
     for (const auto& v : route) routes.back().push_back({v.x(), v.y()});
   }
   d["defender_routes"] = routes;
+  py::dict herding;
+  herding["planned"] = s.herding_route.planned;
+  herding["found"] = s.herding_route.found;
+  herding["length"] = s.herding_route.length;
+  herding["duration"] = s.herding_route.duration;
+  std::vector<std::vector<double>> herd_path;
+  for (const auto& v : s.herding_route.path) herd_path.push_back({v.x(), v.y()});
+  herding["path"] = herd_path;
+  d["herding_route"] = herding;
   return d;
 }
 
@@ -664,6 +677,12 @@ void bind_simulation(py::module_& m) {
   py::enum_<GatheringRoute>(m, "GatheringRoute", "How a defender goes to its gathering slot.")
       .value("planned", GatheringRoute::Planned)
       .value("direct", GatheringRoute::Direct);
+  py::enum_<FormationRoute>(m, "FormationRoute", "How the defenders go from the semicircle to the StringNet.")
+      .value("arcs", FormationRoute::Arcs)
+      .value("direct", FormationRoute::Direct);
+  py::enum_<HerdingRoute>(m, "HerdingRoute", "How the virtual agent takes the net to S.")
+      .value("planned", HerdingRoute::Planned)
+      .value("direct", HerdingRoute::Direct);
   StructBinder<StrategyParams>(m, "StrategyParams", "The defenders' plan; None: derived.")
       .field("rho_ac", &StrategyParams::rho_ac, "attackers' connectivity radius [m]")
       .field("tracking_bound", &StrategyParams::tracking_bound, "b_d [m]")
@@ -682,6 +701,8 @@ void bind_simulation(py::module_& m) {
       .field("path_corner_cut", &StrategyParams::path_corner_cut, "largest distance of a corner arc from its corner [m]")
       .field("gathering_lead", &StrategyParams::gathering_lead, "the defenders in place this long before the attackers [s]")
       .field("gathering_step", &StrategyParams::gathering_step, "between candidate gathering formations along the path [m]")
+      .field("formation_route", &StrategyParams::formation_route, "arcs (round the ACoM) or direct (straight at the places)")
+      .field("herding_route", &StrategyParams::herding_route, "planned (a route around the obstacles) or direct (the paper's law)")
       .finish();
   py::enum_<StringModel>(m, "StringModel", "What a closed string is to the attackers.")
       .value("barrier", StringModel::Barrier)
@@ -872,12 +893,7 @@ void bind_simulation(py::module_& m) {
         const std::optional<double> herded = r.phase_times.herded;  // the simulator's own, not the defense's
         r.phase_times = s.defense().times();
         r.phase_times.herded = herded;
-        r.roles = s.defense().roles();
-        r.gathering_center = s.defense().gathering_center();
-        r.gathering = s.defense().gathering_choice();
-        r.path_heading = s.defense().path_heading();
-        r.expected_path = s.defense().expected_path();
-        r.defender_routes = s.defense().first_routes();
+        s.plan_into(r);
         return summary_dict(r);
       }, "The run so far, as stringnet run reports it.");
 }

@@ -122,6 +122,58 @@ void Defense::plan_routes(const SwarmState& s, double t) {
   }
 }
 
+void Defense::plan_closing(const SwarmState& s, double t) {
+  closing_.clear();
+  if (scenario_.strategy.formation_route != FormationRoute::Arcs) return;
+  // Every role turns the same way (the paper's polygon angles lie pi / N_d .. pi - pi / N_d
+  // ahead of the semicircle's), so neighbours never swap places; the measured angle's
+  // difference is read in [-pi / 3, 5 pi / 3) for the same reason.
+  constexpr double kArcStep = 5.0 * M_PI / 180.0;  // polyline vertices along the arc [rad]
+  PathProfile profile;
+  profile.drag = scenario_.params.environment.drag;
+  profile.input = 0.5 * scenario_.params.defenders.max_accel;  // top relative speed v_md / 2
+  profile.fillet_radius = derived_.rho_sn;
+  profile.corner_cut = 0.1;  // [m]: the vertices are on the arc already
+  for (int k = 0; k < nd_; ++k) {
+    const Vec2 from = s.defender_r.row(roles_[static_cast<std::size_t>(k)]).transpose() - r_ac_;
+    const double a0 = std::atan2(from.y(), from.x()), r0 = from.norm();
+    double turn = std::remainder(angle(k) - a0, 2.0 * M_PI);
+    if (turn < -M_PI / 3) turn += 2.0 * M_PI;
+    const int n = std::max(1, static_cast<int>(std::ceil(std::abs(turn) / kArcStep)));
+    std::vector<Vec2> arc;
+    for (int i = 0; i <= n; ++i) {
+      const double f = static_cast<double>(i) / n;
+      arc.push_back((r0 + f * (derived_.rho_sn - r0)) * unit(a0 + f * turn));
+    }
+    closing_.emplace_back(arc, profile, t, 0.0);
+  }
+}
+
+void Defense::plan_herding(double t) {
+  herd_reference_.reset();
+  if (scenario_.strategy.herding_route != HerdingRoute::Planned) return;
+  // Grown by what the virtual agent's potential keeps and what a corner arc may cut.
+  const StrategyParams& st = scenario_.strategy;
+  herd_plan_ = stringnet::herd_route(r_ac_, world_.protected_area, world_.safe_area, world_.obstacles,
+                                     herd_route_growth(scenario_, derived_) + st.path_corner_cut);
+  if (!herd_plan_.found) return;  // the paper's law alone, as before the run warned
+  const HerdingParams& h = scenario_.params.herding;
+  PathProfile profile;
+  profile.input = h.route_input * h.max_accel_herd;
+  profile.drag = scenario_.params.environment.drag;
+  profile.fillet_radius = st.path_fillet;
+  profile.corner_cut = st.path_corner_cut;
+  profile.braking = h.route_braking;
+  const Vec2 first = herd_plan_.path.size() > 1 ? Vec2(herd_plan_.path[1] - herd_plan_.path[0]) : Vec2::Zero();
+  const double along = first.norm() > 0.0 ? v_ac_.dot(first.normalized()) : 0.0;
+  herd_reference_ = PathReference(herd_plan_.path, profile, t, std::clamp(along, 0.0, profile.input / profile.drag));
+}
+
+std::vector<Vec2> Defense::herd_route_sampled() const {
+  constexpr double kDrawSpacing = 5.0;  // [m]
+  return herd_reference_ ? herd_reference_->sampled(kDrawSpacing) : std::vector<Vec2>{};
+}
+
 std::vector<std::vector<Vec2>> Defense::planned_routes() const {
   constexpr double kDrawSpacing = 5.0;  // [m]
   std::vector<std::vector<Vec2>> out;
@@ -289,6 +341,7 @@ void Defense::update(double t, const SwarmState& s, const Vec2& herd_r, const Ve
       for (int k = 0; k + 1 < nd_; ++k) edges_[static_cast<std::size_t>(k)] = true;
       times_.gathered = t;
       phase_ = Phase::Formation;
+      plan_closing(s, t);
     }
     return;
   }
@@ -299,6 +352,7 @@ void Defense::update(double t, const SwarmState& s, const Vec2& herd_r, const Ve
   }
   if (net_closed() && all_close) {
     phase_ = Phase::Herding;
+    plan_herding(t);
     *herd_started = true;  // the caller sets r_df = r_ac, v_df = v_ac
   }
 }
@@ -331,7 +385,13 @@ void Defense::controls(const SwarmState& s, const Vec2& herd_r, const Vec2& herd
     // Virtual agent, eq. (def_des_control3): toward r_s, around grown obstacles and P.
     const HerdingParams& h = P.herding;
     const MovingPoint self{herd_r, herd_v};
+    // The goal term: the route's moving point while there is one, then r_s (the paper).
     Vec2 u = -h.k_herd_position * (herd_r - world_.safe_area.center);
+    if (herd_reference_ && now_ < herd_reference_->start_time() + herd_reference_->duration()) {
+      const PathReference::Sample ref = herd_reference_->at(now_);
+      u = P.environment.drag * ref.velocity + ref.acceleration - h.k_route_position * (herd_r - ref.position) -
+          h.k_route_velocity * (herd_v - ref.velocity);
+    }
     for (const auto& zone : world_.herd_zones) {
       double E, sigma;
       ContourPoint q;
@@ -377,8 +437,17 @@ void Defense::controls(const SwarmState& s, const Vec2& herd_r, const Vec2& herd
       case Phase::Formation: {
         // eq. (def_control2): linear tracking of the polygon around the ACoM, plus the
         // delta-agent on the boundary of the attackers' connectivity region.
+        // Along arcs, the place moves round the ACoM first (xi^s, eta^s = v_ac + the
+        // arc's velocity, and its acceleration fed forward); once there, the paper's law.
         const FormationParams& f = P.formation;
-        u = drag * v - f.k_sn_velocity * (v - v_ac_) - f.k_sn_position * (r - place(k, herd_r));
+        Vec2 xi = place(k, herd_r), eta = v_ac_, eta_dot = Vec2::Zero();
+        if (!closing_.empty()) {
+          const PathReference::Sample a = closing_[static_cast<std::size_t>(k)].at(now_);
+          xi = r_ac_ + a.position;
+          eta += a.velocity;
+          eta_dot = a.acceleration;
+        }
+        u = drag * v - f.k_sn_velocity * (v - eta) - f.k_sn_position * (r - xi) + eta_dot;
         // The connectivity region: rho_ac, or the sensed swarm's actual extent if it is
         // larger, so that a defender closing the net never sweeps into an attacker.
         const double region_radius = std::max(derived_.rho_ac, spread_);

@@ -83,9 +83,8 @@ GatheringRules gathering_rules(const Scenario& s, const Derived& d) {
   // keep that; slots also the routes' clearance, so that a defender there is at ease.
   double widest = 0.0;
   for (const Rectangle& r : s.obstacles) {
-    const Superellipse c = Superellipse::around(r, p.defenders.obstacle.clearance);
-    const double scale = std::pow(1.0 + c.level, 1.0 / (2.0 * c.n));
-    widest = std::max({widest, c.a * scale - r.width / 2, c.b * scale - r.height / 2});
+    const Vec2 half = Superellipse::around(r, p.defenders.obstacle.clearance).half_extent();
+    widest = std::max({widest, half.x() - r.width / 2, half.y() - r.height / 2});
   }
   g.string_margin = widest + p.defenders.obstacle.potential.R_hat;
   g.slot_margin = g.string_margin + s.strategy.path_clearance;

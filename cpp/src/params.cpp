@@ -80,6 +80,11 @@ void FormationParams::validate(std::string_view name) const {
 void HerdingParams::validate(std::string_view name) const {
   check::positive(join(name, "k_herd_position"), k_herd_position);
   check::positive(join(name, "max_accel_herd"), max_accel_herd);
+  check::positive(join(name, "k_route_position"), k_route_position);
+  check::non_negative(join(name, "k_route_velocity"), k_route_velocity);
+  check::positive(join(name, "route_input"), route_input);
+  check::less_equal(join(name, "route_input"), route_input, "1 (all of u_md^h)", 1.0);
+  check::positive(join(name, "route_braking"), route_braking);
   obstacle.validate(join(name, "obstacle"));
   protected_area.validate(join(name, "protected_area"));
 }

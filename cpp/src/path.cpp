@@ -55,7 +55,7 @@ double segment_rectangle_distance(const Vec2& p, const Vec2& q, const Rectangle&
 }
 
 std::vector<Vec2> shortest_path(const Vec2& start, const Vec2& goal, const std::vector<Rectangle>& obstacles,
-                                double margin) {
+                                double margin, bool* found) {
   std::vector<Rectangle> grown;
   for (const auto& r : obstacles) {
     Rectangle g{r.center, r.width + 2 * margin, r.height + 2 * margin};
@@ -95,6 +95,7 @@ std::vector<Vec2> shortest_path(const Vec2& start, const Vec2& goal, const std::
       }
     }
   }
+  if (found) *found = std::isfinite(dist[1]);
   if (!std::isfinite(dist[1])) return {start, goal};
   std::vector<Vec2> path;
   for (std::size_t v = 1; v != n; v = prev[v]) path.push_back(nodes[v]);

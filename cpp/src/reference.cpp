@@ -135,7 +135,7 @@ PathReference::PathReference(const std::vector<Vec2>& path, const PathProfile& p
   for (std::size_t c = nodes - 1; c > 0; --c) {
     // Braking over cell c - 1, its budget at the fastest the cell can start (the least).
     const double ds = s_[c] - s_[c - 1];
-    const double b = along_budget(profile.input, v_[c - 1], kappa[c - 1]);
+    const double b = std::min(along_budget(profile.input, v_[c - 1], kappa[c - 1]), profile.braking);
     v_[c - 1] = std::min(v_[c - 1], std::sqrt(v_[c] * v_[c] + 2.0 * b * ds));
   }
   times_.assign(nodes, 0.0);

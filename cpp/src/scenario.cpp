@@ -6,10 +6,11 @@
 
 #include "stringnet/bounds.hpp"
 #include "stringnet/gathering.hpp"
+#include "stringnet/herd_route.hpp"
 #include "stringnet/metrics.hpp"
-#include "stringnet/world.hpp"
 #include "stringnet/path.hpp"
 #include "stringnet/validate.hpp"
+#include "stringnet/world.hpp"
 
 namespace stringnet {
 namespace {
@@ -172,15 +173,17 @@ Derived derive(const Scenario& s) {
   if (s.strategy.rho_sn_max) {
     d.rho_sn_max = *s.strategy.rho_sn_max;
   } else {
-    // The widest formation that fits in S and passes along the straight herding route,
-    // from the expected gathering center to r_s.
-    d.rho_sn_max = s.safe_area.radius - p.defenders.radius;
+    // The widest formation that fits in S and passes along some herding route from the
+    // expected gathering center to r_s (herd_route.hpp): the widest disc that gets there,
+    // less the net's own margins (rho_d, Theorem 2's rho_bar, the herding clearance).
     const Vec2 acom = s.attacker_positions.colwise().mean().transpose();
     const double margin = p.attackers.obstacle.clearance + p.attackers.obstacle.potential.R_hat;
     const PathPoint entry = last_entry(shortest_path(acom, s.protected_area.center, s.obstacles, margin),
                                        s.protected_area.center, d.rho_df_g);
-    for (const auto& rect : s.obstacles)
-      d.rho_sn_max = std::min(d.rho_sn_max, segment_rectangle_distance(entry.point, s.safe_area.center, rect) - p.defenders.radius);
+    const double beyond = p.defenders.radius + d.rho_bar + p.herding.obstacle.clearance;
+    const double in_s = s.safe_area.radius - p.defenders.radius;
+    const double passage = widest_passage(entry.point, s.protected_area, s.safe_area, s.obstacles, in_s + beyond);
+    d.rho_sn_max = std::min(in_s, passage - beyond);
     d.rho_sn_max = std::max(d.rho_sn_max, 0.0);
   }
   d.epsilon = s.strategy.epsilon.value_or(d.rho_df_s - p.attackers.defender.potential.R_hat);
@@ -220,7 +223,8 @@ std::vector<std::string> broken_assumptions(const Scenario& s, const Derived& d)
   if (!(d.rho_sn > d.rho_ac + d.b_d)) say("rho_sn = " + num(d.rho_sn) + " m is not above rho_ac + b_d (StringNet formation section)");
   if (!(d.rho_sn <= d.rho_sn_max - d.b_d))
     say("rho_sn = " + num(d.rho_sn) + " m exceeds rho_sn_max - b_d = " + num(d.rho_sn_max - d.b_d) +
-        " m: the net may not pass between the obstacles (StringNet formation section)");
+        " m: no herding route carries the net from the expected gathering center to S with b_d to spare "
+        "(StringNet formation section)");
   // herded needs the whole net in S: its places within b_d, the bodies' radius beyond.
   const double net_footprint = d.rho_sn + d.b_d + p.defenders.radius;
   if (!(s.safe_area.radius >= net_footprint))

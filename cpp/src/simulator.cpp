@@ -265,13 +265,23 @@ RunSummary Simulator::run(Recording* rec) {
   summary_.t_final = t_;
   summary_.steps = step_index_;
   if (summary_.outcome != Outcome::Herded) summary_.phase_times = defense_.times();
-  summary_.roles = defense_.roles();
-  summary_.gathering_center = defense_.gathering_center();
-  summary_.gathering = defense_.gathering_choice();
-  summary_.path_heading = defense_.path_heading();
-  summary_.expected_path = defense_.expected_path();
-  summary_.defender_routes = defense_.first_routes();
+  plan_into(summary_);
   return summary_;
+}
+
+void Simulator::plan_into(RunSummary& out) const {
+  out.roles = defense_.roles();
+  out.gathering_center = defense_.gathering_center();
+  out.gathering = defense_.gathering_choice();
+  out.path_heading = defense_.path_heading();
+  out.expected_path = defense_.expected_path();
+  out.defender_routes = defense_.first_routes();
+  const std::optional<PathReference>& herd = defense_.herd_reference();
+  out.herding_route.planned = defense_.phase() == Phase::Herding && scenario_.strategy.herding_route == HerdingRoute::Planned;
+  out.herding_route.found = herd.has_value();
+  out.herding_route.length = herd ? herd->length() : 0.0;
+  out.herding_route.duration = herd ? herd->duration() : 0.0;
+  out.herding_route.path = defense_.herd_route_sampled();
 }
 
 }  // namespace stringnet

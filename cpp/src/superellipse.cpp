@@ -161,6 +161,11 @@ Superellipse Superellipse::around(const Rectangle& rect, double clearance) {
   return s;
 }
 
+Vec2 Superellipse::half_extent() const {
+  const double scale = std::pow(1.0 + level, 1.0 / (2.0 * n));
+  return {a * scale, b * scale};
+}
+
 double Superellipse::distance(const Vec2& r) const {
   const double p = 2.0 * n;
   return std::pow(std::abs((r.x() - center.x()) / a), p) +

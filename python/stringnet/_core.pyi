@@ -89,6 +89,10 @@ class FormationParams(_Struct):
 class HerdingParams(_Struct):
     k_herd_position: float
     max_accel_herd: float
+    k_route_position: float
+    k_route_velocity: float
+    route_input: float
+    route_braking: float
     obstacle: ObstacleAvoidance
     protected_area: PairAvoidance
     def __init__(self, **fields: Any) -> None: ...
@@ -190,6 +194,14 @@ class GatheringRoute:
     planned: ClassVar[GatheringRoute]
     direct: ClassVar[GatheringRoute]
 
+class FormationRoute:
+    arcs: ClassVar[FormationRoute]
+    direct: ClassVar[FormationRoute]
+
+class HerdingRoute:
+    planned: ClassVar[HerdingRoute]
+    direct: ClassVar[HerdingRoute]
+
 class StrategyParams(_Struct):
     rho_ac: float | None
     tracking_bound: float | None
@@ -208,6 +220,8 @@ class StrategyParams(_Struct):
     path_corner_cut: float
     gathering_lead: float
     gathering_step: float
+    formation_route: FormationRoute
+    herding_route: HerdingRoute
     def __init__(self, **fields: Any) -> None: ...
 
 class StringModel:

@@ -18,6 +18,7 @@
 
 #include "stringnet/flocking.hpp"
 #include "stringnet/gathering.hpp"
+#include "stringnet/herd_route.hpp"
 #include "stringnet/params.hpp"
 #include "stringnet/reference.hpp"
 #include "stringnet/scenario.hpp"
@@ -60,6 +61,9 @@ class Defense {
   // and the first (made at detection).
   std::vector<std::vector<Vec2>> planned_routes() const;
   const std::vector<std::vector<Vec2>>& first_routes() const { return first_routes_; }
+  // The herding route's reference, set when herding started along a route that exists.
+  const std::optional<PathReference>& herd_reference() const { return herd_reference_; }
+  std::vector<Vec2> herd_route_sampled() const;
 
   // Where role k should be now (slot, polygon place or herding place) and how it moves.
   Vec2 place(int role, const Vec2& herd_r) const;
@@ -74,6 +78,11 @@ class Defense {
   // Planned gathering: each role's reference from its defender's state at time t.
   PathReference route(const Vec2& from, const Vec2& velocity, int role, double t) const;
   void plan_routes(const SwarmState& s, double t);
+  // Formation along arcs: each role's reference relative to the ACoM, from where its
+  // defender is at time t to its polygon place.
+  void plan_closing(const SwarmState& s, double t);
+  // The herding route from r_ac at time t (herd_route.hpp), tracked from v_ac.
+  void plan_herding(double t);
   double angle(int role) const;
   Vec2 collision_avoidance(int j, const SwarmState& s) const;
 
@@ -99,6 +108,9 @@ class Defense {
   double gathering_farthest_ = 1e300;  // no later choice beyond this from P [m]: it only shrinks
   std::vector<PathReference> routes_;  // by role, while gathering along planned paths
   std::vector<std::vector<Vec2>> first_routes_;
+  std::vector<PathReference> closing_;  // by role, relative to r_ac, while forming the net
+  HerdRoute herd_plan_;
+  std::optional<PathReference> herd_reference_;  // set while herding along a found route
   double route_margin_ = 0.0;          // obstacles grown by this for the defenders' paths [m]
   PathProfile route_profile_;
   double now_ = 0.0;                   // time of the state the last update saw

@@ -143,6 +143,21 @@ struct FormationParams {
 struct HerdingParams {
   double k_herd_position = 0.02;  // k1 of eq. def_des_control3 [1/s^2]
   double max_accel_herd = 6.3;    // u_md^h < u_ma [m/s^2] (0.7 u_ma)
+  // Along a planned herding route (herd_route.hpp; strategy.herding_route) the goal term
+  // -k1 (r_df - r_s) becomes a tracker of the route's moving point (xi, eta, eta'):
+  //   C_d eta + eta' - k_route_position (r_df - xi) - k_route_velocity (v_df - eta),
+  // whose error obeys e'' = -(C_d + k_route_velocity) e' - k_route_position e: with the
+  // drag C_d = 1.5 and the defaults, poles at -0.5 and -1 1/s. The route's speed profile
+  // asks route_input u_md^h. At the route's end (xi = r_s, at rest) the paper's law takes over.
+  double k_route_position = 0.5;  // [1/s^2]
+  double k_route_velocity = 0.0;  // [1/s]
+  double route_input = 0.8;        // of u_md^h [-]
+  // The route's deceleration bound [m/s^2]. The herded attackers lean on the rear strings
+  // with their pull toward P (k_goal times the distance, growing as the net nears S) and
+  // their velocity feedback (growing with the net's speed); a long gentle stop (190 m
+  // from 3.4 m/s) lowers the speed where the pull is greatest. With the sensed strings
+  // of the paper scenario 0.3 let the attackers inside the strings' R_hat, 0.03 does not.
+  double route_braking = 0.03;
   // delta-agents on the obstacles' contours; `clearance` is the margin added to the
   // footprint rho_sn + rho_d + rho_bar [m].
   ObstacleAvoidance obstacle{{5.0, 40.0, 2.0, 1.0}, 2.0, {2.0, 16.0}};

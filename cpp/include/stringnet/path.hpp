@@ -14,9 +14,9 @@ namespace stringnet {
 // (those not inside another grown rectangle) plus both ends; an edge is kept when it
 // misses every open grown rectangle; Dijkstra finds the path. A rectangle that contains
 // start or goal is ignored (the path may leave or enter it directly). If no path
-// exists, the straight segment is returned.
+// exists, the straight segment is returned and *found (when given) is false.
 std::vector<Vec2> shortest_path(const Vec2& start, const Vec2& goal, const std::vector<Rectangle>& obstacles,
-                                double margin);
+                                double margin, bool* found = nullptr);
 
 // Does the segment [p, q] meet the open rectangle?
 bool segment_hits_rectangle(const Vec2& p, const Vec2& q, const Rectangle& rect);

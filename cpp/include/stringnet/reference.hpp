@@ -9,10 +9,11 @@
 // which a defender that follows the reference needs no more than `input` of input:
 // with the linear drag, moving at speed v along a curve of radius R takes an input of
 // norm sqrt((C_d v + a_t)^2 + (v^2 / R)^2) (a_t the acceleration along the path), held
-// within `input` while speeding up and slowing down; the reference starts at speed v0
-// and ends at rest on the last vertex.
+// within `input` while speeding up and slowing down (and slowing down within `braking`);
+// the reference starts at speed v0 and ends at rest on the last vertex.
 #pragma once
 
+#include <cmath>
 #include <vector>
 
 #include "stringnet/types.hpp"
@@ -24,6 +25,9 @@ struct PathProfile {
   double drag = 1.0;           // C_d [1/s]
   double fillet_radius = 20.0; // largest corner arc [m]
   double corner_cut = 5.0;     // largest distance of an arc from its corner [m]
+  // Largest deceleration along the path [m/s^2] (besides `input`): what is carried along
+  // (a herded swarm) may need a gentler stop than the carrier could make.
+  double braking = INFINITY;
 };
 
 class PathReference {

@@ -39,6 +39,18 @@ struct SimulationParams {
 // only the potential-field avoidance (the paper's gathering).
 enum class GatheringRoute { Planned = 0, Direct = 1 };
 
+// How the defenders go from the semicircle to their places on the StringNet: along arcs
+// around the ACoM (each role's angle and radius about r_ac move to the paper's values
+// along a bounded-input reference, so no defender cuts a chord through the swarm and the
+// roles keep their order around it), or straight at the places with the connectivity
+// region's delta-agent alone pushing them round (the paper's eq. def_control2 as written).
+enum class FormationRoute { Arcs = 0, Direct = 1 };
+
+// How the virtual agent takes the closed net to S: along the herding route planned when
+// herding starts (herd_route.hpp), or by the paper's eq. def_des_control3 alone (goal
+// r_s, the obstacles' potentials pushing it round).
+enum class HerdingRoute { Planned = 0, Direct = 1 };
+
 // The defenders' plan. Unset quantities are derived (derive() documents each rule);
 // given ones are checked against the paper's inequalities.
 struct StrategyParams {
@@ -69,6 +81,10 @@ struct StrategyParams {
   // gathering_lead before the attackers; candidates gathering_step apart.
   double gathering_lead = 10.0;    // [s]
   double gathering_step = 10.0;    // [m]
+  // From the semicircle to the net (FormationRoute): the arcs' reference moves relative
+  // to the ACoM at most at u_md / (2 C_d), the speed d_ac_max assumes.
+  FormationRoute formation_route = FormationRoute::Arcs;
+  HerdingRoute herding_route = HerdingRoute::Planned;
 
   // Each given quantity positive and finite (the paper's inequalities: Scenario::validate).
   void validate(std::string_view name = "strategy") const;
@@ -137,8 +153,9 @@ struct Derived {
 //   rho_ac     = max(initial spread about the ACoM, (R^_aa + R~_aa) sqrt(N_a) / 2) + R^_aa
 //   b_d        = Theorem 1 with the formation gains, c0 and disturbance bound
 //   rho_sn     = rho_ac + b_d + formation.connectivity.blend.hi
-//   rho_sn_max = min(rho_s, clearance of the straight herding route from the expected
-//                gathering center to r_s from every obstacle) - rho_d
+//   rho_sn_max = min(rho_s, the widest disc that passes from the expected gathering
+//                center to r_s around the obstacles and P - rho_bar - herding.obstacle.clearance)
+//                - rho_d (the widest net any herding route carries, herd_route.hpp)
 //   rho_df_s   = rho_sn
 //   d_ac_max   = 2 v_ma (largest arc a defender travels from its slot to its polygon place) / v_md
 //   rho_df_g   = rho_p + d_ac_max + rho_sn + rho_d + rho_bar + herding.protected_area.blend.hi

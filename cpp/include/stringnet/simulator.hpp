@@ -67,6 +67,13 @@ struct RunSummary {
   double path_heading = 0.0;
   std::vector<Vec2> expected_path;
   std::vector<std::vector<Vec2>> defender_routes;  // planned routes to the slots, role order (the first plan)
+  // The herding route (herd_route.hpp), planned when herding started: planned = false
+  // before that or with strategy.herding_route = direct; found = false: none existed.
+  struct HerdingRoute {
+    bool planned = false, found = false;
+    double length = 0.0, duration = 0.0;  // of the tracked reference [m], [s]
+    std::vector<Vec2> path;               // the reference, sampled
+  } herding_route;
   double wall_seconds = 0.0;
   int defenders_in_safe_area = 0;
   ContactStats contacts;
@@ -103,6 +110,8 @@ class Simulator {
   Phase phase() const { return defense_.phase(); }
   Outcome outcome() const { return summary_.outcome; }
   const RunSummary& summary() const { return summary_; }
+  // The defence's plan (roles, gathering, routes) copied into a summary.
+  void plan_into(RunSummary& out) const;
 
  private:
   void judge(const SwarmState& before, const std::vector<StringEdge>& strings);

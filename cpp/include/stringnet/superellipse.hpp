@@ -54,6 +54,9 @@ struct Superellipse {
   // Throws ParameterError unless a, b, level > 0, n >= 1 and the center is finite.
   void validate(std::string_view name = "Superellipse") const;
 
+  // Half the sides of the smallest axis-aligned box around the contour E = level.
+  Vec2 half_extent() const;
+
   // E(r); +infinity where the powers overflow (far away).
   double distance(const Vec2& r) const;
 

@@ -1,0 +1,62 @@
+#include "stringnet/herd_route.hpp"
+
+#include <algorithm>
+
+#include "stringnet/path.hpp"
+
+namespace stringnet {
+namespace {
+
+constexpr double kEndShare = 0.999;
+constexpr double kPassageTolerance = 0.01;  // [m]
+
+std::vector<Rectangle> with_protected_area(const std::vector<Rectangle>& obstacles, const Disc& p) {
+  std::vector<Rectangle> out = obstacles;
+  out.push_back({p.center, 2.0 * p.radius, 2.0 * p.radius});
+  return out;
+}
+
+}  // namespace
+
+HerdRoute herd_route(const Vec2& start, const Disc& protected_area, const Disc& safe_area,
+                     const std::vector<Rectangle>& obstacles, double growth) {
+  std::vector<Rectangle> grown;
+  for (const Rectangle& r : with_protected_area(obstacles, protected_area)) {
+    const double g = std::min(growth, kEndShare * std::min(rectangle_distance(r, start), rectangle_distance(r, safe_area.center)));
+    grown.push_back({r.center, r.width + 2.0 * g, r.height + 2.0 * g});
+  }
+  HerdRoute out;
+  out.path = shortest_path(start, safe_area.center, grown, 0.0, &out.found);
+  return out;
+}
+
+double widest_passage(const Vec2& start, const Disc& protected_area, const Disc& safe_area,
+                      const std::vector<Rectangle>& obstacles, double cap) {
+  const std::vector<Rectangle> all = with_protected_area(obstacles, protected_area);
+  auto passes = [&](double g) {
+    for (const Rectangle& r : all)
+      if (rectangle_distance(r, start) <= g || rectangle_distance(r, safe_area.center) <= g) return false;
+    bool found = false;
+    shortest_path(start, safe_area.center, all, g, &found);
+    return found;
+  };
+  if (passes(cap)) return cap;
+  if (!passes(0.0)) return 0.0;
+  double lo = 0.0, hi = cap;
+  while (hi - lo > kPassageTolerance) {
+    const double mid = 0.5 * (lo + hi);
+    (passes(mid) ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+double herd_route_growth(const Scenario& s, const Derived& d) {
+  double bulge = 0.0;
+  for (const Rectangle& r : s.obstacles) {
+    const Vec2 half = Superellipse::around(r, d.herd_clearance).half_extent();
+    bulge = std::max({bulge, half.x() - r.width / 2, half.y() - r.height / 2});
+  }
+  return std::max(bulge, d.herd_clearance) + s.params.herding.obstacle.potential.R_hat;
+}
+
+}  // namespace stringnet

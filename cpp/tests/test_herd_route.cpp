@@ -1,0 +1,107 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "stringnet/herd_route.hpp"
+#include "stringnet/path.hpp"
+#include "stringnet/reference.hpp"
+
+using namespace stringnet;
+
+namespace {
+
+// A gap of 100 m between two 200 m walls across the straight line from the start (0, 0)
+// to S at (600, 0); P far away behind the start.
+const std::vector<Rectangle> kWalls{{{300, 150}, 40, 200}, {{300, -150}, 40, 200}};
+const Disc kP{{-500, 0}, 50}, kS{{600, 0}, 95};
+
+double clearance(const std::vector<Vec2>& path, const std::vector<Rectangle>& obstacles) {
+  // Every route's polyline sampled every 10 cm: the least distance to any rectangle.
+  double least = INFINITY;
+  for (std::size_t k = 0; k + 1 < path.size(); ++k) {
+    const int n = static_cast<int>(std::ceil((path[k + 1] - path[k]).norm() / 0.1)) + 1;
+    for (int i = 0; i <= n; ++i)
+      for (const Rectangle& r : obstacles) least = std::min(least, rectangle_distance(r, path[k] + (path[k + 1] - path[k]) * i / n));
+  }
+  return least;
+}
+
+double length(const std::vector<Vec2>& path) {
+  double L = 0.0;
+  for (std::size_t k = 0; k + 1 < path.size(); ++k) L += (path[k + 1] - path[k]).norm();
+  return L;
+}
+
+}  // namespace
+
+TEST(HerdRoute, ANetNarrowerThanTheGapGoesThroughIt) {
+  const HerdRoute r = herd_route({0, 0}, kP, kS, kWalls, 40.0);  // an 80 m wide net, a 100 m gap
+  ASSERT_TRUE(r.found);
+  EXPECT_NEAR(length(r.path), 600.0, 1e-6);  // straight through
+  EXPECT_GE(clearance(r.path, kWalls), 40.0 - 1e-6);
+}
+
+TEST(HerdRoute, ANetWiderThanTheGapGoesRound) {
+  const HerdRoute r = herd_route({0, 0}, kP, kS, kWalls, 60.0);  // a 120 m wide net, a 100 m gap
+  ASSERT_TRUE(r.found);
+  // Round a wall's far end: out to |y| >= 250 + 60 m, so longer than 2 hypot(300, 310).
+  EXPECT_GT(length(r.path), 2.0 * std::hypot(300.0 - 80.0, 250.0 + 60.0) - 1.0);
+  double widest = 0.0;
+  for (const Vec2& p : r.path) widest = std::max(widest, std::abs(p.y()));
+  EXPECT_GE(widest, 250.0 + 60.0 - 1e-6);
+  EXPECT_GE(clearance(r.path, kWalls), 60.0 - 1e-6);
+}
+
+TEST(HerdRoute, PIsAnObstacleToo) {
+  // P straight between the start and S: the net's centre keeps the growth from its square.
+  const Disc p{{300, 0}, 50};
+  const HerdRoute r = herd_route({0, 0}, p, kS, {}, 30.0);
+  ASSERT_TRUE(r.found);
+  EXPECT_GE(clearance(r.path, {Rectangle{p.center, 100, 100}}), 30.0 - 1e-6);
+}
+
+TEST(HerdRoute, AnEndNearAnObstacleShrinksOnlyThatObstacle) {
+  // The start 20 m from a wall: that wall grows to 0.999 of 20 m, and the route still
+  // keeps that much; the other wall keeps the whole growth.
+  const std::vector<Rectangle> walls{{{0, 40}, 200, 40}, {{300, -100}, 40, 100}};
+  const HerdRoute r = herd_route({0, 0}, kP, kS, walls, 60.0);
+  ASSERT_TRUE(r.found);
+  EXPECT_GE(clearance(r.path, {walls[0]}), 0.999 * 20.0 - 1e-6);
+  EXPECT_GE(clearance(r.path, {walls[1]}), 60.0 - 1e-6);
+}
+
+TEST(WidestPassage, IsHalfTheOnlyGap) {
+  // S inside a box of walls with one 100 m opening toward the start: the widest disc
+  // that gets in has radius 50 m.
+  const std::vector<Rectangle> box{{{600, 250}, 500, 40},   // north wall
+                                   {{600, -250}, 500, 40},  // south wall
+                                   {{850, 0}, 40, 540},     // east wall
+                                   {{350, 160}, 40, 220},   // west wall, north of the opening
+                                   {{350, -160}, 40, 220}}; // west wall, south of it
+  EXPECT_NEAR(widest_passage({0, 0}, kP, {{600, 0}, 10}, box, 500.0), 50.0, 0.01);
+  // A cap below the gap is returned as it is.
+  EXPECT_DOUBLE_EQ(widest_passage({0, 0}, kP, {{600, 0}, 10}, box, 30.0), 30.0);
+  // Sealed: no passage at all.
+  std::vector<Rectangle> sealed = box;
+  sealed.push_back({{350, 0}, 40, 120});
+  EXPECT_DOUBLE_EQ(widest_passage({0, 0}, kP, {{600, 0}, 10}, sealed, 500.0), 0.0);
+}
+
+TEST(PathReference, BrakingBoundsTheDeceleration) {
+  PathProfile profile;
+  profile.input = 5.0;
+  profile.drag = 1.5;
+  profile.braking = 0.05;
+  const PathReference ref({{0, 0}, {1000, 0}}, profile, 0.0);
+  // Top speed u / C_d = 3.33 m/s; the stop takes v^2 / (2 b) = 111 m, so the reference
+  // is still at speed 100 m before the end and slows at most at b.
+  double least = INFINITY;
+  for (double t = 0.0; t <= ref.duration(); t += 0.05) least = std::min(least, ref.at(t).acceleration.x());
+  EXPECT_GE(least, -0.05 * (1 + 1e-6));
+  double speed_100_before = 0.0;
+  for (double t = 0.0; t <= ref.duration(); t += 0.05)
+    if (ref.at(t).position.x() <= 900.0) speed_100_before = ref.at(t).velocity.x();
+  EXPECT_NEAR(speed_100_before, std::sqrt(2.0 * 0.05 * 100.0), 0.05);
+  EXPECT_NEAR(ref.at(ref.duration() + 1.0).position.x(), 1000.0, 1e-9);
+}
