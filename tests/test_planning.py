@@ -82,9 +82,17 @@ def test_the_gathering_formation_is_the_farthest_that_fits_and_is_reported():
 
 
 def test_no_formation_that_fits_is_a_warning_before_the_run():
+    # Asked for more lead than any fitting formation gives: the one with the most, said.
     slow = modified(lambda d: d.setdefault("strategy", {}).update(gathering_lead=500.0))
+    notes = [w for w in sn.broken_assumptions(slow, sn.derive(slow)) if "gathering formation" in w]
+    assert len(notes) == 1 and notes[0].startswith("the gathering formation that fits gives the defenders only ")
+    assert notes[0].endswith("s of the 500 s lead asked (strategy.gathering_lead)")
+    lead = float(notes[0].split("only ")[1].split(" s")[0])
+    assert 0.0 <= lead < 500.0
+    # Defenders 5 km behind P reach no formation before the attackers: the paper's place.
+    far = modified(lambda d: d["defenders"].update(positions=[[-5000.0 - 30 * k, 30.0 * k] for k in range(5)]))
     assert any(w.startswith("no gathering formation fits along the attackers' expected path")
-               for w in sn.broken_assumptions(slow, sn.derive(slow)))
+               for w in sn.broken_assumptions(far, sn.derive(far)))
 
 
 def test_the_net_closes_along_arcs_round_the_swarm():

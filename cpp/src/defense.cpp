@@ -241,7 +241,9 @@ void Defense::plan_path(const SwarmState& s) {
       theta_ac_ = std::atan2(c.direction.y(), c.direction.x());
       return;
     }
-    choice_.found = false;
+    // Nothing fits along the new path: a formation already chosen stays (the defenders
+    // are on their way, and the swarm may still come); else the paper's place.
+    if (choice_.found) return;
     gathering_farthest_ = derived_.rho_df_g;  // the paper's place from now on, never back out
   }
   const PathPoint entry = last_entry(path_, r_p, derived_.rho_df_g);

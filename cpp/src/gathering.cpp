@@ -35,6 +35,7 @@ GatheringChoice choose_gathering(const std::vector<Vec2>& path, const std::vecto
     *direction = length > 0.0 ? Vec2((path[k + 1] - path[k]) / length) : Vec2::UnitX();
   };
   const double room = rules.rho_sn + rules.b_d + rules.rho_d + rules.string_margin;
+  GatheringChoice best_short;  // the fitting formation with the most lead below `lead`
   for (double from_p = std::min(total - rules.rho_df_s, rules.farthest); from_p >= rules.rho_df_g; from_p -= rules.step) {
     Vec2 center, direction;
     point_at(from_p, &center, &direction);
@@ -58,15 +59,20 @@ GatheringChoice choose_gathering(const std::vector<Vec2>& path, const std::vecto
         nearest = std::min(nearest, (defenders.row(j).transpose() - slot).norm());
       t_defenders = std::max(t_defenders, nearest / rules.defender_speed);
     }
-    if (t_defenders + rules.lead > t_attackers) continue;
+    const double lead = t_attackers - t_defenders;
+    if (lead < rules.lead) {
+      // Short of the asked lead: remembered if the defenders still get there first.
+      if (lead >= 0.0 && (!best_short.found || lead > best_short.lead)) best_short = {true, center, direction, from_p, lead};
+      continue;
+    }
     out.found = true;
     out.center = center;
     out.direction = direction;
     out.from_p = from_p;
-    out.lead = t_attackers - t_defenders;
+    out.lead = lead;
     return out;
   }
-  return out;
+  return best_short;
 }
 
 GatheringRules gathering_rules(const Scenario& s, const Derived& d) {

@@ -255,10 +255,13 @@ std::vector<std::string> broken_assumptions(const Scenario& s, const Derived& d)
       for (const Vec2& v : path)
         if ((v - s.protected_area.center).norm() < s.sensing_radius) seen.push_back(v);
     }
-    if (!choose_gathering(seen, s.obstacles, s.defender_positions, gathering_rules(s, d)).found)
+    const GatheringChoice c = choose_gathering(seen, s.obstacles, s.defender_positions, gathering_rules(s, d));
+    if (!c.found)
       say("no gathering formation fits along the attackers' expected path (clear of the obstacles, room to close "
-          "the net, the defenders there " + num(s.strategy.gathering_lead) +
-          " s before the attackers): the defenders gather where the paper's rule puts them");
+          "the net, the defenders there before the attackers): the defenders gather where the paper's rule puts them");
+    else if (c.lead < s.strategy.gathering_lead)
+      say("the gathering formation that fits gives the defenders only " + num(c.lead) + " s of the " +
+          num(s.strategy.gathering_lead) + " s lead asked (strategy.gathering_lead)");
   }
   if (entry.found) {
     const double theta = std::atan2(entry.direction.y(), entry.direction.x()) - M_PI / 2;

@@ -87,3 +87,21 @@ TEST(ChooseGathering, NoneFitsWhenTheDefendersAreTooSlow) {
   capped.farthest = 600.0;
   EXPECT_NEAR(choose_gathering(kPath, {}, defenders(), capped).from_p, 600.0, 1e-9);
 }
+
+TEST(ChooseGathering, ShortOfTheLeadTheFormationWithTheMostLeadTheDefendersReachFirst) {
+  // Asking 200 s of lead: no candidate gives it (the most, 123.5 s, is at the nearest
+  // candidate x = 200: (1000 - 200 - 50) / 6 - hypot(150, 30) / 100). The formation with
+  // the most lead is returned, its lead said; a 40 m block there moves it out to the
+  // nearest candidate that clears the block.
+  GatheringRules greedy = rules();
+  greedy.lead = 200.0;
+  const GatheringChoice c = choose_gathering(kPath, {}, defenders(), greedy);
+  ASSERT_TRUE(c.found);
+  EXPECT_NEAR(c.from_p, 200.0, 1e-9);
+  EXPECT_NEAR(c.lead, (1000.0 - 200 - 50) / 6 - std::hypot(150.0, 30.0) / 100.0, 1e-9);
+  const std::vector<Rectangle> block{{{180, 0}, 40, 40}};  // x in 160-200: the centre needs x >= 260.5
+  const GatheringChoice d = choose_gathering(kPath, block, defenders(), greedy);
+  ASSERT_TRUE(d.found);
+  EXPECT_NEAR(d.from_p, 270.0, 1e-9);
+  EXPECT_LT(d.lead, greedy.lead);
+}

@@ -13,7 +13,9 @@
 //      and the whole formation must be in place `lead` seconds before the attackers;
 //  (c) there is room to close the net: the disc of radius rho_sn + b_d + rho_d around the
 //      centre keeps the string margin from every obstacle.
-// With none, the formation stays where the paper's rule puts it (found = false).
+// With none, the fitting formation that the defenders reach first with the most lead
+// short of `lead` (its lead reported); with none either, the formation stays where the
+// paper's rule puts it (found = false).
 #pragma once
 
 #include <vector>
