@@ -140,3 +140,25 @@ def test_the_herding_route_keeps_the_nets_footprint_off_the_obstacles():
     # The paper's law alone: no route.
     direct = sn.simulate(modified(lambda d: d["strategy"].update(herding_route="direct")), record=False).summary
     assert direct["outcome"] == "herded" and not direct["herding_route"]["found"] and direct["herding_route"]["path"] == []
+
+
+def test_paths_png_draws_the_plan(tmp_path, monkeypatch):
+    # The figure carries the gathering formation and the herding route, at their places.
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from stringnet import plot
+
+    scenario = sn.load_scenario(sn.bundled_scenario())
+    result = sn.simulate(scenario)
+    saved = {}
+    monkeypatch.setattr(plt, "close", lambda fig: saved.setdefault("fig", fig))
+    plot.plot_paths(result, scenario, tmp_path / "paths.png")
+    ax = saved["fig"].axes[0]
+    lines = {line.get_label(): line for line in ax.get_lines()}
+    route = np.column_stack(lines["herding route (net's centre)"].get_data())
+    np.testing.assert_allclose(route, result.summary["herding_route"]["path"])
+    arc = np.column_stack(lines["gathering formation"].get_data())
+    radius = np.linalg.norm(arc - result.summary["gathering_center"], axis=1)
+    np.testing.assert_allclose(radius, result.summary["derived"]["rho_df_s"])
+    assert (tmp_path / "paths.png").stat().st_size > 0

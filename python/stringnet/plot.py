@@ -63,8 +63,29 @@ def _draw_world(ax, scenario: _core.Scenario):
     return derived
 
 
+def _draw_plan(ax, result: SimulationResult):
+    """The gathering formation the defenders chose (its semicircle and slots, the paper's
+    theta_df^{g*} + pi k / (N_d - 1)) and the herding route planned for the net's centre."""
+    summary = result.summary
+    derived = summary.get("derived") or {}
+    n_d = len(summary.get("roles") or [])
+    if summary.get("phase_times", {}).get("detected") is not None and n_d >= 2 and "rho_df_s" in derived:
+        center = np.asarray(summary["gathering_center"])
+        theta_g = summary["path_heading"] - np.pi / 2
+        arc = theta_g + np.linspace(0.0, np.pi, 60)
+        ax.plot(center[0] + derived["rho_df_s"] * np.cos(arc), center[1] + derived["rho_df_s"] * np.sin(arc),
+                color="#7a4fa0", lw=0.9, ls="--", label="gathering formation")
+        slots = theta_g + np.pi * np.arange(n_d) / (n_d - 1)
+        ax.plot(center[0] + derived["rho_df_s"] * np.cos(slots), center[1] + derived["rho_df_s"] * np.sin(slots),
+                "D", color="#7a4fa0", ms=3, mfc="none")
+    route = np.asarray((summary.get("herding_route") or {}).get("path") or np.empty((0, 2)))
+    if len(route) > 1:
+        ax.plot(route[:, 0], route[:, 1], color="#e08a00", lw=1.1, ls="--", label="herding route (net's centre)")
+
+
 def plot_paths(result: SimulationResult, scenario: _core.Scenario, path: str | Path) -> None:
-    """Obstacles, P, S, every trajectory and the net at a few instants."""
+    """Obstacles, P, S, every trajectory, the plan (expected path, the defenders' routes,
+    the gathering formation, the herding route) and the net at a few instants."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(8, 8), dpi=120)
     _draw_world(ax, scenario)
@@ -83,6 +104,7 @@ def plot_paths(result: SimulationResult, scenario: _core.Scenario, path: str | P
         if len(route) > 1:
             ax.plot(route[:, 0], route[:, 1], color="#286090", lw=0.8, ls=":", alpha=0.8,
                     label="planned routes to the slots" if n == 0 else None)
+    _draw_plan(ax, result)
     for n, k in enumerate(net_snapshots(result)):
         for seg in _net_segments(result, k):
             ax.plot(seg[:, 0], seg[:, 1], color="#f0ad4e", lw=1.6, label="StringNet" if n == 0 and seg is not None else None)
