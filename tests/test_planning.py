@@ -162,3 +162,27 @@ def test_paths_png_draws_the_plan(tmp_path, monkeypatch):
     radius = np.linalg.norm(arc - result.summary["gathering_center"], axis=1)
     np.testing.assert_allclose(radius, result.summary["derived"]["rho_df_s"])
     assert (tmp_path / "paths.png").stat().st_size > 0
+
+
+def test_the_clutter_scenario_herds_round_the_obstacles():
+    # The authors' scale: 8 attackers about 1 km out, 8 defenders from spread starts, six
+    # obstacles of 110-240 m, S of radius about 2 rho_ac; an 85 m gap on the straight way
+    # to S, narrower than the net, that the herding route goes round.
+    scenario = sn.load_scenario(sn.bundled_scenario("clutter"))
+    assert len(scenario.obstacles) == 6 and all(110 <= max(o.width, o.height) <= 250 for o in scenario.obstacles)
+    r = sn.simulate(scenario)
+    s = r.summary
+    assert s["outcome"] == "herded", s["reason"]
+    assert all(v < 1 for v in s["max_ratios"].values()) and s["contacts"]["count"] == 0
+    assert 1.8 < scenario.safe_area.radius / s["derived"]["rho_ac"] < 2.2
+    # Every defender had a planned route, and the net's centre took a route that keeps
+    # Theorem 2's footprint off every obstacle: longer than the straight line by a third.
+    assert len(s["defender_routes"]) == 8 and all(len(route) > 1 for route in s["defender_routes"])
+    h = s["herding_route"]
+    path = np.asarray(h["path"])
+    assert h["found"] and h["length"] > 1.3 * np.linalg.norm(path[-1] - path[0])
+    keep = s["derived"]["herd_clearance"] + scenario.params.herding.obstacle.potential.R_hat
+    gap = [scenario.obstacles[2], scenario.obstacles[5]]
+    assert gap[1].center[0] - gap[1].width / 2 - (gap[0].center[0] + gap[0].width / 2) < 2 * keep  # too narrow
+    for ob in scenario.obstacles:
+        assert rect_distance(ob.center, np.array([ob.width, ob.height]), path).min() >= keep - 1e-6

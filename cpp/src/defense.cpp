@@ -55,7 +55,7 @@ PathReference Defense::route(const Vec2& from, const Vec2& velocity, int role, d
   PathProfile profile = route_profile_;
   std::vector<Rectangle> keep_out;
   for (const Rectangle& r : world_.obstacles) {
-    const double m = std::min(route_margin_, kEndShare * std::min(rectangle_distance(r, from), rectangle_distance(r, slot)));
+    const double m = std::min(route_margin_, kEndShare * std::min(box_distance(r, from), box_distance(r, slot)));
     keep_out.push_back({r.center, r.width + 2 * m, r.height + 2 * m});
     // What a corner arc may cut is what the margin has beyond its safe part.
     profile.corner_cut = std::clamp(m - gathering_rules_.slot_margin, kLeastCut, profile.corner_cut);
@@ -154,8 +154,10 @@ void Defense::plan_herding(double t) {
   if (scenario_.strategy.herding_route != HerdingRoute::Planned) return;
   // Grown by what the virtual agent's potential keeps and what a corner arc may cut.
   const StrategyParams& st = scenario_.strategy;
-  herd_plan_ = stringnet::herd_route(r_ac_, world_.protected_area, world_.safe_area, world_.obstacles,
-                                     herd_route_growth(scenario_, derived_) + st.path_corner_cut);
+  std::vector<double> growths = herd_route_growths(scenario_, derived_);
+  for (double& g : growths) g += st.path_corner_cut;
+  herd_plan_ = stringnet::herd_route(r_ac_, world_.protected_area, world_.safe_area, world_.obstacles, growths,
+                                     herd_route_p_growth(scenario_, derived_) + st.path_corner_cut);
   if (!herd_plan_.found) return;  // the paper's law alone, as before the run warned
   const HerdingParams& h = scenario_.params.herding;
   PathProfile profile;

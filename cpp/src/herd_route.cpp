@@ -19,11 +19,14 @@ std::vector<Rectangle> with_protected_area(const std::vector<Rectangle>& obstacl
 }  // namespace
 
 HerdRoute herd_route(const Vec2& start, const Disc& protected_area, const Disc& safe_area,
-                     const std::vector<Rectangle>& obstacles, double growth) {
+                     const std::vector<Rectangle>& obstacles, const std::vector<double>& growths, double p_growth) {
   std::vector<Rectangle> grown;
-  for (const Rectangle& r : with_protected_area(obstacles, protected_area)) {
-    const double g = std::min(growth, kEndShare * std::min(rectangle_distance(r, start), rectangle_distance(r, safe_area.center)));
-    grown.push_back({r.center, r.width + 2.0 * g, r.height + 2.0 * g});
+  const std::vector<Rectangle> all = with_protected_area(obstacles, protected_area);
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    const Rectangle& r = all[k];
+    const double wanted = k < obstacles.size() ? growths.at(k) : p_growth;
+    const double g = std::min(wanted, kEndShare * std::min(box_distance(r, start), box_distance(r, safe_area.center)));
+    grown.push_back({r.center, r.width + 2.0 * std::max(g, 0.0), r.height + 2.0 * std::max(g, 0.0)});
   }
   HerdRoute out;
   out.path = shortest_path(start, safe_area.center, grown, 0.0, &out.found);
@@ -50,13 +53,18 @@ double widest_passage(const Vec2& start, const Disc& protected_area, const Disc&
   return lo;
 }
 
-double herd_route_growth(const Scenario& s, const Derived& d) {
-  double bulge = 0.0;
+std::vector<double> herd_route_growths(const Scenario& s, const Derived& d) {
+  std::vector<double> out;
   for (const Rectangle& r : s.obstacles) {
     const Vec2 half = Superellipse::around(r, d.herd_clearance).half_extent();
-    bulge = std::max({bulge, half.x() - r.width / 2, half.y() - r.height / 2});
+    out.push_back(std::max({half.x() - r.width / 2, half.y() - r.height / 2, d.herd_clearance}) +
+                  s.params.herding.obstacle.potential.R_hat);
   }
-  return std::max(bulge, d.herd_clearance) + s.params.herding.obstacle.potential.R_hat;
+  return out;
+}
+
+double herd_route_p_growth(const Scenario& s, const Derived& d) {
+  return d.rho_sn + s.params.defenders.radius + d.rho_bar + s.params.herding.protected_area.potential.R_hat;
 }
 
 }  // namespace stringnet

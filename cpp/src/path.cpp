@@ -40,6 +40,10 @@ double rectangle_distance(const Rectangle& r, const Vec2& p) {
   return std::hypot(dx, dy);
 }
 
+double box_distance(const Rectangle& r, const Vec2& p) {
+  return std::max({std::abs(p.x() - r.center.x()) - r.width / 2, std::abs(p.y() - r.center.y()) - r.height / 2, 0.0});
+}
+
 double segment_rectangle_distance(const Vec2& p, const Vec2& q, const Rectangle& r) {
   const Rectangle closed{r.center, r.width * (1 + 1e-12), r.height * (1 + 1e-12)};
   if (segment_hits_rectangle(p, q, closed) || rectangle_distance(r, p) == 0.0) return 0.0;

@@ -36,14 +36,14 @@ double length(const std::vector<Vec2>& path) {
 }  // namespace
 
 TEST(HerdRoute, ANetNarrowerThanTheGapGoesThroughIt) {
-  const HerdRoute r = herd_route({0, 0}, kP, kS, kWalls, 40.0);  // an 80 m wide net, a 100 m gap
+  const HerdRoute r = herd_route({0, 0}, kP, kS, kWalls, {40.0, 40.0}, 40.0);  // an 80 m wide net, a 100 m gap
   ASSERT_TRUE(r.found);
   EXPECT_NEAR(length(r.path), 600.0, 1e-6);  // straight through
   EXPECT_GE(clearance(r.path, kWalls), 40.0 - 1e-6);
 }
 
 TEST(HerdRoute, ANetWiderThanTheGapGoesRound) {
-  const HerdRoute r = herd_route({0, 0}, kP, kS, kWalls, 60.0);  // a 120 m wide net, a 100 m gap
+  const HerdRoute r = herd_route({0, 0}, kP, kS, kWalls, {60.0, 60.0}, 60.0);  // a 120 m wide net, a 100 m gap
   ASSERT_TRUE(r.found);
   // Round a wall's far end: out to |y| >= 250 + 60 m, so longer than 2 hypot(300, 310).
   EXPECT_GT(length(r.path), 2.0 * std::hypot(300.0 - 80.0, 250.0 + 60.0) - 1.0);
@@ -56,7 +56,7 @@ TEST(HerdRoute, ANetWiderThanTheGapGoesRound) {
 TEST(HerdRoute, PIsAnObstacleToo) {
   // P straight between the start and S: the net's centre keeps the growth from its square.
   const Disc p{{300, 0}, 50};
-  const HerdRoute r = herd_route({0, 0}, p, kS, {}, 30.0);
+  const HerdRoute r = herd_route({0, 0}, p, kS, {}, {}, 30.0);
   ASSERT_TRUE(r.found);
   EXPECT_GE(clearance(r.path, {Rectangle{p.center, 100, 100}}), 30.0 - 1e-6);
 }
@@ -65,10 +65,25 @@ TEST(HerdRoute, AnEndNearAnObstacleShrinksOnlyThatObstacle) {
   // The start 20 m from a wall: that wall grows to 0.999 of 20 m, and the route still
   // keeps that much; the other wall keeps the whole growth.
   const std::vector<Rectangle> walls{{{0, 40}, 200, 40}, {{300, -100}, 40, 100}};
-  const HerdRoute r = herd_route({0, 0}, kP, kS, walls, 60.0);
+  const HerdRoute r = herd_route({0, 0}, kP, kS, walls, {60.0, 60.0}, 60.0);
   ASSERT_TRUE(r.found);
   EXPECT_GE(clearance(r.path, {walls[0]}), 0.999 * 20.0 - 1e-6);
   EXPECT_GE(clearance(r.path, {walls[1]}), 60.0 - 1e-6);
+}
+
+TEST(HerdRoute, AnEndDiagonalToAnObstacleStillKeepsItOut) {
+  // S 107.7 m from the block's corner, but only 100 m from its box along x: grown by 105 m
+  // the box would hold S and the planner drop the block; it grows to 99.9 m instead.
+  const std::vector<Rectangle> block{{{300, 0}, 100, 100}};
+  const Disc s{{450, 90}, 50};
+  const HerdRoute r = herd_route({0, -60}, kP, s, block, {105.0}, 10.0);  // the straight line crosses it
+  ASSERT_TRUE(r.found);
+  EXPECT_GE(clearance(r.path, block), 0.999 * 100.0 - 1e-6);
+  // Per obstacle: 45 m from the north wall, 40 m from the south one leave the line
+  // y = 0 free (the gap is y in -50..50); 60 m from both would not.
+  const HerdRoute two = herd_route({0, 0}, kP, kS, kWalls, {45.0, 40.0}, 10.0);
+  ASSERT_TRUE(two.found);
+  EXPECT_NEAR(length(two.path), 600.0, 1e-6);
 }
 
 TEST(WidestPassage, IsHalfTheOnlyGap) {

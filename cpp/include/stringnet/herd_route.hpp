@@ -20,20 +20,22 @@ struct HerdRoute {
   bool found = false;      // false: no route; `path` is the straight segment
 };
 
-// The route for a net centre whose every obstacle keeps `growth` (and P, taken as the
-// square around its disc, too). An obstacle, or P, nearer the start or r_s than
-// `growth` grows only to 0.999 of that distance: the planner would otherwise drop it.
+// The route for a net centre that keeps growths[k] from obstacle k and `p_growth` from
+// P (taken as the square around its disc). An obstacle, or P, whose grown box would hold
+// the start or r_s grows only to 0.999 of that box distance: the planner would drop it.
 HerdRoute herd_route(const Vec2& start, const Disc& protected_area, const Disc& safe_area,
-                     const std::vector<Rectangle>& obstacles, double growth);
+                     const std::vector<Rectangle>& obstacles, const std::vector<double>& growths, double p_growth);
 
 // The largest growth with which a route exists from start to r_s with every obstacle and
 // P grown fully (none within it of either end), up to `cap`; 0 if none. Bisection to 1 cm.
 double widest_passage(const Vec2& start, const Disc& protected_area, const Disc& safe_area,
                       const std::vector<Rectangle>& obstacles, double cap);
 
-// The growth a scenario's herding route keeps: the widest extent of the herding virtual
-// agent's contour beyond each rectangle (herd_clearance and the superellipse's bulge)
-// plus its potential's R_hat, so that a net on the route leaves that potential at rest.
-double herd_route_growth(const Scenario& s, const Derived& d);
+// The growth a scenario's herding route keeps from each obstacle: the widest extent of
+// the herding virtual agent's contour beyond the rectangle (herd_clearance and the
+// superellipse's bulge) plus its potential's R_hat; and from P: Theorem 2's footprint
+// rho_sn + rho_d + rho_bar plus the P term's R_hat.
+std::vector<double> herd_route_growths(const Scenario& s, const Derived& d);
+double herd_route_p_growth(const Scenario& s, const Derived& d);
 
 }  // namespace stringnet

@@ -24,6 +24,8 @@ bool segment_hits_rectangle(const Vec2& p, const Vec2& q, const Rectangle& rect)
 // Distance from a point, or from the segment [p, q], to a rectangle (0 inside or on it).
 double rectangle_distance(const Rectangle& r, const Vec2& p);
 double segment_rectangle_distance(const Vec2& p, const Vec2& q, const Rectangle& r);
+// How far the rectangle's box can grow on every side before it holds p (0 inside).
+double box_distance(const Rectangle& r, const Vec2& p);
 
 // Where a polyline (its last vertex inside the disc) last enters the circle of
 // radius rho around center, and the polyline's unit direction of travel there.
