@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 import stringnet as sn
-from scenario_helpers import modified
+from scenario_helpers import modified, polygon_angles
 
 # An obstacle between the defenders' start near P and their gathering slots.
-BLOCK = {"center": [300.0, -60.0], "size": [120.0, 120.0]}
+BLOCK = {"center": [150.0, -35.0], "size": [60.0, 60.0]}
 
 
 def blocked(route):
@@ -104,12 +104,13 @@ def test_the_net_closes_along_arcs_round_the_swarm():
     forming = r.phase == sn.Phase.formation.value
     roles = s["roles"]
     rel = r.defender_positions[forming][:, roles] - r.acom[forming][:, None, :]
-    # Angles about the ACoM from the semicircle's first slot direction, in role order:
-    # every role turns the same way, so neighbours never swap (each gap stays positive)
+    # Angles about the ACoM from the polygon's reference direction, in role order:
+    # the turns grow with the role, so neighbours never swap (each gap stays positive)
     # and the ring never folds over itself (the gaps add up to less than a turn).
     # (Read from pi / (2 N_d) before it: the last role ends pi / N_d short of a full turn.)
-    theta_g = s["path_heading"] - np.pi / 2
-    angle = np.mod(np.arctan2(rel[..., 1], rel[..., 0]) - theta_g + np.pi / (2 * len(roles)), 2 * np.pi)
+    # The first place's angle less pi / N_d is the polygon's reference direction.
+    theta_s = polygon_angles(s["path_heading"] - np.pi / 2, len(roles))[0] - np.pi / len(roles)
+    angle = np.mod(np.arctan2(rel[..., 1], rel[..., 0]) - theta_s + np.pi / (2 * len(roles)), 2 * np.pi)
     gaps = np.diff(angle, axis=1)
     assert gaps.min() > 0.0 and gaps.sum(axis=1).max() < 2 * np.pi
     # No defender cuts a chord toward the swarm: each stays on its arc, within b_d of
@@ -180,9 +181,44 @@ def test_the_clutter_scenario_herds_round_the_obstacles():
     assert len(s["defender_routes"]) == 8 and all(len(route) > 1 for route in s["defender_routes"])
     h = s["herding_route"]
     path = np.asarray(h["path"])
-    assert h["found"] and h["length"] > 1.3 * np.linalg.norm(path[-1] - path[0])
+    assert h["found"] and h["length"] > 1.15 * np.linalg.norm(path[-1] - path[0])
     keep = s["derived"]["herd_clearance"] + scenario.params.herding.obstacle.potential.R_hat
-    gap = [scenario.obstacles[2], scenario.obstacles[5]]
-    assert gap[1].center[0] - gap[1].width / 2 - (gap[0].center[0] + gap[0].width / 2) < 2 * keep  # too narrow
+    west, east = scenario.obstacles[2], scenario.obstacles[5]
+    assert east.center[0] - east.width / 2 - (west.center[0] + west.width / 2) < 2 * keep  # too narrow
+    # At the gap's latitudes the route runs east of the eastern obstacle, not through the gap.
+    beside = np.abs(path[:, 1] - east.center[1]) <= east.height / 2
+    assert beside.any() and (path[beside, 0] >= east.center[0] + east.width / 2 + keep - 1e-6).all()
     for ob in scenario.obstacles:
         assert rect_distance(ob.center, np.array([ob.width, ob.height]), path).min() >= keep - 1e-6
+
+
+def test_both_ends_close_the_net_in_half_the_turn():
+    # The default split turns the paper's polygon by about -pi / 2: D_1 and D_N go round
+    # opposite sides and the closing string forms behind the swarm; the paper's keeps D_1
+    # nearly still and sends D_N almost half a turn round one side. A string's middle,
+    # not a defender, faces the swarm's heading theta_ac*.
+    assert sn.StrategyParams().formation_split == sn.FormationSplit.both_ends
+    turns, durations, d_ac_max, ahead = {}, {}, {}, {}
+    for split in ("both_ends", "paper"):
+        scenario = modified(lambda d: d["strategy"].update(formation_split=split))
+        r = sn.simulate(scenario)
+        assert r.summary["outcome"] == "herded", r.summary["reason"]
+        forming = np.flatnonzero(r.phase == sn.Phase.formation.value)
+        roles = r.summary["roles"]
+        rel = r.defender_positions[forming][:, roles] - r.acom[forming][:, None, :]
+        angle = np.unwrap(np.arctan2(rel[..., 1], rel[..., 0]), axis=0)
+        turns[split] = angle[-1] - angle[0]
+        durations[split] = r.time[forming[-1]] - r.time[forming[0]]
+        d_ac_max[split] = r.summary["derived"]["d_ac_max"]
+        # The nearest defender to the heading, at the formation's end.
+        off = np.angle(np.exp(1j * (angle[-1] - r.summary["path_heading"])))
+        ahead[split] = np.abs(off).min()
+    n = len(turns["paper"])
+    both, paper = turns["both_ends"], turns["paper"]
+    assert both[0] < 0.0 < both[-1] and np.abs(both).max() < 0.75 * np.abs(paper).max()
+    assert paper.min() > -0.2 and paper[-1] > np.pi * (n - 1) / n  # measured about the ACoM
+    assert durations["both_ends"] < 0.75 * durations["paper"]
+    assert d_ac_max["both_ends"] < 0.7 * d_ac_max["paper"]  # the longest arc pi / 2 against 4 pi / 5
+    # N_d = 5: the paper's polygon has a defender 18 degrees off the heading; both ends
+    # put the heading mid-string, pi / 5 from the nearest defender.
+    assert ahead["paper"] < 0.5 * np.pi / n and ahead["both_ends"] == pytest.approx(np.pi / n, abs=0.1)

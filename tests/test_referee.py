@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import stringnet as sn
-from scenario_helpers import modified
+from scenario_helpers import modified, polygon_angles
 
 
 def stepped_to(phase: sn.Phase, scenario=None) -> sn.Simulator:
@@ -41,7 +41,7 @@ def test_an_attacker_outside_the_net_when_it_closes_has_escaped():
     assert np.allclose(attackers.mean(axis=0), C)
     nd = len(sim.roles)
     theta_g = sim.summary()["path_heading"] - np.pi / 2
-    angles = theta_g + np.pi * (2 * np.arange(nd) + 1) / nd
+    angles = polygon_angles(theta_g, nd)
     r = np.empty((nd, 2))
     r[sim.roles] = C + sim.derived.rho_sn * np.column_stack([np.cos(angles), np.sin(angles)])
     sim.set_defenders(r, np.zeros_like(r))

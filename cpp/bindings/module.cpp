@@ -680,6 +680,9 @@ void bind_simulation(py::module_& m) {
   py::enum_<FormationRoute>(m, "FormationRoute", "How the defenders go from the semicircle to the StringNet.")
       .value("arcs", FormationRoute::Arcs)
       .value("direct", FormationRoute::Direct);
+  py::enum_<FormationSplit>(m, "FormationSplit", "Which way the semicircle closes into the polygon.")
+      .value("paper", FormationSplit::Paper)
+      .value("both_ends", FormationSplit::BothEnds);
   py::enum_<HerdingRoute>(m, "HerdingRoute", "How the virtual agent takes the net to S.")
       .value("planned", HerdingRoute::Planned)
       .value("direct", HerdingRoute::Direct);
@@ -702,6 +705,7 @@ void bind_simulation(py::module_& m) {
       .field("gathering_lead", &StrategyParams::gathering_lead, "the defenders in place this long before the attackers [s]")
       .field("gathering_step", &StrategyParams::gathering_step, "between candidate gathering formations along the path [m]")
       .field("formation_route", &StrategyParams::formation_route, "arcs (round the ACoM) or direct (straight at the places)")
+      .field("formation_split", &StrategyParams::formation_split, "paper (D_N goes round one side) or both_ends (D_1 and D_N meet behind)")
       .field("herding_route", &StrategyParams::herding_route, "planned (a route around the obstacles) or direct (the paper's law)")
       .finish();
   py::enum_<StringModel>(m, "StringModel", "What a closed string is to the attackers.")

@@ -125,9 +125,10 @@ void Defense::plan_routes(const SwarmState& s, double t) {
 void Defense::plan_closing(const SwarmState& s, double t) {
   closing_.clear();
   if (scenario_.strategy.formation_route != FormationRoute::Arcs) return;
-  // Every role turns the same way (the paper's polygon angles lie pi / N_d .. pi - pi / N_d
-  // ahead of the semicircle's), so neighbours never swap places; the measured angle's
-  // difference is read in [-pi / 3, 5 pi / 3) for the same reason.
+  // Each role turns the way its semicircle angle goes to its polygon angle (the paper's
+  // split: every role the same way, pi / N_d .. pi - pi / N_d; both ends: D_1 and D_N a
+  // quarter turn each, opposite ways), the measured difference read within half a turn
+  // of that; the turns grow with the role, so neighbours never swap places.
   constexpr double kArcStep = 5.0 * M_PI / 180.0;  // polyline vertices along the arc [rad]
   PathProfile profile;
   profile.drag = scenario_.params.environment.drag;
@@ -137,8 +138,8 @@ void Defense::plan_closing(const SwarmState& s, double t) {
   for (int k = 0; k < nd_; ++k) {
     const Vec2 from = s.defender_r.row(roles_[static_cast<std::size_t>(k)]).transpose() - r_ac_;
     const double a0 = std::atan2(from.y(), from.x()), r0 = from.norm();
-    double turn = std::remainder(angle(k) - a0, 2.0 * M_PI);
-    if (turn < -M_PI / 3) turn += 2.0 * M_PI;
+    const double nominal = angle(k) - (theta_ac_ - M_PI / 2 + M_PI * k / (nd_ - 1));
+    const double turn = nominal + std::remainder(angle(k) - a0 - nominal, 2.0 * M_PI);
     const int n = std::max(1, static_cast<int>(std::ceil(std::abs(turn) / kArcStep)));
     std::vector<Vec2> arc;
     for (int i = 0; i <= n; ++i) {
@@ -276,7 +277,7 @@ void Defense::assign_slots(const SwarmState& s) {
 double Defense::angle(int role) const {
   const double theta_g = theta_ac_ - M_PI / 2;  // theta_df^{g*}; theta_df^{s*} = theta_df^{g*}
   if (phase_ == Phase::Gathering || phase_ == Phase::Idle) return theta_g + M_PI * role / (nd_ - 1);
-  return theta_g + M_PI * (2.0 * role + 1.0) / nd_;
+  return theta_g + polygon_offset(scenario_.strategy.formation_split, nd_) + M_PI * (2.0 * role + 1.0) / nd_;
 }
 
 Vec2 Defense::place(int role, const Vec2& herd_r) const {

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "stringnet/path.hpp"
+#include "stringnet/world.hpp"
 
 namespace stringnet {
 namespace {
@@ -56,7 +57,7 @@ double widest_passage(const Vec2& start, const Disc& protected_area, const Disc&
 std::vector<double> herd_route_growths(const Scenario& s, const Derived& d) {
   std::vector<double> out;
   for (const Rectangle& r : s.obstacles) {
-    const Vec2 half = Superellipse::around(r, d.herd_clearance).half_extent();
+    const Vec2 half = herd_contour(r, s, d).half_extent();
     out.push_back(std::max({half.x() - r.width / 2, half.y() - r.height / 2, d.herd_clearance}) +
                   s.params.herding.obstacle.potential.R_hat);
   }

@@ -163,7 +163,8 @@ Derived derive(const Scenario& s) {
     // Largest arc between a role's semicircle angle and its polygon angle.
     double arc = 0.0;
     for (int k = 0; k < nd; ++k) {
-      const double from = M_PI * k / std::max(nd - 1, 1), to = M_PI * (2.0 * k + 1.0) / nd;
+      const double from = M_PI * k / std::max(nd - 1, 1);
+      const double to = polygon_offset(s.strategy.formation_split, nd) + M_PI * (2.0 * k + 1.0) / nd;
       arc = std::max(arc, std::abs(to - from) * std::max(d.rho_sn, d.rho_df_s) + std::abs(d.rho_sn - d.rho_df_s));
     }
     d.d_ac_max = 2.0 * d.v_ma * arc / d.v_md;

@@ -39,6 +39,12 @@ bool ObstacleZone::active(const Vec2& r, double* E, double* sigma, ContourPoint*
   return true;
 }
 
+Superellipse herd_contour(const Rectangle& rect, const Scenario& s, const Derived& d) {
+  const double footprint = d.herd_clearance - s.params.herding.obstacle.clearance;
+  const Rectangle grown{rect.center, rect.width + 2.0 * footprint, rect.height + 2.0 * footprint};
+  return Superellipse::around(grown, s.params.herding.obstacle.clearance);
+}
+
 World World::build(const Scenario& s, const Derived& d) {
   World w;
   w.protected_area = s.protected_area;
@@ -48,7 +54,7 @@ World World::build(const Scenario& s, const Derived& d) {
     const StringNetParams& p = s.params;
     w.attacker_zones.emplace_back(Superellipse::around(rect, p.attackers.obstacle.clearance), p.attackers.obstacle);
     w.defender_zones.emplace_back(Superellipse::around(rect, p.defenders.obstacle.clearance), p.defenders.obstacle);
-    w.herd_zones.emplace_back(Superellipse::around(rect, d.herd_clearance), p.herding.obstacle);
+    w.herd_zones.emplace_back(herd_contour(rect, s, d), p.herding.obstacle);
   }
   return w;
 }

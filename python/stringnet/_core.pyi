@@ -198,6 +198,10 @@ class FormationRoute:
     arcs: ClassVar[FormationRoute]
     direct: ClassVar[FormationRoute]
 
+class FormationSplit:
+    paper: ClassVar[FormationSplit]
+    both_ends: ClassVar[FormationSplit]
+
 class HerdingRoute:
     planned: ClassVar[HerdingRoute]
     direct: ClassVar[HerdingRoute]
@@ -221,6 +225,7 @@ class StrategyParams(_Struct):
     gathering_lead: float
     gathering_step: float
     formation_route: FormationRoute
+    formation_split: FormationSplit
     herding_route: HerdingRoute
     def __init__(self, **fields: Any) -> None: ...
 

@@ -32,8 +32,8 @@ double widest_passage(const Vec2& start, const Disc& protected_area, const Disc&
                       const std::vector<Rectangle>& obstacles, double cap);
 
 // The growth a scenario's herding route keeps from each obstacle: the widest extent of
-// the herding virtual agent's contour beyond the rectangle (herd_clearance and the
-// superellipse's bulge) plus its potential's R_hat; and from P: Theorem 2's footprint
+// the herding virtual agent's contour (world.hpp's herd_contour) beyond the rectangle
+// plus its potential's R_hat; and from P: Theorem 2's footprint
 // rho_sn + rho_d + rho_bar plus the P term's R_hat.
 std::vector<double> herd_route_growths(const Scenario& s, const Derived& d);
 double herd_route_p_growth(const Scenario& s, const Derived& d);

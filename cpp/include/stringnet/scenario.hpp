@@ -4,6 +4,7 @@
 // quantities when a scenario does not give them.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -46,6 +47,24 @@ enum class GatheringRoute { Planned = 0, Direct = 1 };
 // region's delta-agent alone pushing them round (the paper's eq. def_control2 as written).
 enum class FormationRoute { Arcs = 0, Direct = 1 };
 
+// Which way the semicircle closes into the polygon. The paper keeps theta_df^{s*} =
+// theta_df^{g*}: D_1 moves pi / N_d and D_N almost half a turn, round one side of the
+// swarm. Both ends: the same ring turned by about -pi / 2, so that D_1 and D_N go round
+// opposite sides of the swarm and the closing string forms behind it; the longest arc
+// is a quarter turn, and with it d_ac_max and the formation's time about halve. The turn
+// is the one nearest -pi / 2 that puts a string's middle, not a defender, ahead of the
+// swarm (on theta_ac*, where the attackers press; a defender there met them in the
+// reference attackers' runs): -pi / 2 for even N_d (D_1 and D_N a quarter turn each),
+// -pi / 2 + pi / N_d for odd (D_N a quarter turn, D_1 pi / 2 - 2 pi / N_d the other way).
+enum class FormationSplit { Paper = 0, BothEnds = 1 };
+
+// theta_df^{s*} - theta_df^{g*} for a split and N_d defenders: edge midpoints lie at
+// theta_df^{s*} + 2 pi k / N_d, and theta_ac* = theta_df^{g*} + pi / 2.
+inline double polygon_offset(FormationSplit split, int defenders) {
+  if (split != FormationSplit::BothEnds || defenders < 1) return 0.0;
+  return M_PI / 2 - 2.0 * M_PI * (defenders / 2) / defenders;
+}
+
 // How the virtual agent takes the closed net to S: along the herding route planned when
 // herding starts (herd_route.hpp), or by the paper's eq. def_des_control3 alone (goal
 // r_s, the obstacles' potentials pushing it round).
@@ -84,6 +103,7 @@ struct StrategyParams {
   // From the semicircle to the net (FormationRoute): the arcs' reference moves relative
   // to the ACoM at most at u_md / (2 C_d), the speed d_ac_max assumes.
   FormationRoute formation_route = FormationRoute::Arcs;
+  FormationSplit formation_split = FormationSplit::BothEnds;
   HerdingRoute herding_route = HerdingRoute::Planned;
 
   // Each given quantity positive and finite (the paper's inequalities: Scenario::validate).
@@ -157,7 +177,8 @@ struct Derived {
 //                center to r_s around the obstacles and P - rho_bar - herding.obstacle.clearance)
 //                - rho_d (the widest net any herding route carries, herd_route.hpp)
 //   rho_df_s   = rho_sn
-//   d_ac_max   = 2 v_ma (largest arc a defender travels from its slot to its polygon place) / v_md
+//   d_ac_max   = 2 v_ma (largest arc a defender travels from its slot to its polygon place,
+//                with the formation_split's polygon) / v_md
 //   rho_df_g   = rho_p + d_ac_max + rho_sn + rho_d + rho_bar + herding.protected_area.blend.hi
 //   epsilon    = rho_df_s - R^_ad: the ACoM inside the semicircle's circle (attackers pressed
 //                against the semicircle keep their center short of r_df^g)

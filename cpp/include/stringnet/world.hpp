@@ -27,6 +27,13 @@ struct ObstacleZone {
   bool active(const Vec2& r, double* E, double* sigma, ContourPoint* nearest) const;
 };
 
+// The herding virtual agent's contour round an obstacle: the rectangle grown by the
+// formation's footprint rho_sn + rho_d + rho_bar (Theorem 2), then the published contour
+// rule with the herding clearance. (The rule applied with the whole herd_clearance of
+// about 100 m makes a round contour that bulges up to twice that beyond the sides of a
+// large obstacle: S could lie inside it and the virtual agent could never settle there.)
+Superellipse herd_contour(const Rectangle& rect, const Scenario& s, const Derived& d);
+
 struct World {
   Disc protected_area, safe_area;
   std::vector<Rectangle> obstacles;
