@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "stringnet/assignment.hpp"
 #include "stringnet/path.hpp"
 
 namespace stringnet {
@@ -50,15 +51,18 @@ GatheringChoice choose_gathering(const std::vector<Vec2>& path, const std::vecto
       if (!fits) break;
     }
     if (!fits) continue;
-    // (b): the attackers' time to the formation against the farthest slot's nearest defender.
+    // (b): the attackers' time to the formation against the last defender's, each going
+    // straight to the slot the least-total-distance assignment gives it (as the slots
+    // are assigned, distance standing in for travel time).
     const double t_attackers = std::max(total - from_p - rules.rho_df_s, 0.0) / rules.v_ma;
+    const Eigen::Index n = std::min<Eigen::Index>(defenders.rows(), static_cast<Eigen::Index>(slots.size()));
+    Eigen::MatrixXd distance(n, n);
+    for (Eigen::Index j = 0; j < n; ++j)
+      for (Eigen::Index k = 0; k < n; ++k) distance(j, k) = (defenders.row(j).transpose() - slots[static_cast<std::size_t>(k)]).norm();
     double t_defenders = 0.0;
-    for (const Vec2& slot : slots) {
-      double nearest = std::numeric_limits<double>::infinity();
-      for (Eigen::Index j = 0; j < defenders.rows(); ++j)
-        nearest = std::min(nearest, (defenders.row(j).transpose() - slot).norm());
-      t_defenders = std::max(t_defenders, nearest / rules.defender_speed);
-    }
+    const std::vector<int> slot_of = min_cost_assignment(distance);
+    for (Eigen::Index j = 0; j < n; ++j)
+      t_defenders = std::max(t_defenders, distance(j, slot_of[static_cast<std::size_t>(j)]) / rules.defender_speed);
     const double lead = t_attackers - t_defenders;
     if (lead < rules.lead) {
       // Short of the asked lead: remembered if the defenders still get there first.

@@ -105,3 +105,17 @@ TEST(ChooseGathering, ShortOfTheLeadTheFormationWithTheMostLeadTheDefendersReach
   EXPECT_NEAR(d.from_p, 270.0, 1e-9);
   EXPECT_LT(d.lead, greedy.lead);
 }
+
+TEST(ChooseGathering, EveryDefenderCountsNotOnlyEachSlotsNearest) {
+  // Two defenders near P and one 2 km behind it: every slot's nearest defender is near,
+  // but the slots are assigned one to each, so the far one must come too. The least total
+  // distance gives it a corner slot (x, +-50) (the near two then take the centre and the
+  // other corner): hypot(2000 + x, 50) / 100 s + the 10 s lead <= (950 - x) / 6 s holds up
+  // to x = 726.4 m, so the farthest candidate is 720 (nearest-per-slot would give 840).
+  Points d(3, 2);
+  d << 0, 60, 0, 40, -2000, 0;
+  const GatheringChoice c = choose_gathering(kPath, {}, d, rules());
+  ASSERT_TRUE(c.found);
+  EXPECT_NEAR(c.from_p, 720.0, 1e-9);
+  EXPECT_NEAR(c.lead, (1000.0 - 720 - 50) / 6 - std::hypot(2000.0 + 720, 50.0) / 100, 1e-9);
+}

@@ -8,9 +8,10 @@
 //  (a) every slot keeps the slot margin from every obstacle rectangle, and every string
 //      between neighbouring slots the string margin (Assumption 1a, made geometric);
 //  (b) the defenders get there first: the attackers need (their distance along the path
-//      to the formation's centre, less rho_df^s) / v_ma; each slot's nearest defender,
-//      at the defenders' planning speed, needs its straight distance over that speed,
-//      and the whole formation must be in place `lead` seconds before the attackers;
+//      to the formation's centre, less rho_df^s) / v_ma; each defender, going straight
+//      at the planning speed to the slot the least-total-distance assignment gives it,
+//      needs its distance over that speed, and the whole formation must be in place
+//      `lead` seconds before the attackers;
 //  (c) there is room to close the net: the disc of radius rho_sn + b_d + rho_d around the
 //      centre keeps the string margin from every obstacle.
 // With none, the fitting formation that the defenders reach first with the most lead
