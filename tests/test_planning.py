@@ -222,3 +222,18 @@ def test_both_ends_close_the_net_in_half_the_turn():
     # N_d = 5: the paper's polygon has a defender 18 degrees off the heading; both ends
     # put the heading mid-string, pi / 5 from the nearest defender.
     assert ahead["paper"] < 0.5 * np.pi / n and ahead["both_ends"] == pytest.approx(np.pi / n, abs=0.1)
+
+
+def test_no_herding_route_is_a_warning_before_the_run():
+    # S (at (-500, 1000), radius 95 m) walled in on every side but for a 40 m opening:
+    # no net's footprint gets through.
+    walls = [{"center": [-500.0, 1160.0], "size": [380.0, 40.0]},   # north
+             {"center": [-500.0, 840.0], "size": [380.0, 40.0]},    # south
+             {"center": [-670.0, 1000.0], "size": [40.0, 360.0]},   # west
+             {"center": [-330.0, 1100.0], "size": [40.0, 160.0]},   # east, north of the opening
+             {"center": [-330.0, 900.0], "size": [40.0, 160.0]}]    # east, south of it
+    boxed = modified(lambda d: d["obstacles"].extend(walls))
+    notes = sn.broken_assumptions(boxed, sn.derive(boxed))
+    assert any(w.startswith("no herding route for the net from the expected gathering center to S") for w in notes)
+    plain = sn.load_scenario(sn.bundled_scenario())
+    assert not any("no herding route" in w for w in sn.broken_assumptions(plain, sn.derive(plain)))

@@ -153,13 +153,9 @@ void Defense::plan_closing(const SwarmState& s, double t) {
 void Defense::plan_herding(double t) {
   herd_reference_.reset();
   if (scenario_.strategy.herding_route != HerdingRoute::Planned) return;
-  // Grown by what the virtual agent's potential keeps and what a corner arc may cut.
+  const HerdRoute plan = stringnet::herd_route(r_ac_, scenario_, derived_);
+  if (!plan.found) return;  // the paper's law alone (the summary's herding_route: found = false)
   const StrategyParams& st = scenario_.strategy;
-  std::vector<double> growths = herd_route_growths(scenario_, derived_);
-  for (double& g : growths) g += st.path_corner_cut;
-  herd_plan_ = stringnet::herd_route(r_ac_, world_.protected_area, world_.safe_area, world_.obstacles, growths,
-                                     herd_route_p_growth(scenario_, derived_) + st.path_corner_cut);
-  if (!herd_plan_.found) return;  // the paper's law alone, as before the run warned
   const HerdingParams& h = scenario_.params.herding;
   PathProfile profile;
   profile.input = h.route_input * h.max_accel_herd;
@@ -167,9 +163,9 @@ void Defense::plan_herding(double t) {
   profile.fillet_radius = st.path_fillet;
   profile.corner_cut = st.path_corner_cut;
   profile.braking = h.route_braking;
-  const Vec2 first = herd_plan_.path.size() > 1 ? Vec2(herd_plan_.path[1] - herd_plan_.path[0]) : Vec2::Zero();
+  const Vec2 first = plan.path.size() > 1 ? Vec2(plan.path[1] - plan.path[0]) : Vec2::Zero();
   const double along = first.norm() > 0.0 ? v_ac_.dot(first.normalized()) : 0.0;
-  herd_reference_ = PathReference(herd_plan_.path, profile, t, std::clamp(along, 0.0, profile.input / profile.drag));
+  herd_reference_ = PathReference(plan.path, profile, t, std::clamp(along, 0.0, profile.input / profile.drag));
 }
 
 std::vector<Vec2> Defense::herd_route_sampled() const {

@@ -68,4 +68,11 @@ double herd_route_p_growth(const Scenario& s, const Derived& d) {
   return d.rho_sn + s.params.defenders.radius + d.rho_bar + s.params.herding.protected_area.potential.R_hat;
 }
 
+HerdRoute herd_route(const Vec2& start, const Scenario& s, const Derived& d) {
+  const double cut = s.strategy.path_corner_cut;
+  std::vector<double> growths = herd_route_growths(s, d);
+  for (double& g : growths) g += cut;
+  return herd_route(start, s.protected_area, s.safe_area, s.obstacles, growths, herd_route_p_growth(s, d) + cut);
+}
+
 }  // namespace stringnet

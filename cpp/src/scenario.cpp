@@ -226,6 +226,16 @@ std::vector<std::string> broken_assumptions(const Scenario& s, const Derived& d)
     say("rho_sn = " + num(d.rho_sn) + " m exceeds rho_sn_max - b_d = " + num(d.rho_sn_max - d.b_d) +
         " m: no herding route carries the net from the expected gathering center to S with b_d to spare "
         "(StringNet formation section)");
+  {
+    // The herding route as the defence will plan it, from the expected gathering center.
+    const Vec2 acom = s.attacker_positions.colwise().mean().transpose();
+    const double margin = p.attackers.obstacle.clearance + p.attackers.obstacle.potential.R_hat;
+    const PathPoint entry = last_entry(shortest_path(acom, s.protected_area.center, s.obstacles, margin),
+                                       s.protected_area.center, d.rho_df_g);
+    if (s.strategy.herding_route == HerdingRoute::Planned && !herd_route(entry.point, s, d).found)
+      say("no herding route for the net from the expected gathering center to S (the obstacles and P grown by the "
+          "net's footprint close every way): the virtual agent will follow the paper's law alone");
+  }
   // herded needs the whole net in S: its places within b_d, the bodies' radius beyond.
   const double net_footprint = d.rho_sn + d.b_d + p.defenders.radius;
   if (!(s.safe_area.radius >= net_footprint))

@@ -109,7 +109,6 @@ class Defense {
   std::vector<PathReference> routes_;  // by role, while gathering along planned paths
   std::vector<std::vector<Vec2>> first_routes_;
   std::vector<PathReference> closing_;  // by role, relative to r_ac, while forming the net
-  HerdRoute herd_plan_;
   std::optional<PathReference> herd_reference_;  // set while herding along a found route
   double route_margin_ = 0.0;          // obstacles grown by this for the defenders' paths [m]
   PathProfile route_profile_;

@@ -38,4 +38,8 @@ double widest_passage(const Vec2& start, const Disc& protected_area, const Disc&
 std::vector<double> herd_route_growths(const Scenario& s, const Derived& d);
 double herd_route_p_growth(const Scenario& s, const Derived& d);
 
+// A scenario's herding route from `start`: those growths plus path_corner_cut (what the
+// reference's corner arcs may cut back).
+HerdRoute herd_route(const Vec2& start, const Scenario& s, const Derived& d);
+
 }  // namespace stringnet
