@@ -34,6 +34,14 @@ void check_disc(const std::string& key, const Disc& d) {
   throw ParameterError(key + ": " + rule);
 }
 
+// The attackers' expected path as the defence first plans it: from their initial centre
+// to P around the obstacles grown by the attackers' clearance and R_hat.
+std::vector<Vec2> initial_expected_path(const Scenario& s) {
+  const ObstacleAvoidance& o = s.params.attackers.obstacle;
+  const Vec2 acom = s.attacker_positions.colwise().mean().transpose();
+  return shortest_path(acom, s.protected_area.center, s.obstacles, o.clearance + o.potential.R_hat);
+}
+
 }  // namespace
 
 void SimulationParams::validate(std::string_view name) const {
@@ -177,10 +185,7 @@ Derived derive(const Scenario& s) {
     // The widest formation that fits in S and passes along some herding route from the
     // expected gathering center to r_s (herd_route.hpp): the widest disc that gets there,
     // less the net's own margins (rho_d, Theorem 2's rho_bar, the herding clearance).
-    const Vec2 acom = s.attacker_positions.colwise().mean().transpose();
-    const double margin = p.attackers.obstacle.clearance + p.attackers.obstacle.potential.R_hat;
-    const PathPoint entry = last_entry(shortest_path(acom, s.protected_area.center, s.obstacles, margin),
-                                       s.protected_area.center, d.rho_df_g);
+    const PathPoint entry = last_entry(initial_expected_path(s), s.protected_area.center, d.rho_df_g);
     const double beyond = p.defenders.radius + d.rho_bar + p.herding.obstacle.clearance;
     const double in_s = s.safe_area.radius - p.defenders.radius;
     const double passage = widest_passage(entry.point, s.protected_area, s.safe_area, s.obstacles, in_s + beyond);
@@ -226,16 +231,6 @@ std::vector<std::string> broken_assumptions(const Scenario& s, const Derived& d)
     say("rho_sn = " + num(d.rho_sn) + " m exceeds rho_sn_max - b_d = " + num(d.rho_sn_max - d.b_d) +
         " m: no herding route carries the net from the expected gathering center to S with b_d to spare "
         "(StringNet formation section)");
-  {
-    // The herding route as the defence will plan it, from the expected gathering center.
-    const Vec2 acom = s.attacker_positions.colwise().mean().transpose();
-    const double margin = p.attackers.obstacle.clearance + p.attackers.obstacle.potential.R_hat;
-    const PathPoint entry = last_entry(shortest_path(acom, s.protected_area.center, s.obstacles, margin),
-                                       s.protected_area.center, d.rho_df_g);
-    if (s.strategy.herding_route == HerdingRoute::Planned && !herd_route(entry.point, s, d).found)
-      say("no herding route for the net from the expected gathering center to S (the obstacles and P grown by the "
-          "net's footprint close every way): the virtual agent will follow the paper's law alone");
-  }
   // herded needs the whole net in S: its places within b_d, the bodies' radius beyond.
   const double net_footprint = d.rho_sn + d.b_d + p.defenders.radius;
   if (!(s.safe_area.radius >= net_footprint))
@@ -251,10 +246,12 @@ std::vector<std::string> broken_assumptions(const Scenario& s, const Derived& d)
     say("the sensing zone (radius " + num(s.sensing_radius) + " m) does not reach beyond the gathering formation (rho_df_g + rho_sn = " +
         num(d.rho_df_g + d.rho_sn) + " m)");
   // Remark 1: the defenders should be in place before the attackers come within rho_df^g + rho_sn of P.
-  const Vec2 acom = s.attacker_positions.colwise().mean().transpose();
-  const double margin = p.attackers.obstacle.clearance + p.attackers.obstacle.potential.R_hat;
-  const std::vector<Vec2> path = shortest_path(acom, s.protected_area.center, s.obstacles, margin);
+  const std::vector<Vec2> path = initial_expected_path(s);
   const PathPoint entry = last_entry(path, s.protected_area.center, d.rho_df_g);
+  // The herding route as the defence will plan it, from the expected gathering center.
+  if (s.strategy.herding_route == HerdingRoute::Planned && !herd_route(entry.point, s, d).found)
+    say("no herding route for the net from the expected gathering center to S (the obstacles and P grown by the "
+        "net's footprint close every way): the virtual agent will follow the paper's law alone");
   if (s.strategy.gathering_route == GatheringRoute::Planned && path.size() > 1) {
     // The formation the defenders will look for at detection (the attackers at the edge of
     // Z_d^s, or where they start if that is inside it).
