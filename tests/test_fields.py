@@ -54,6 +54,20 @@ def test_a_field_keeps_its_keys_and_its_clearances(seed, start):
     assert "the start state is a collision" not in " ".join(sn.broken_assumptions(s, d))
 
 
+def test_only_worlds_where_a_stringnet_fits_unless_asked_otherwise():
+    # Six to eight obstacles on the approach and the route to S: most draws close every
+    # passage wide enough for a net (rho_sn_max <= rho_ac + 2 b_d, so N_d^min = 0).
+    crowded = {"n_obstacles": [6, 8], "on_route": 1.0}
+    kept = [sn.derive(field_scenario(paper_dict(), dict(crowded, net_fits=False), seed)) for seed in range(8)]
+    assert sum(d.n_d_min == 0 for d in kept) >= 4
+    for seed in range(8):
+        s = field_scenario(paper_dict(), crowded, seed)  # net_fits: the default
+        d = sn.derive(s)
+        assert 6 <= len(s.obstacles) <= 8
+        assert d.rho_sn_max > d.rho_ac + 2 * d.b_d and d.n_d_min > 0
+        assert not any(w.startswith("no StringNet fits") for w in sn.broken_assumptions(s, d))
+
+
 def test_the_same_seed_draws_the_same_field_and_another_seed_another():
     a, b, c = (field_dict(paper_dict(), {}, seed) for seed in (5, 5, 6))
     assert a == b and a != c
@@ -77,6 +91,8 @@ def test_fixed_values_are_kept():
         ({"on_route": 1.5}, r"field\.on_route: is a share, at most 1"),
         ({"defender_start": "everywhere"}, r"field\.defender_start: must be one of near_p, spread, mixed"),
         ({"attacker_distance": float("nan")}, r"field\.attacker_distance: must be a number"),
+        ({"net_fits": "yes"}, r"field\.net_fits: must be true or false, got 'yes'"),
+        ({"net_fits": 1}, r"field\.net_fits: must be true or false, got 1"),
     ],
 )
 def test_bad_keys_name_the_key_and_the_rule(keys, message):

@@ -16,11 +16,16 @@ parsed scenario file) and draws the world from `seed`:
   them centred on the swarm's approach to P or on the route from P's side to S (with a
   lateral offset of up to one obstacle size), the rest scattered over the field; none
   within ``clearance`` of P, S, an agent's start or another obstacle;
-- the defenders' sensing zone reaching 150 m beyond the swarm.
+- the defenders' sensing zone reaching 150 m beyond the swarm;
+- with ``net_fits`` (the default), only worlds where the paper's standing assumption on
+  the net can hold: some rho_sn with rho_ac + b_d < rho_sn <= rho_sn_max - b_d (the
+  StringNet formation section), rho_sn_max derived as the defence derives it (the widest
+  formation that passes from the expected gathering center to S). A world whose
+  obstacles close every such passage is drawn again; ``net_fits = false`` keeps it.
 
-Every key is a value or an inclusive range ``[lo, hi]`` drawn uniformly (integers for
-the counts). A draw that cannot place its obstacles is drawn again from the same
-generator; after ``MAX_DRAWS`` the field is refused with a FieldError.
+Every numeric key is a value or an inclusive range ``[lo, hi]`` drawn uniformly
+(integers for the counts). A draw that cannot place its obstacles, or (``net_fits``)
+leaves no room for the net, is drawn again from the same generator; after ``MAX_DRAWS`` the field is refused with a FieldError.
 """
 
 from __future__ import annotations
@@ -50,6 +55,7 @@ FIELD_DEFAULTS: dict[str, Any] = {
     "defender_start": "near_p",         # near_p | spread | mixed
     "on_route": 0.6,                    # share of obstacles on the approach or the route to S
     "clearance": 40.0,                  # obstacles' free margin around P, S, starts, each other [m]
+    "net_fits": True,                   # redraw worlds where no StringNet fits (rho_sn_max <= rho_ac + 2 b_d)
 }
 COUNT_KEYS = ("n_attackers", "n_defenders", "n_obstacles")
 DEFENDER_STARTS = ("near_p", "spread", "mixed")
@@ -71,7 +77,10 @@ def check_field_keys(keys: dict, where: str = "field") -> dict:
         name = f"{where}.{key}"
         if key not in FIELD_DEFAULTS:
             raise FieldError(f"{name}: unknown key (known: {', '.join(sorted(FIELD_DEFAULTS))})")
-        if key == "defender_start":
+        if key == "net_fits":
+            if not isinstance(value, bool):
+                raise FieldError(f"{name}: must be true or false, got {value!r}")
+        elif key == "defender_start":
             if value not in DEFENDER_STARTS:
                 raise FieldError(f"{name}: must be one of {', '.join(DEFENDER_STARTS)}, got {value!r}")
         else:
@@ -117,8 +126,9 @@ def field_dict(base: dict, keys: dict, seed: int) -> dict:
         data = _try_draw(base, spec, rng)
         if data is not None:
             return data
-    raise FieldError(f"field (seed {seed}): no placement of the obstacles found in {MAX_DRAWS} draws; "
-                     "fewer or smaller obstacles, a larger field_radius or a smaller clearance")
+    raise FieldError(f"field (seed {seed}): no placement of the obstacles found in {MAX_DRAWS} draws"
+                     f"{' where a StringNet fits' if spec['net_fits'] else ''}; fewer or smaller obstacles, "
+                     "a larger field_radius or a smaller clearance")
 
 
 def _try_draw(base: dict, spec: dict, rng: np.random.Generator) -> dict | None:
@@ -192,4 +202,6 @@ def _try_draw(base: dict, spec: dict, rng: np.random.Generator) -> dict | None:
         else:
             return None
     data["obstacles"] = [{"center": c.tolist(), "size": s.tolist()} for c, s in obstacles]
+    if spec["net_fits"] and _core.derive(scenario_from_dict(copy.deepcopy(data), "<field>")).n_d_min == 0:
+        return None  # N_d^min is 0 exactly when rho_sn_max <= rho_ac + 2 b_d
     return data
