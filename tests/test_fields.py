@@ -61,11 +61,51 @@ def test_only_worlds_where_a_stringnet_fits_unless_asked_otherwise():
     kept = [sn.derive(field_scenario(paper_dict(), dict(crowded, net_fits=False), seed)) for seed in range(8)]
     assert sum(d.n_d_min == 0 for d in kept) >= 4
     for seed in range(8):
-        s = field_scenario(paper_dict(), crowded, seed)  # net_fits: the default
+        s = field_scenario(paper_dict(), dict(crowded, swarm_holds=False), seed)  # net_fits: the default
         d = sn.derive(s)
         assert 6 <= len(s.obstacles) <= 8
         assert d.rho_sn_max > d.rho_ac + 2 * d.b_d and d.n_d_min > 0
         assert not any(w.startswith("no StringNet fits") for w in sn.broken_assumptions(s, d))
+
+
+def flown_alone(s):
+    """The attackers of a scenario with the defenders out of reach: the run's summary and
+    the attackers' last positions."""
+    data = field_like(s)
+    r = sn.simulate(sn.scenario_from_dict(data))
+    return r.summary, r.attacker_positions[-1]
+
+
+def field_like(s):
+    """A scenario dict of `s`'s world with the defenders 3 km beyond P, sensing only P."""
+    data = paper_dict()
+    data["protected_area"] = {"center": list(s.protected_area.center), "radius": s.protected_area.radius}
+    data["safe_area"] = {"center": list(s.safe_area.center), "radius": s.safe_area.radius}
+    data["obstacles"] = [{"center": list(o.center), "size": [o.width, o.height]} for o in s.obstacles]
+    data["attackers"]["positions"] = np.asarray(s.attacker_positions).tolist()
+    data["attackers"]["velocities"] = np.asarray(s.attacker_velocities).tolist()
+    far = -3000.0 * np.asarray(s.attacker_positions).mean(axis=0) / np.linalg.norm(np.asarray(s.attacker_positions).mean(axis=0))
+    data["defenders"]["positions"] = [far.tolist(), (far + [0.0, 50.0]).tolist()]
+    data["defenders"]["sensing_radius"] = 1.001 * s.protected_area.radius
+    data["simulation"]["duration"] = 900.0
+    return data
+
+
+def test_only_worlds_the_undefended_swarm_crosses_whole_unless_asked_otherwise():
+    # Four to six obstacles on the approach and the route to S: in some draws the
+    # undefended swarm leaves an attacker behind an obstacle, or stalls.
+    crowded = {"n_obstacles": [4, 6], "on_route": 1.0, "net_fits": False}
+    split = 0
+    for seed in range(6):
+        kept = field_scenario(paper_dict(), dict(crowded, swarm_holds=False), seed)
+        summary, last = flown_alone(kept)
+        rho_ac = sn.derive(kept).rho_ac
+        split += summary["outcome"] != "breached" or np.linalg.norm(last - last.mean(axis=0), axis=1).max() > 2 * rho_ac
+        s = field_scenario(paper_dict(), crowded, seed)  # swarm_holds: the default
+        summary, last = flown_alone(s)
+        assert summary["outcome"] == "breached", (seed, summary["reason"])
+        assert np.linalg.norm(last - last.mean(axis=0), axis=1).max() <= 2 * sn.derive(s).rho_ac
+    assert split >= 2  # the rule has worlds to refuse
 
 
 def test_the_same_seed_draws_the_same_field_and_another_seed_another():
@@ -93,6 +133,7 @@ def test_fixed_values_are_kept():
         ({"attacker_distance": float("nan")}, r"field\.attacker_distance: must be a number"),
         ({"net_fits": "yes"}, r"field\.net_fits: must be true or false, got 'yes'"),
         ({"net_fits": 1}, r"field\.net_fits: must be true or false, got 1"),
+        ({"swarm_holds": "no"}, r"field\.swarm_holds: must be true or false, got 'no'"),
     ],
 )
 def test_bad_keys_name_the_key_and_the_rule(keys, message):

@@ -21,11 +21,18 @@ parsed scenario file) and draws the world from `seed`:
   the net can hold: some rho_sn with rho_ac + b_d < rho_sn <= rho_sn_max - b_d (the
   StringNet formation section), rho_sn_max derived as the defence derives it (the widest
   formation that passes from the expected gathering center to S). A world whose
-  obstacles close every such passage is drawn again; ``net_fits = false`` keeps it.
+  obstacles close every such passage is drawn again; ``net_fits = false`` keeps it;
+- with ``swarm_holds`` (the default), only worlds where the attackers, flying alone (no
+  defenders), reach P together: none meets an obstacle, and every one is within 2 rho_ac
+  of their centre when the first enters P. The paper assumes the swarm stays within its connectivity region; a
+  reference attacker (it steers by potentials alone) can be held for good behind an
+  obstacle that stands square across its line to P while the rest fly on, a world
+  where no StringNet can take the whole swarm. ``swarm_holds = false`` keeps it.
 
 Every numeric key is a value or an inclusive range ``[lo, hi]`` drawn uniformly
-(integers for the counts). A draw that cannot place its obstacles, or (``net_fits``)
-leaves no room for the net, is drawn again from the same generator; after ``MAX_DRAWS`` the field is refused with a FieldError.
+(integers for the counts). A draw that cannot place its obstacles, or (``net_fits``,
+``swarm_holds``) leaves no room for the net or splits the swarm, is drawn again from
+the same generator; after ``MAX_DRAWS`` the field is refused with a FieldError.
 """
 
 from __future__ import annotations
@@ -56,7 +63,9 @@ FIELD_DEFAULTS: dict[str, Any] = {
     "on_route": 0.6,                    # share of obstacles on the approach or the route to S
     "clearance": 40.0,                  # obstacles' free margin around P, S, starts, each other [m]
     "net_fits": True,                   # redraw worlds where no StringNet fits (rho_sn_max <= rho_ac + 2 b_d)
+    "swarm_holds": True,                # redraw worlds that split the undefended swarm for good
 }
+SWITCH_KEYS = ("net_fits", "swarm_holds")
 COUNT_KEYS = ("n_attackers", "n_defenders", "n_obstacles")
 DEFENDER_STARTS = ("near_p", "spread", "mixed")
 MAX_DRAWS = 200
@@ -77,7 +86,7 @@ def check_field_keys(keys: dict, where: str = "field") -> dict:
         name = f"{where}.{key}"
         if key not in FIELD_DEFAULTS:
             raise FieldError(f"{name}: unknown key (known: {', '.join(sorted(FIELD_DEFAULTS))})")
-        if key == "net_fits":
+        if key in SWITCH_KEYS:
             if not isinstance(value, bool):
                 raise FieldError(f"{name}: must be true or false, got {value!r}")
         elif key == "defender_start":
@@ -127,7 +136,7 @@ def field_dict(base: dict, keys: dict, seed: int) -> dict:
         if data is not None:
             return data
     raise FieldError(f"field (seed {seed}): no placement of the obstacles found in {MAX_DRAWS} draws"
-                     f"{' where a StringNet fits' if spec['net_fits'] else ''}; fewer or smaller obstacles, "
+                     f"{' that keep the assumptions asked (net_fits, swarm_holds)' if spec['net_fits'] or spec['swarm_holds'] else ''}; fewer or smaller obstacles, "
                      "a larger field_radius or a smaller clearance")
 
 
@@ -202,6 +211,28 @@ def _try_draw(base: dict, spec: dict, rng: np.random.Generator) -> dict | None:
         else:
             return None
     data["obstacles"] = [{"center": c.tolist(), "size": s.tolist()} for c, s in obstacles]
-    if spec["net_fits"] and _core.derive(scenario_from_dict(copy.deepcopy(data), "<field>")).n_d_min == 0:
-        return None  # N_d^min is 0 exactly when rho_sn_max <= rho_ac + 2 b_d
+    if spec["net_fits"] or spec["swarm_holds"]:
+        derived = _core.derive(scenario_from_dict(copy.deepcopy(data), "<field>"))
+        if spec["net_fits"] and derived.n_d_min == 0:
+            return None  # N_d^min is 0 exactly when rho_sn_max <= rho_ac + 2 b_d
+        if spec["swarm_holds"] and not _swarm_holds(data, derived.rho_ac, float(np.linalg.norm(acom)) / speed):
+            return None
     return data
+
+
+def _swarm_holds(data: dict, rho_ac: float, eta: float) -> bool:
+    """Do the attackers, alone, reach P together (every one within 2 rho_ac of their
+    centre when the first enters P)? The defenders are put out of reach (3 km beyond P,
+    away from the swarm, past every obstacle; sensing only P itself); the flight gets
+    three times the swarm's straight-line time."""
+    alone = copy.deepcopy(data)
+    acom = np.mean(np.asarray(data["attackers"]["positions"], dtype=float), axis=0)
+    far = -3000.0 * acom / np.linalg.norm(acom)
+    alone["defenders"]["positions"] = [far.tolist(), (far + [0.0, 50.0]).tolist()]
+    alone["defenders"]["sensing_radius"] = float(data["protected_area"]["radius"]) * 1.001
+    alone.setdefault("simulation", {})["duration"] = 3.0 * eta
+    summary, arrays = _core.run(scenario_from_dict(alone, "<field>"), True)
+    if summary["outcome"] != "breached":
+        return False
+    last = np.asarray(arrays["attacker_positions"])[-1]
+    return bool(np.all(np.linalg.norm(last - last.mean(axis=0), axis=1) <= 2.0 * rho_ac))
