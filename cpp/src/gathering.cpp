@@ -42,8 +42,15 @@ GatheringChoice choose_gathering(const std::vector<Vec2>& path, const std::vecto
     point_at(from_p, &center, &direction);
     const std::vector<Vec2> slots = gathering_slots(center, direction, rules.rho_df_s, rules.defenders);
     bool fits = true;
+    // (c) round the centre and the path's points every `step` up to epsilon before it.
+    std::vector<Vec2> net_centers{center};
+    for (double back = rules.step; back < rules.epsilon + rules.step; back += rules.step) {
+      Vec2 point, unused;
+      point_at(std::min(from_p + std::min(back, rules.epsilon), total), &point, &unused);
+      net_centers.push_back(point);
+    }
     for (const Rectangle& r : obstacles) {
-      fits = fits && rectangle_distance(r, center) >= room;  // (c)
+      for (const Vec2& point : net_centers) fits = fits && rectangle_distance(r, point) >= room;  // (c)
       for (std::size_t k = 0; fits && k < slots.size(); ++k) {
         fits = rectangle_distance(r, slots[k]) >= rules.slot_margin;  // (a)
         if (fits && k + 1 < slots.size()) fits = segment_rectangle_distance(slots[k], slots[k + 1], r) >= rules.string_margin;
@@ -87,6 +94,7 @@ GatheringRules gathering_rules(const Scenario& s, const Derived& d) {
   g.rho_sn = d.rho_sn;
   g.b_d = d.b_d;
   g.rho_d = p.defenders.radius;
+  g.epsilon = d.epsilon;
   g.v_ma = d.v_ma;
   g.defender_speed = s.strategy.path_input * d.v_md;
   // The defenders' contour offset from each rectangle (its widest), then R_hat: strings

@@ -59,6 +59,23 @@ TEST(ChooseGathering, TheFarthestFormationTheDefendersReachInTime) {
   EXPECT_NEAR(c.lead, (1000.0 - 840 - 50) / 6 - std::hypot(790.0, 30.0) / 100.0, 1e-9);
 }
 
+TEST(ChooseGathering, RoomToCloseHoldsWhereTheACoMMayStartTheFormation) {
+  // A 40 m block at x = 920-960 on the path, 80 m beyond the candidate that timing allows
+  // (840): room (60.5 m) round the centre holds there. The ACoM starts the formation
+  // anywhere up to epsilon before the centre; with epsilon = 50 m room must hold round
+  // x + 50 as well: x + 50 <= 920 - 60.5, so the candidates 840, 830, ... first fit at 800.
+  const std::vector<Rectangle> block{{{940, 0}, 40, 40}};
+  GatheringRules g = rules();
+  g.epsilon = 0.0;
+  const GatheringChoice at_centre = choose_gathering(kPath, block, defenders(), g);
+  ASSERT_TRUE(at_centre.found);
+  EXPECT_NEAR(at_centre.from_p, 840.0, 1e-9);
+  g.epsilon = 50.0;
+  const GatheringChoice before = choose_gathering(kPath, block, defenders(), g);
+  ASSERT_TRUE(before.found);
+  EXPECT_NEAR(before.from_p, 800.0, 1e-9);
+}
+
 TEST(ChooseGathering, AnObstacleOnThePathPushesTheFormationToItsNearSide) {
   // A 40 m block at x = 800-840 on the path. Room to close the net needs the centre
   // 40 + 10 + 0.5 + 10 = 60.5 m clear of it: x <= 739.5 (beyond it, x >= 905 would be

@@ -12,8 +12,10 @@
 //      at the planning speed to the slot the least-total-distance assignment gives it,
 //      needs its distance over that speed, and the whole formation must be in place
 //      `lead` seconds before the attackers;
-//  (c) there is room to close the net: the disc of radius rho_sn + b_d + rho_d around the
-//      centre keeps the string margin from every obstacle.
+//  (c) there is room to close the net: the disc of radius rho_sn + b_d + rho_d keeps the
+//      string margin from every obstacle round the centre and round every point of the
+//      path up to epsilon before it (the net closes round the ACoM, which starts the
+//      formation anywhere within epsilon of the centre, coming along the path).
 // With none, the fitting formation that the defenders reach first with the most lead
 // short of `lead` (its lead reported); with none either, the formation stays where the
 // paper's rule puts it (found = false).
@@ -29,6 +31,7 @@ namespace stringnet {
 
 struct GatheringRules {
   double rho_df_s = 1.0, rho_df_g = 1.0, rho_sn = 1.0, b_d = 0.0, rho_d = 0.5;
+  double epsilon = 0.0;        // the formation starts with the ACoM this close to the centre [m]
   double v_ma = 1.0;           // attackers' top speed [m/s]
   double defender_speed = 1.0; // the defenders' planning speed [m/s]
   double slot_margin = 0.0, string_margin = 0.0;  // [m]
