@@ -23,11 +23,12 @@ parsed scenario file) and draws the world from `seed`:
   formation that passes from the expected gathering center to S). A world whose
   obstacles close every such passage is drawn again; ``net_fits = false`` keeps it;
 - with ``swarm_holds`` (the default), only worlds where the attackers, flying alone (no
-  defenders), reach P together: none meets an obstacle, and every one is within 2 rho_ac
-  of their centre when the first enters P. The paper assumes the swarm stays within its connectivity region; a
-  reference attacker (it steers by potentials alone) can be held for good behind an
-  obstacle that stands square across its line to P while the rest fly on, a world
-  where no StringNet can take the whole swarm. ``swarm_holds = false`` keeps it.
+  defenders), reach P together: none meets an obstacle, and every one is within
+  2 rho_ac of their centre when the first enters P. The paper assumes the swarm stays
+  within its connectivity region; a reference attacker (it steers by potentials alone)
+  can be held for good behind an obstacle that stands square across its line to P
+  while the rest fly on, a world where no StringNet takes the whole swarm.
+  ``swarm_holds = false`` keeps it.
 
 Every numeric key is a value or an inclusive range ``[lo, hi]`` drawn uniformly
 (integers for the counts). A draw that cannot place its obstacles, or (``net_fits``,
@@ -135,9 +136,9 @@ def field_dict(base: dict, keys: dict, seed: int) -> dict:
         data = _try_draw(base, spec, rng)
         if data is not None:
             return data
-    raise FieldError(f"field (seed {seed}): no placement of the obstacles found in {MAX_DRAWS} draws"
-                     f"{' that keep the assumptions asked (net_fits, swarm_holds)' if spec['net_fits'] or spec['swarm_holds'] else ''}; fewer or smaller obstacles, "
-                     "a larger field_radius or a smaller clearance")
+    kept = " that keep the assumptions asked (net_fits, swarm_holds)" if spec["net_fits"] or spec["swarm_holds"] else ""
+    raise FieldError(f"field (seed {seed}): no placement of the obstacles found in {MAX_DRAWS} draws{kept}; "
+                     "fewer or smaller obstacles, a larger field_radius or a smaller clearance")
 
 
 def _try_draw(base: dict, spec: dict, rng: np.random.Generator) -> dict | None:
@@ -222,12 +223,16 @@ def _try_draw(base: dict, spec: dict, rng: np.random.Generator) -> dict | None:
 
 def _swarm_holds(data: dict, rho_ac: float, eta: float) -> bool:
     """Do the attackers, alone, reach P together (every one within 2 rho_ac of their
-    centre when the first enters P)? The defenders are put out of reach (3 km beyond P,
-    away from the swarm, past every obstacle; sensing only P itself); the flight gets
-    three times the swarm's straight-line time."""
+    centre when the first enters P)? The defenders are put out of reach (1 km beyond the
+    farthest obstacle, agent or S, on the far side of P from the swarm; sensing only P
+    itself: farther out, the neighbour grid grows large); the flight gets three times the
+    swarm's straight-line time."""
     alone = copy.deepcopy(data)
     acom = np.mean(np.asarray(data["attackers"]["positions"], dtype=float), axis=0)
-    far = -3000.0 * acom / np.linalg.norm(acom)
+    reach = [np.linalg.norm(ob["center"]) + np.hypot(*ob["size"]) for ob in data["obstacles"]]
+    reach += [np.linalg.norm(p) for p in data["attackers"]["positions"] + data["defenders"]["positions"]]
+    reach += [np.linalg.norm(data["safe_area"]["center"]) + data["safe_area"]["radius"]]
+    far = -(max(reach) + 1000.0) * acom / np.linalg.norm(acom)
     alone["defenders"]["positions"] = [far.tolist(), (far + [0.0, 50.0]).tolist()]
     alone["defenders"]["sensing_radius"] = float(data["protected_area"]["radius"]) * 1.001
     alone.setdefault("simulation", {})["duration"] = 3.0 * eta
