@@ -214,9 +214,7 @@ void Defense::sense(const SwarmState& s) {
 
 void Defense::plan_path(const SwarmState& s) {
   const Vec2 r_p = world_.protected_area.center;
-  // The attackers keep their clearance plus the beta-potential's safety distance.
-  const double margin = scenario_.params.attackers.obstacle.clearance + scenario_.params.attackers.obstacle.potential.R_hat;
-  path_ = shortest_path(r_ac_, r_p, world_.obstacles, margin);
+  path_ = stringnet::expected_path(scenario_, r_ac_);
   if (scenario_.strategy.gathering_route == GatheringRoute::Planned) {
     // Once chosen, the formation stays at its distance from P while it fits with the
     // defenders still ahead of the attackers (the lead was for planning: defenders in

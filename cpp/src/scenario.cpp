@@ -34,12 +34,9 @@ void check_disc(const std::string& key, const Disc& d) {
   throw ParameterError(key + ": " + rule);
 }
 
-// The attackers' expected path as the defence first plans it: from their initial centre
-// to P around the obstacles grown by the attackers' clearance and R_hat.
+// The attackers' expected path as the defence first plans it: from their initial centre.
 std::vector<Vec2> initial_expected_path(const Scenario& s) {
-  const ObstacleAvoidance& o = s.params.attackers.obstacle;
-  const Vec2 acom = s.attacker_positions.colwise().mean().transpose();
-  return shortest_path(acom, s.protected_area.center, s.obstacles, o.clearance + o.potential.R_hat);
+  return expected_path(s, s.attacker_positions.colwise().mean().transpose());
 }
 
 }  // namespace
@@ -136,6 +133,11 @@ void Scenario::validate() const {
   if (given(strategy.rho_sn_max))
     check::less("strategy.rho_sn_max", d.rho_sn_max, "safe_area.radius", safe_area.radius);
   if (given(strategy.epsilon)) check::positive("strategy.epsilon", d.epsilon);
+}
+
+std::vector<Vec2> expected_path(const Scenario& s, const Vec2& from) {
+  const ObstacleAvoidance& o = s.params.attackers.obstacle;
+  return shortest_path(from, s.protected_area.center, s.obstacles, o.clearance + o.potential.R_hat);
 }
 
 Derived derive(const Scenario& s) {

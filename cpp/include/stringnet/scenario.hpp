@@ -184,6 +184,11 @@ struct Derived {
 //                against the semicircle keep their center short of r_df^g)
 Derived derive(const Scenario& s);
 
+// The attackers' expected path from `from` to r_p, as the defence predicts it: the
+// shortest path round the obstacles grown by the attackers' clearance plus their
+// beta-potential's safety distance R_hat.
+std::vector<Vec2> expected_path(const Scenario& s, const Vec2& from);
+
 // Every assumption of the paper that the scenario breaks, one sentence each.
 std::vector<std::string> broken_assumptions(const Scenario& s, const Derived& d);
 
