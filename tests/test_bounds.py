@@ -39,3 +39,18 @@ def test_solve_lyapunov_and_rho_bar():
         sn.herding_overshoot(6.3, 0.0)
     with pytest.raises(ValueError, match=r"c0 = 1: must be in the open interval \(0, 1\)"):
         sn.tracking_error_bound(1.0, 1.0, 9.0, 1.0)
+
+
+@pytest.mark.parametrize("k1, k2", [(1.5, 1.0), (4.0, 1.0), (4.0, 5.0), (1.0, 3.0)])
+def test_peak_tracking_error_is_the_l1_norm_of_the_impulse_response(k1, k2):
+    # h from the state-space matrix exponential (eigen-decomposition: distinct poles), |h| summed by the
+    # trapezoid rule: independent of the closed form in the core.
+    A = np.array([[0.0, 1.0], [-k1, -k2]])
+    lam, V = np.linalg.eig(A)
+    Vinv = np.linalg.inv(V)
+    t = np.linspace(0.0, 120.0, 600_001)
+    h = np.real(np.einsum("j,jt,j->t", V[0], np.exp(np.outer(lam, t)), Vinv[:, 1]))
+    assert sn.peak_tracking_error(k1, k2, 2.0) == pytest.approx(2.0 * np.trapezoid(np.abs(h), t), rel=1e-5)
+    assert sn.peak_tracking_error(k1, k2, 2.0) >= 2.0 / k1 - 1e-12  # never below the static gain
+    with pytest.raises(ValueError, match="disturbance = -1: must be non-negative"):
+        sn.peak_tracking_error(k1, k2, -1.0)

@@ -35,9 +35,11 @@ def test_a_field_keeps_its_keys_and_its_clearances(seed, start):
         assert np.all((np.linalg.norm(defenders, axis=1) >= 60.0) & (np.linalg.norm(defenders, axis=1) <= 100.0))
     else:
         assert np.all(np.linalg.norm(defenders, axis=1) <= FIELD_DEFAULTS["field_radius"])
-    # S holds the net with b_d to spare, rounded up to 5 m.
+    # S holds the net the rule gives with b_d to spare, rounded up to 5 m (obstacles may
+    # shrink the net in use, never S).
     d = sn.derive(s)
-    need = d.rho_sn + d.b_d + s.params.defenders.radius
+    need = d.rho_ac + 2 * d.b_d + s.params.formation.connectivity.blend.hi + s.params.defenders.radius
+    assert d.rho_sn <= need - d.b_d - s.params.defenders.radius + 1e-9
     assert s.safe_area.radius == 5.0 * math.ceil(need / 5.0)
     # Obstacles: sides in range, clear of P, S, every start and each other by the clearance.
     P, S = s.protected_area, s.safe_area

@@ -112,13 +112,14 @@ def test_assumptions_broken_are_warnings_not_errors():
     assert any("fewer defenders (3) than N_d^min = 5" in w for w in warnings)
     slow = modified(lambda d: (d["defenders"].update(max_accel=6.0), d.update(herding={"max_accel_herd": 4.0})))
     assert any("defenders are not faster than the attackers" in w for w in sn.broken_assumptions(slow, sn.derive(slow)))
-    # rho_sn + b_d + rho_d = 77 + 15 + 0.5 = 92.5 m: a 92 m safe area cannot hold the net.
-    tight = modified(lambda d: d["safe_area"].update(radius=92.0))
-    assert any(w.startswith("the safe area (radius 92 m) cannot hold the net with b_d to spare (rho_sn + b_d + rho_d = 92.5 m)")
+    # A given rho_sn_max of 91.9 m shrinks the net to 91.9 - 15 = 76.9 m (a derived one
+    # would leave S's rho_d out): rho_sn + b_d + rho_d = 92.4 m, more than a 92 m S holds.
+    tight = modified(lambda d: (d["safe_area"].update(radius=92.0), d["strategy"].update(rho_sn_max=91.9)))
+    assert any(w.startswith("the safe area (radius 92 m) cannot hold the net with b_d to spare (rho_sn + b_d + rho_d = 92.4 m)")
                for w in sn.broken_assumptions(tight, sn.derive(tight)))
     paper = sn.load_scenario(sn.bundled_scenario())
     # The one assumption the paper scenario breaks on purpose: the practical tracking bound.
-    assert sn.broken_assumptions(paper, sn.derive(paper)) == ["the tracking bound b_d = 15 m is below Theorem 1's 106.4 m"]
+    assert sn.broken_assumptions(paper, sn.derive(paper)) == ["the tracking bound b_d = 15 m is below the formation's worst-case tracking error 19.8 m (Theorem 1's bound: 106.4 m)"]
 
 
 @pytest.mark.parametrize(
@@ -135,6 +136,68 @@ def test_a_start_in_collision_is_a_collision_at_t_0_and_a_warning(mod, reason):
     summary = sn.simulate(s).summary
     assert (summary["outcome"], summary["t_final"], summary["steps"]) == ("collision", 0.0, 0)
     assert summary["reason"] == f"{reason} at the start"
+
+
+def test_a_scenario_chooses_the_tracking_bound_by_rule_or_by_value():
+    d = sn.derive(sn.load_scenario(sn.bundled_scenario()))
+    f = sn.load_scenario(sn.bundled_scenario()).params.formation
+    # 2 u_ma = 18 m/s^2 through e'' + k2 e' + k1 e = g: poles -0.5 +- 1.118i, so the
+    # impulse response's half-periods shrink by q = exp(-0.5 pi / 1.118) = 0.2456 and
+    # b_d = 18 (1 + q) / ((1 - q) 1.5) = 19.80 m.
+    q = math.exp(-0.5 * math.pi / math.sqrt(f.k_sn_position - 0.25))
+    assert d.b_d_peak == pytest.approx(18 * (1 + q) / ((1 - q) * 1.5), rel=1e-12) == pytest.approx(19.804, abs=1e-3)
+    def by(**strategy):
+        def mod(data):
+            del data["strategy"]["tracking_bound"]
+            data["strategy"].update(strategy)
+        return mod
+
+
+    by_rule = {}
+    for rule in ("peak", "theorem"):
+        s = modified(by(tracking_bound=rule))
+        assert s.strategy.tracking_rule == getattr(sn.TrackingRule, rule) and s.strategy.tracking_bound is None
+        by_rule[rule] = sn.derive(s)
+    assert by_rule["peak"].b_d == pytest.approx(d.b_d_peak) and by_rule["theorem"].b_d == pytest.approx(d.b_d_theorem)
+    # rho_sn and N_d^min follow the bound in use; both bounds stay reported. With 19.8 m the
+    # rule's 42 + 19.8 + 20 = 81.8 m exceeds rho_sn_max - b_d = 94.5 - 19.8 = 74.7 m and
+    # shrinks to it; with 106 m no net fits (N_d^min = 0) and the rule's value stays.
+    peak, theorem = by_rule["peak"], by_rule["theorem"]
+    assert peak.rho_sn == pytest.approx(peak.rho_sn_max - peak.b_d) == pytest.approx(74.696, abs=1e-3)
+    assert peak.n_d_min == sn.minimum_defenders(peak.rho_ac, peak.b_d, peak.rho_sn_max)
+    assert theorem.rho_sn == pytest.approx(theorem.rho_ac + theorem.b_d + 20.0) and theorem.n_d_min == 0
+    for dd in by_rule.values():
+        assert (dd.b_d_peak, dd.b_d_theorem) == pytest.approx((d.b_d_peak, d.b_d_theorem))
+    s = modified(by())
+    assert s.strategy.tracking_rule == sn.TrackingRule.peak  # the default
+    assert not any("tracking bound" in w for w in sn.broken_assumptions(s, sn.derive(s)))
+    with pytest.raises(ValueError, match=r"strategy\.tracking_bound: must be a number \[m\] or one of peak, theorem, got 'lyapunov'"):
+        modified(by(tracking_bound="lyapunov"))
+    with pytest.raises(ValueError, match=r"strategy\.tracking_bound: must be a number \[m\] or one of peak, theorem, got True"):
+        modified(by(tracking_bound=True))
+    with pytest.raises(ValueError, match=r"strategy\.tracking_rule: not a scenario key: name the rule in tracking_bound"):
+        modified(by(tracking_rule="theorem"))
+
+
+def test_a_derived_net_too_wide_for_the_route_shrinks_within_the_papers_interval():
+    # The paper scenario's net is rho_ac + b_d + 20 = 42 + 15 + 20 = 77 m. A safe area of
+    # 85 m carries at most rho_sn_max = 85 - rho_d = 84.5 m, so rho_sn <= 84.5 - 15 =
+    # 69.5 m, still above rho_ac + b_d = 57 m: the net shrinks to 69.5 m and the
+    # semicircle and epsilon with it.
+    small = modified(lambda d: d["safe_area"].update(radius=85.0))
+    d = sn.derive(small)
+    assert d.rho_sn_max == pytest.approx(84.5) and d.rho_sn == pytest.approx(69.5)
+    assert d.rho_ac + d.b_d < d.rho_sn <= d.rho_sn_max - d.b_d + 1e-9
+    assert d.rho_df_s == d.rho_sn and d.epsilon == pytest.approx(69.5 - 8.4)
+    assert not any("exceeds rho_sn_max - b_d" in w for w in sn.broken_assumptions(small, d))
+    # 70 m: 69.5 - 15 = 54.5 < 57, no net fits; the rule's 77 m stays, and is said.
+    tiny = modified(lambda d: d["safe_area"].update(radius=70.0))
+    d = sn.derive(tiny)
+    assert d.rho_sn == pytest.approx(77.0) and d.n_d_min == 0
+    assert any("exceeds rho_sn_max - b_d" in w for w in sn.broken_assumptions(tiny, d))
+    # A given rho_sn is never changed (it is checked instead).
+    with pytest.raises(ValueError, match=r"strategy\.rho_sn = 77: must be at most rho_sn_max - b_d"):
+        modified(lambda d: (d["safe_area"].update(radius=85.0), d["strategy"].update(rho_sn=77.0)))
 
 
 def test_derived_parameters_follow_their_documented_rules():

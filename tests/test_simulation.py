@@ -22,7 +22,9 @@ def test_paper_scenario_is_herded_safely_with_phases_in_order(paper):
     times = s["phase_times"]
     assert 0 < times["detected"] < times["gathered"] < times["net_closed"] <= times["herded"] == s["t_final"]
     assert s["attackers_in_safe_area"] == 4 and s["defenders_in_safe_area"] == 5
-    assert s["warnings"] == ["the tracking bound b_d = 15 m is below Theorem 1's 106.4 m"]
+    assert s["warnings"] == ["the tracking bound b_d = 15 m is below the formation's worst-case tracking error 19.8 m (Theorem 1's bound: 106.4 m)"]
+    # What the controllers achieve, against the 15 m the net is sized with.
+    assert 0 < s["tracking_error"]["formation"] < 15 and 0 < s["tracking_error"]["herding"] < 15
     assert s["steps"] == len(result.time) - 1
     # The reference attackers keep off the barrier strings by themselves here: no contact,
     # though they come within a few centimetres of the string potential's R_hat.

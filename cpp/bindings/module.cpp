@@ -550,6 +550,8 @@ void bind_blocks(py::module_& m) {
       .def("__repr__", [](const TrackingBound& t) { return "TrackingBound(bound=" + std::to_string(t.bound) + ")"; });
   m.def("tracking_error_bound", &tracking_error_bound, "k_position"_a, "k_velocity"_a, "disturbance"_a, "c0"_a,
         "Q"_a = Eigen::Matrix2d::Identity(), "Theorem 1: b_d = (c4/c3) sqrt(c2/c1) disturbance / c0.");
+  m.def("peak_tracking_error", &peak_tracking_error, "k_position"_a, "k_velocity"_a, "disturbance"_a,
+        "The practical b_d: disturbance times the integral of |h|, h the error's impulse response.");
   m.def("herding_overshoot", &herding_overshoot, "max_accel_herd"_a, "drag"_a, "rho_bar = u_md^h (1 - ln 2) / C_d^2.");
 
   m.def(
@@ -617,6 +619,10 @@ py::dict summary_dict(const RunSummary& s) {
   gathering["distance_from_p"] = s.gathering.from_p;
   gathering["lead_time"] = s.gathering.lead;
   d["gathering"] = gathering;
+  py::dict tracking;
+  tracking["formation"] = s.tracking_errors.formation;
+  tracking["herding"] = s.tracking_errors.herding;
+  d["tracking_error"] = tracking;
   d["path_heading"] = s.path_heading;
   std::vector<std::vector<double>> path;
   for (const auto& v : s.expected_path) path.push_back({v.x(), v.y()});
@@ -674,6 +680,9 @@ void bind_simulation(py::module_& m) {
       .field("integrator", &SimulationParams::integrator, "rk4 (default), euler or exact")
       .field("record_every", &SimulationParams::record_every, "keep every k-th step")
       .finish();
+  py::enum_<TrackingRule>(m, "TrackingRule", "Which b_d sizes the net when tracking_bound is not given.")
+      .value("peak", TrackingRule::Peak)
+      .value("theorem", TrackingRule::Theorem);
   py::enum_<GatheringRoute>(m, "GatheringRoute", "How a defender goes to its gathering slot.")
       .value("planned", GatheringRoute::Planned)
       .value("direct", GatheringRoute::Direct);
@@ -688,7 +697,8 @@ void bind_simulation(py::module_& m) {
       .value("direct", HerdingRoute::Direct);
   StructBinder<StrategyParams>(m, "StrategyParams", "The defenders' plan; None: derived.")
       .field("rho_ac", &StrategyParams::rho_ac, "attackers' connectivity radius [m]")
-      .field("tracking_bound", &StrategyParams::tracking_bound, "b_d [m]")
+      .field("tracking_bound", &StrategyParams::tracking_bound, "b_d [m]; None: by tracking_rule")
+      .field("tracking_rule", &StrategyParams::tracking_rule, "peak (default: the error dynamics' worst case) or theorem")
       .field("rho_sn", &StrategyParams::rho_sn, "StringNet radius [m]")
       .field("rho_sn_max", &StrategyParams::rho_sn_max, "largest formation footprint that passes [m]")
       .field("rho_df_s", &StrategyParams::rho_df_s, "gathering semicircle radius [m]")
@@ -746,6 +756,7 @@ void bind_simulation(py::module_& m) {
       .def_readonly("v_md", &Derived::v_md)
       .def_readonly("rho_ac", &Derived::rho_ac)
       .def_readonly("b_d_theorem", &Derived::b_d_theorem)
+      .def_readonly("b_d_peak", &Derived::b_d_peak)
       .def_readonly("b_d", &Derived::b_d)
       .def_readonly("rho_sn", &Derived::rho_sn)
       .def_readonly("rho_sn_max", &Derived::rho_sn_max)
@@ -760,7 +771,7 @@ void bind_simulation(py::module_& m) {
       .def("as_dict", [](const Derived& d) {
         py::dict out;
         out["v_ma"] = d.v_ma, out["v_md"] = d.v_md, out["rho_ac"] = d.rho_ac, out["b_d"] = d.b_d;
-        out["b_d_theorem"] = d.b_d_theorem, out["rho_sn"] = d.rho_sn, out["rho_sn_max"] = d.rho_sn_max;
+        out["b_d_theorem"] = d.b_d_theorem, out["b_d_peak"] = d.b_d_peak, out["rho_sn"] = d.rho_sn, out["rho_sn_max"] = d.rho_sn_max;
         out["rho_df_s"] = d.rho_df_s, out["rho_df_g"] = d.rho_df_g, out["d_ac_max"] = d.d_ac_max;
         out["epsilon"] = d.epsilon, out["b_close"] = d.b_close, out["rho_bar"] = d.rho_bar;
         out["herd_clearance"] = d.herd_clearance, out["n_d_min"] = d.n_d_min;

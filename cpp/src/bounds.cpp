@@ -67,6 +67,17 @@ TrackingBound tracking_error_bound(double k_position, double k_velocity, double 
   return out;
 }
 
+double peak_tracking_error(double k_position, double k_velocity, double disturbance) {
+  check::positive("k_position", k_position);
+  check::positive("k_velocity", k_velocity);
+  check::non_negative("disturbance", disturbance);
+  const double a = 0.5 * k_velocity;
+  const double w2 = k_position - a * a;
+  if (w2 <= 0.0) return disturbance / k_position;  // real poles: h never changes sign
+  const double q = std::exp(-a * M_PI / std::sqrt(w2));
+  return disturbance * (1.0 + q) / ((1.0 - q) * k_position);
+}
+
 double herding_overshoot(double max_accel_herd, double drag) {
   check::positive("max_accel_herd", max_accel_herd);
   check::positive("drag", drag);

@@ -322,6 +322,11 @@ void Defense::update(double t, const SwarmState& s, const Vec2& herd_r, const Ve
     if (moved) plan_routes(s, t);
     last_plan_ = t;
   }
+  if (phase_ == Phase::Herding)
+    for (int k = 0; k < nd_; ++k) {
+      const Vec2 r = s.defender_r.row(roles_[static_cast<std::size_t>(k)]).transpose();
+      tracking_errors_.herding = std::max(tracking_errors_.herding, (r - place(k, herd_r)).norm());
+    }
   if (phase_ == Phase::Idle || phase_ == Phase::Herding) return;
 
   std::vector<bool> close(static_cast<std::size_t>(nd_));
@@ -345,6 +350,10 @@ void Defense::update(double t, const SwarmState& s, const Vec2& herd_r, const Ve
     return;
   }
   // Formation: the closing string, then herding once every defender is in place.
+  for (int k = 0; k < nd_; ++k) {
+    const Vec2 r = s.defender_r.row(roles_[static_cast<std::size_t>(k)]).transpose();
+    tracking_errors_.formation = std::max(tracking_errors_.formation, (r - formation_reference(k, herd_r).position).norm());
+  }
   if (close[static_cast<std::size_t>(nd_ - 1)] && close[0] && !edges_[static_cast<std::size_t>(nd_ - 1)]) {
     edges_[static_cast<std::size_t>(nd_ - 1)] = true;
     times_.net_closed = t;
@@ -354,6 +363,17 @@ void Defense::update(double t, const SwarmState& s, const Vec2& herd_r, const Ve
     plan_herding(t);
     *herd_started = true;  // the caller sets r_df = r_ac, v_df = v_ac
   }
+}
+
+PathReference::Sample Defense::formation_reference(int role, const Vec2& herd_r) const {
+  PathReference::Sample ref{place(role, herd_r), v_ac_, Vec2::Zero()};
+  if (!closing_.empty()) {
+    const PathReference::Sample a = closing_[static_cast<std::size_t>(role)].at(now_);
+    ref.position = r_ac_ + a.position;
+    ref.velocity += a.velocity;
+    ref.acceleration = a.acceleration;
+  }
+  return ref;
 }
 
 Vec2 Defense::collision_avoidance(int j, const SwarmState& s) const {
@@ -439,13 +459,8 @@ void Defense::controls(const SwarmState& s, const Vec2& herd_r, const Vec2& herd
         // Along arcs, the place moves round the ACoM first (xi^s, eta^s = v_ac + the
         // arc's velocity, and its acceleration fed forward); once there, the paper's law.
         const FormationParams& f = P.formation;
-        Vec2 xi = place(k, herd_r), eta = v_ac_, eta_dot = Vec2::Zero();
-        if (!closing_.empty()) {
-          const PathReference::Sample a = closing_[static_cast<std::size_t>(k)].at(now_);
-          xi = r_ac_ + a.position;
-          eta += a.velocity;
-          eta_dot = a.acceleration;
-        }
+        const PathReference::Sample ref = formation_reference(k, herd_r);
+        const Vec2 &xi = ref.position, &eta = ref.velocity, &eta_dot = ref.acceleration;
         u = drag * v - f.k_sn_velocity * (v - eta) - f.k_sn_position * (r - xi) + eta_dot;
         // The connectivity region: rho_ac, or the sensed swarm's actual extent if it is
         // larger, so that a defender closing the net never sweeps into an attacker.

@@ -140,32 +140,15 @@ std::vector<Vec2> expected_path(const Scenario& s, const Vec2& from) {
   return shortest_path(from, s.protected_area.center, s.obstacles, o.clearance + o.potential.R_hat);
 }
 
-Derived derive(const Scenario& s) {
-  const StringNetParams& p = s.params;
-  Derived d;
-  const double drag = p.environment.drag;
-  d.v_ma = p.attackers.max_accel / drag;
-  d.v_md = p.defenders.max_accel / drag;
-  const Eigen::Index na = s.attacker_positions.rows();
-  const int nd = static_cast<int>(s.defender_positions.rows());
+namespace {
 
-  if (s.strategy.rho_ac) {
-    d.rho_ac = *s.strategy.rho_ac;
-  } else {
-    const Vec2 acom = s.attacker_positions.colwise().mean().transpose();
-    double spread = 0.0;
-    for (Eigen::Index i = 0; i < na; ++i) spread = std::max(spread, (s.attacker_positions.row(i).transpose() - acom).norm());
-    const Potential& aa = p.attackers.neighbor.potential;
-    const double lattice = 0.5 * (aa.R_hat + aa.R_tilde) * std::sqrt(double(na));
-    d.rho_ac = std::max(spread, lattice) + aa.R_hat;
-  }
-  d.b_d_theorem = tracking_error_bound(p.formation.k_sn_position, p.formation.k_sn_velocity,
-                                       p.formation.disturbance(p.attackers.max_accel), p.formation.c0)
-                      .bound;
-  d.b_d = s.strategy.tracking_bound.value_or(d.b_d_theorem);
-  d.rho_sn = s.strategy.rho_sn.value_or(d.rho_ac + d.b_d + p.formation.connectivity.blend.hi);
+// Everything that follows from the net's radius: the semicircle, d_ac_max, rho_df^g,
+// rho_sn^max (from the gathering center that rho_df^g gives), epsilon.
+void size_net(const Scenario& s, Derived& d, double rho_sn) {
+  const StringNetParams& p = s.params;
+  const int nd = static_cast<int>(s.defender_positions.rows());
+  d.rho_sn = rho_sn;
   d.rho_df_s = s.strategy.rho_df_s.value_or(d.rho_sn);
-  d.rho_bar = herding_overshoot(p.herding.max_accel_herd, drag);
   d.herd_clearance = d.rho_sn + p.defenders.radius + d.rho_bar + p.herding.obstacle.clearance;
   if (s.strategy.d_ac_max) {
     d.d_ac_max = *s.strategy.d_ac_max;
@@ -195,6 +178,41 @@ Derived derive(const Scenario& s) {
     d.rho_sn_max = std::max(d.rho_sn_max, 0.0);
   }
   d.epsilon = s.strategy.epsilon.value_or(d.rho_df_s - p.attackers.defender.potential.R_hat);
+}
+
+}  // namespace
+
+Derived derive(const Scenario& s) {
+  const StringNetParams& p = s.params;
+  Derived d;
+  const double drag = p.environment.drag;
+  d.v_ma = p.attackers.max_accel / drag;
+  d.v_md = p.defenders.max_accel / drag;
+  const Eigen::Index na = s.attacker_positions.rows();
+
+  if (s.strategy.rho_ac) {
+    d.rho_ac = *s.strategy.rho_ac;
+  } else {
+    const Vec2 acom = s.attacker_positions.colwise().mean().transpose();
+    double spread = 0.0;
+    for (Eigen::Index i = 0; i < na; ++i) spread = std::max(spread, (s.attacker_positions.row(i).transpose() - acom).norm());
+    const Potential& aa = p.attackers.neighbor.potential;
+    const double lattice = 0.5 * (aa.R_hat + aa.R_tilde) * std::sqrt(double(na));
+    d.rho_ac = std::max(spread, lattice) + aa.R_hat;
+  }
+  d.b_d_theorem = tracking_error_bound(p.formation.k_sn_position, p.formation.k_sn_velocity,
+                                       p.formation.disturbance(p.attackers.max_accel), p.formation.c0)
+                      .bound;
+  d.b_d_peak = peak_tracking_error(p.formation.k_sn_position, p.formation.k_sn_velocity,
+                                   p.formation.disturbance(p.attackers.max_accel));
+  d.b_d = s.strategy.tracking_bound.value_or(s.strategy.tracking_rule == TrackingRule::Peak ? d.b_d_peak : d.b_d_theorem);
+  d.rho_bar = herding_overshoot(p.herding.max_accel_herd, drag);
+  size_net(s, d, s.strategy.rho_sn.value_or(d.rho_ac + d.b_d + p.formation.connectivity.blend.hi));
+  // A derived net wider than the paper's rho_sn <= rho_sn_max - b_d shrinks to it while
+  // that still clears rho_ac + b_d. The smaller net gathers nearer P, from where
+  // rho_sn_max is derived again (broken_assumptions says if it no longer holds).
+  if (!s.strategy.rho_sn && d.rho_sn > d.rho_sn_max - d.b_d && d.rho_sn_max - d.b_d > d.rho_ac + d.b_d)
+    size_net(s, d, d.rho_sn_max - d.b_d);
   d.b_close = s.strategy.b_close;
   d.n_d_min = d.rho_sn_max > d.rho_ac + 2 * d.b_d && d.rho_ac > 0 ? minimum_defenders(d.rho_ac, d.b_d, d.rho_sn_max) : 0;
   return d;
@@ -238,8 +256,9 @@ std::vector<std::string> broken_assumptions(const Scenario& s, const Derived& d)
   if (!(s.safe_area.radius >= net_footprint))
     say("the safe area (radius " + num(s.safe_area.radius) + " m) cannot hold the net with b_d to spare (rho_sn + b_d + rho_d = " +
         num(net_footprint) + " m): Theorem 2 asks rho_s > rho_sn_max >= rho_sn + b_d");
-  if (d.b_d < d.b_d_theorem)
-    say("the tracking bound b_d = " + num(d.b_d) + " m is below Theorem 1's " + num(d.b_d_theorem) + " m");
+  if (d.b_d < d.b_d_peak)
+    say("the tracking bound b_d = " + num(d.b_d) + " m is below the formation's worst-case tracking error " +
+        num(d.b_d_peak) + " m (Theorem 1's bound: " + num(d.b_d_theorem) + " m)");
   if (nd >= 2 && !(d.rho_df_s * std::sqrt(2 - 2 * std::cos(M_PI / (nd - 1))) > p.defenders.defender.blend.hi))
     say("adjacent gathering slots are closer than the defenders' blending distance (Assumption 1b)");
   if (!(d.rho_df_s > d.rho_ac + p.formation.connectivity.blend.hi))

@@ -276,6 +276,7 @@ void Simulator::plan_into(RunSummary& out) const {
   out.path_heading = defense_.path_heading();
   out.expected_path = defense_.expected_path();
   out.defender_routes = defense_.first_routes();
+  out.tracking_errors = defense_.tracking_errors();
   const std::optional<PathReference>& herd = defense_.herd_reference();
   out.herding_route.planned = defense_.phase() == Phase::Herding && scenario_.strategy.herding_route == HerdingRoute::Planned;
   out.herding_route.found = herd.has_value();

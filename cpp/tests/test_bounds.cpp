@@ -95,3 +95,61 @@ TEST(Bounds, HerdingOvershoot) {
   EXPECT_THROW(herding_overshoot(1.0, 0.0), ParameterError);
   EXPECT_THROW(herding_overshoot(-1.0, 1.0), ParameterError);
 }
+
+namespace {
+
+// The position error at time T of e'' = -k1 e - k2 e' + g from rest, by RK4 with
+// step dt: an independent route to the peak bound.
+template <class Disturbance>
+double error_at(double k1, double k2, double T, double dt, Disturbance g) {
+  double e = 0.0, de = 0.0, peak = 0.0;
+  for (double t = 0.0; t < T - 0.5 * dt; t += dt) {
+    auto f = [&](double tt, double x, double v) { return std::pair{v, -k1 * x - k2 * v + g(tt)}; };
+    const auto [a1, b1] = f(t, e, de);
+    const auto [a2, b2] = f(t + dt / 2, e + dt / 2 * a1, de + dt / 2 * b1);
+    const auto [a3, b3] = f(t + dt / 2, e + dt / 2 * a2, de + dt / 2 * b2);
+    const auto [a4, b4] = f(t + dt, e + dt * a3, de + dt * b3);
+    e += dt / 6 * (a1 + 2 * a2 + 2 * a3 + a4);
+    de += dt / 6 * (b1 + 2 * b2 + 2 * b3 + b4);
+    peak = std::max(peak, std::abs(e));
+  }
+  return peak;
+}
+
+}  // namespace
+
+TEST(Bounds, PeakTrackingErrorIsTheIntegralOfTheImpulseResponse) {
+  // The reference gains: poles -0.5 +- 1.118i, q = exp(-0.5 pi / 1.118) = 0.2456.
+  const double w = std::sqrt(1.5 - 0.25);
+  double integral = 0.0;  // trapezoid over |e^{-t/2} sin(w t) / w| out to t = 80 s
+  const double h = 1e-4;
+  for (double t = 0.0; t < 80.0; t += h)
+    integral += 0.5 * h * (std::abs(std::exp(-0.5 * t) * std::sin(w * t)) + std::abs(std::exp(-0.5 * (t + h)) * std::sin(w * (t + h)))) / w;
+  EXPECT_NEAR(peak_tracking_error(1.5, 1.0, 1.0), integral, 1e-6);
+  EXPECT_NEAR(peak_tracking_error(1.5, 1.0, 18.0), 19.80, 0.01);  // 2 u_ma of the reference attackers
+  // Real poles (critical or over-damped): h >= 0, the static gain 1 / k1.
+  EXPECT_NEAR(peak_tracking_error(4.0, 4.0, 9.0), 9.0 / 4.0, 1e-12);
+  EXPECT_NEAR(peak_tracking_error(1.0, 3.0, 2.0), 2.0, 1e-12);
+  EXPECT_THROW(peak_tracking_error(0.0, 1.0, 1.0), ParameterError);
+  EXPECT_THROW(peak_tracking_error(1.0, 0.0, 1.0), ParameterError);
+  EXPECT_THROW(peak_tracking_error(1.0, 1.0, -1.0), ParameterError);
+}
+
+TEST(Bounds, PeakTrackingErrorIsReachedAndNeverExceeded) {
+  const double k1 = 1.5, k2 = 1.0, D = 18.0, T = 40.0, dt = 1e-3;
+  const double bound = peak_tracking_error(k1, k2, D);
+  const double w = std::sqrt(k1 - k2 * k2 / 4);
+  // The worst disturbance: D sign h(T - t), bang-bang at h's zeros.
+  auto worst = [&](double t) { return std::sin(w * (T - t)) >= 0 ? D : -D; };
+  const double reached = error_at(k1, k2, T, dt, worst);
+  EXPECT_GT(reached, 0.999 * bound);
+  EXPECT_LT(reached, 1.0 + bound);  // the tail after T and the step's rounding
+  // Random switching and smooth disturbances within D stay inside the bound.
+  std::uint64_t seed = 12345;
+  for (int trial = 0; trial < 20; ++trial) {
+    seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
+    const double period = 0.2 + (seed >> 40) % 1000 / 100.0, phase = (seed >> 20) % 628 / 100.0;
+    auto g = [&](double t) { return trial % 2 ? D * std::sin(t / period + phase) : (std::sin(t / period + phase) > 0 ? D : -D); };
+    EXPECT_LE(error_at(k1, k2, T, 1e-2, g), bound);
+  }
+}

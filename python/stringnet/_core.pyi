@@ -169,6 +169,7 @@ def solve_lyapunov(A: npt.ArrayLike, Q: npt.ArrayLike) -> FloatArray: ...
 def tracking_error_bound(
     k_position: float, k_velocity: float, disturbance: float, c0: float, Q: npt.ArrayLike = ...
 ) -> TrackingBound: ...
+def peak_tracking_error(k_position: float, k_velocity: float, disturbance: float) -> float: ...
 def herding_overshoot(max_accel_herd: float, drag: float) -> float: ...
 def _buffer_address(points: Points) -> int: ...
 
@@ -190,6 +191,10 @@ class SimulationParams(_Struct):
     record_every: int
     def __init__(self, **fields: Any) -> None: ...
 
+class TrackingRule:
+    peak: ClassVar[TrackingRule]
+    theorem: ClassVar[TrackingRule]
+
 class GatheringRoute:
     planned: ClassVar[GatheringRoute]
     direct: ClassVar[GatheringRoute]
@@ -209,6 +214,7 @@ class HerdingRoute:
 class StrategyParams(_Struct):
     rho_ac: float | None
     tracking_bound: float | None
+    tracking_rule: TrackingRule
     rho_sn: float | None
     rho_sn_max: float | None
     rho_df_s: float | None
@@ -271,6 +277,7 @@ class Derived:
     v_md: float
     rho_ac: float
     b_d_theorem: float
+    b_d_peak: float
     b_d: float
     rho_sn: float
     rho_sn_max: float

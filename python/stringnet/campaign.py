@@ -71,8 +71,8 @@ SPECIAL = {"n_attackers", "n_defenders", "speed_ratio", "noise"}
 PERTURB_KEYS = {"acom_radius", "heading_deg", "speed", "rotate", "swarm_scale", "defender_jitter", "obstacle_jitter"}
 RESULT_COLUMNS = ["run_id", "seed", "cell"]
 OUTCOME_COLUMNS = ["outcome", "reason", "t_detected", "t_gathered", "t_net_closed", "t_herded", "t_final",
-                   "herding_time", "max_dd", "max_ad", "max_aa", "max_ao", "max_do", "max_as", "contacts", "steps", "error",
-                   "wall_seconds"]
+                   "herding_time", "max_dd", "max_ad", "max_aa", "max_ao", "max_do", "max_as", "tracking_formation", "tracking_herding",
+                   "contacts", "steps", "error", "wall_seconds"]
 OUTCOMES = ("herded", "collision", "escaped", "breached", "timeout", "error")
 
 
@@ -421,7 +421,8 @@ def _row(run: dict, summary: dict | None, error: str | None, wall: float) -> dic
         "t_final": summary["t_final"],
         "herding_time": (t["herded"] - t["detected"]) if t["herded"] is not None and t["detected"] is not None else None,
         "max_dd": r["dd"], "max_ad": r["ad"], "max_aa": r["aa"], "max_ao": r["ao"], "max_do": r["do"],
-        "max_as": r["as"], "contacts": summary["contacts"]["count"], "steps": summary["steps"], "error": None, "wall_seconds": wall,
+        "max_as": r["as"], "tracking_formation": summary["tracking_error"]["formation"],
+        "tracking_herding": summary["tracking_error"]["herding"], "contacts": summary["contacts"]["count"], "steps": summary["steps"], "error": None, "wall_seconds": wall,
     })
     return row
 

@@ -178,8 +178,9 @@ def _try_draw(base: dict, spec: dict, rng: np.random.Generator) -> dict | None:
     data["defenders"]["positions"] = defenders.tolist()
     data["defenders"].pop("velocities", None)
     data["defenders"]["sensing_radius"] = float(np.linalg.norm(acom)) + 150.0 + spacing * math.sqrt(n_a)
-    # S's radius by the bundled rule, from the plan this world gets (with a provisional S).
-    data["safe_area"]["radius"] = 0.5 * (float(np.linalg.norm(s_center)) - p_radius)  # rho_sn does not depend on it
+    # S's radius by the bundled rule, from the plan this world gets before its obstacles
+    # (a provisional S wide enough not to shrink the net: rho_sn = rho_ac + b_d + band).
+    data["safe_area"]["radius"] = 0.5 * (float(np.linalg.norm(s_center)) - p_radius)
     try:
         derived = _core.derive(scenario_from_dict(copy.deepcopy(data), "<field>"))
     except ScenarioError:

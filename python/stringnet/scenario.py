@@ -212,7 +212,19 @@ def scenario_from_dict(data: dict, source: str = "<scenario>") -> _core.Scenario
     s.strings = strings
     strategy = _core.StrategyParams()
     if "strategy" in data:
-        rd.fill(strategy, rd.table(data, "strategy"), "strategy")
+        table = dict(rd.table(data, "strategy"))
+        # b_d is one key: metres, or the rule that derives it (TrackingRule).
+        if "tracking_rule" in table:
+            rd.fail("strategy.tracking_rule", 'not a scenario key: name the rule in tracking_bound ("peak" or "theorem")')
+        bound = table.pop("tracking_bound", None)
+        rd.fill(strategy, table, "strategy")
+        rules = _core.TrackingRule.__members__
+        if isinstance(bound, str) and bound in rules:
+            strategy.tracking_rule = rules[bound]
+        elif bound is not None:
+            if not _is_number(bound):
+                rd.fail("strategy.tracking_bound", f"must be a number [m] or one of {', '.join(rules)}, got {bound!r}")
+            strategy.tracking_bound = rd.number(bound, "strategy.tracking_bound")
     s.strategy = strategy
     s.params = params
     try:

@@ -33,6 +33,16 @@ struct TrackingBound {
 TrackingBound tracking_error_bound(double k_position, double k_velocity, double disturbance,
                                    double c0, const Eigen::Matrix2d& Q = Eigen::Matrix2d::Identity());
 
+// The practical b_d: the exact worst case of ||e|| for the same error dynamics from
+// e(0) = e'(0) = 0 over every disturbance with ||g(t)|| <= disturbance,
+//   disturbance * integral_0^inf |h(t)| dt,
+// h the impulse response from g to the position error. With real poles h >= 0 and the
+// integral is 1/k_position; with complex poles -a +- i w (a = k_velocity / 2) the
+// half-periods of h shrink by q = exp(-a pi / w) each and the integral is
+// (1 + q) / ((1 - q) k_position). An initial error decays into this bound; unlike
+// Theorem 1's, it is reached (by g = disturbance * sign h(t_final - t)).
+double peak_tracking_error(double k_position, double k_velocity, double disturbance);
+
 // rho_bar = u_md^h (1 - ln 2) / C_d^2 (Theorem 2): how far the herding formation
 // can still travel toward an obstacle in the worst case.
 double herding_overshoot(double max_accel_herd, double drag);

@@ -32,6 +32,13 @@ struct PhaseTimes {
   std::optional<double> detected, gathered, net_closed, herded;
 };
 
+// The largest distance of a defender from its reference so far [m]: in the StringNet
+// formation (eq. def_control2, what b_d bounds) and while herding (its place round the
+// virtual agent). The measured counterpart of b_d.
+struct TrackingErrors {
+  double formation = 0.0, herding = 0.0;
+};
+
 class Defense {
  public:
   Defense(const Scenario& s, const Derived& d, const World& w);
@@ -45,6 +52,7 @@ class Defense {
 
   Phase phase() const { return phase_; }
   const PhaseTimes& times() const { return times_; }
+  const TrackingErrors& tracking_errors() const { return tracking_errors_; }
   // Strings in role order: edge k joins roles k and k + 1 (mod N_d).
   const std::vector<bool>& edges() const { return edges_; }
   // role_of_slot()[k]: the defender (scenario index) playing role D_{k+1}.
@@ -84,6 +92,9 @@ class Defense {
   // The herding route from r_ac at time t (herd_route.hpp), tracked from v_ac.
   void plan_herding(double t);
   double angle(int role) const;
+  // Role k's reference in the formation phase: its arc's place round the ACoM while the
+  // arc lasts, then its polygon place (position, velocity, acceleration).
+  PathReference::Sample formation_reference(int role, const Vec2& herd_r) const;
   Vec2 collision_avoidance(int j, const SwarmState& s) const;
 
   const Scenario& scenario_;
@@ -91,6 +102,7 @@ class Defense {
   const World& world_;
   Phase phase_ = Phase::Idle;
   PhaseTimes times_;
+  TrackingErrors tracking_errors_;
   int nd_;
   std::vector<bool> edges_;
   std::vector<int> roles_;

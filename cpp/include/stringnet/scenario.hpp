@@ -38,6 +38,10 @@ struct SimulationParams {
 // around the obstacles, grown by the defenders' safety distance and a margin, tracked as
 // a moving reference with a bounded-input speed profile), or straight at the slot with
 // only the potential-field avoidance (the paper's gathering).
+// Which b_d sizes the net when strategy.tracking_bound is not given: the worst case of
+// the formation's linear error dynamics under the attackers' largest ACoM acceleration
+// (peak_tracking_error, bounds.hpp), or Theorem 1's Lyapunov bound.
+enum class TrackingRule { Peak = 0, Theorem = 1 };
 enum class GatheringRoute { Planned = 0, Direct = 1 };
 
 // How the defenders go from the semicircle to their places on the StringNet: along arcs
@@ -74,7 +78,8 @@ enum class HerdingRoute { Planned = 0, Direct = 1 };
 // given ones are checked against the paper's inequalities.
 struct StrategyParams {
   std::optional<double> rho_ac;          // attackers' connectivity radius [m]
-  std::optional<double> tracking_bound;  // b_d [m]; unset: Theorem 1
+  std::optional<double> tracking_bound;  // b_d [m]; unset: by tracking_rule
+  TrackingRule tracking_rule = TrackingRule::Peak;
   std::optional<double> rho_sn;          // StringNet radius [m]
   std::optional<double> rho_sn_max;      // largest formation footprint that passes [m]
   std::optional<double> rho_df_s;        // gathering semicircle radius [m]
@@ -162,6 +167,7 @@ struct Derived {
   double v_ma = 0, v_md = 0;    // top speeds u/C_d [m/s]
   double rho_ac = 0;
   double b_d_theorem = 0;       // Theorem 1's bound
+  double b_d_peak = 0;          // the worst case of the formation's error dynamics (bounds.hpp)
   double b_d = 0;               // in use
   double rho_sn = 0, rho_sn_max = 0, rho_df_s = 0, rho_df_g = 0, d_ac_max = 0, epsilon = 0, b_close = 0;
   double rho_bar = 0;           // Theorem 2
@@ -171,8 +177,10 @@ struct Derived {
 
 // Rules (v_ma = u_ma/C_d, v_md = u_md/C_d, N_a attackers, N_d defenders):
 //   rho_ac     = max(initial spread about the ACoM, (R^_aa + R~_aa) sqrt(N_a) / 2) + R^_aa
-//   b_d        = Theorem 1 with the formation gains, c0 and disturbance bound
-//   rho_sn     = rho_ac + b_d + formation.connectivity.blend.hi
+//   b_d        = by strategy.tracking_rule: peak_tracking_error (default) or Theorem 1, with
+//                the formation gains (c0 for Theorem 1) and disturbance bound
+//   rho_sn     = rho_ac + b_d + formation.connectivity.blend.hi, or rho_sn_max - b_d if
+//                that is smaller and still above rho_ac + b_d (rho_sn_max derived again)
 //   rho_sn_max = min(rho_s, the widest disc that passes from the expected gathering
 //                center to r_s around the obstacles and P - rho_bar - herding.obstacle.clearance)
 //                - rho_d (the widest net any herding route carries, herd_route.hpp)

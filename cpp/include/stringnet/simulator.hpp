@@ -66,6 +66,7 @@ struct RunSummary {
   GatheringChoice gathering;  // the formation chosen along the expected path (found = false: the paper's rule)
   double path_heading = 0.0;
   std::vector<Vec2> expected_path;
+  TrackingErrors tracking_errors;  // measured: compare with b_d
   std::vector<std::vector<Vec2>> defender_routes;  // planned routes to the slots, role order (the first plan)
   // The herding route (herd_route.hpp), planned when herding started: planned = false
   // before that or with strategy.herding_route = direct; found = false: none existed.
