@@ -93,7 +93,8 @@ struct DefenderParams {
   double radius = 0.5;      // rho_d <= rho_a [m]
   double max_accel = 18.4;  // u_md [m/s^2]
   PairAvoidance defender{{5.0, 20.0, 0.5, 0.3}, {12.0, 19.0}};            // V_dj^dj'
-  ObstacleAvoidance obstacle{{5.0, 38.0, 50.0, 0.5}, 1.0, {2.0, 16.0}};  // delta-agents
+  // delta-agents; blended over the reference's 30-40 m from the contour, as the attackers'
+  ObstacleAvoidance obstacle{{5.0, 38.0, 50.0, 0.5}, 1.0, {2.0, 16.0}, ObstacleBlend::Distance, {30.0, 40.0}};
 
   // Besides each field's own rule: defender.R_hat >= 2 radius, obstacle.clearance >= radius.
   void validate(std::string_view name = "DefenderParams") const;
