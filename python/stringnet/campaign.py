@@ -42,6 +42,7 @@ journal lacks. The result table and the per-cell summary are built from the jour
 
 from __future__ import annotations
 
+import collections
 import copy
 import csv
 import hashlib
@@ -49,10 +50,13 @@ import itertools
 import json
 import math
 import os
+import signal
 import sys
+import threading
 import time
 import tomllib
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterable
@@ -64,7 +68,8 @@ from .bench import swarm
 from .fields import FieldError, check_field_keys, field_dict
 from .scenario import ScenarioError, bundled_scenario, scenario_from_dict
 
-__all__ = ["CampaignError", "Campaign", "load_campaign", "run_campaign", "wilson_interval", "bundled_campaign"]
+__all__ = ["CampaignError", "Campaign", "load_campaign", "run_campaign", "wilson_interval", "bundled_campaign",
+           "local_workers", "runs_left"]
 
 BUNDLED_CAMPAIGNS = Path(__file__).parent / "campaigns"
 SPECIAL = {"n_attackers", "n_defenders", "speed_ratio", "noise"}
@@ -517,6 +522,100 @@ def _chunks(items: list, size: int) -> list[list]:
     return [items[k:k + size] for k in range(0, len(items), size)]
 
 
+def usable_cores() -> int:
+    """The cores this process may run on (its CPU affinity where the platform has one)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:
+        return os.cpu_count() or 1
+
+
+def local_workers(requested: int | None, tasks: int, cores: int | None = None) -> tuple[int, str | None]:
+    """How many worker processes a local sweep starts: as asked (every core by default), but
+    never more than the tasks left or the cores; the note says why a request was lowered."""
+    cores = cores or usable_cores()
+    left = max(tasks, 1)
+    n = min(requested or cores, cores, left)
+    if requested is None or n >= requested or tasks <= 0:
+        return n, None
+    why = f"{tasks} task(s) left to run" if left <= cores else f"{cores} core(s) to run on"
+    return n, f"--workers {requested} lowered to {n}: {why}"
+
+
+def runs_left(campaign: Campaign, out: Path) -> int:
+    """The campaign's runs that the journal in `out` does not hold yet."""
+    done = read_journal(out / "journal.jsonl")
+    return sum(1 for r in campaign.runs() if r["run_id"] not in done)
+
+
+def _watch_parent(parent: int) -> None:
+    """In a worker: exit as soon as the sweep that started it is gone (SIGKILL or SIGTERM of
+    the sweep would otherwise leave the worker running under init)."""
+    if sys.platform.startswith("linux"):
+        try:  # the kernel's own signal on the parent's death, PR_SET_PDEATHSIG = 1
+            import ctypes
+
+            ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError):
+            pass
+
+    def watch() -> None:  # everywhere: poll the parent id (the core releases the GIL)
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        os._exit(1)
+
+    if os.getppid() != parent:
+        os._exit(1)
+    threading.Thread(target=watch, name="stringnet-parent-watch", daemon=True).start()
+
+
+WORKER_DIED = "its worker process died (killed or crashed) while running it, twice"
+
+
+def _pool_pass(spec: dict, queue: collections.deque, threads: int, workers: int, record: Callable[[list[dict]], None],
+               execute: Callable) -> list[list[dict]]:
+    """Run the queued tasks on one pool, at most 2 x workers of them in flight (the rest
+    wait in the queue, not as futures). If a worker dies the pool is broken: the tasks in
+    flight are returned and the rest stay queued."""
+    with ProcessPoolExecutor(max_workers=workers, initializer=_watch_parent, initargs=(os.getpid(),)) as pool:
+        in_flight: dict = {}
+        try:
+            while queue or in_flight:
+                while queue and len(in_flight) < 2 * workers:
+                    chunk = queue.popleft()
+                    in_flight[pool.submit(execute, spec, chunk, threads)] = chunk
+                finished, _ = wait(in_flight, return_when=FIRST_COMPLETED)
+                broken = False
+                for fut in finished:
+                    try:
+                        rows = fut.result()
+                    except BrokenProcessPool:
+                        broken = True
+                        continue
+                    record(rows)
+                    del in_flight[fut]
+                if broken:
+                    return list(in_flight.values())
+        except BaseException:
+            for fut in in_flight:
+                fut.cancel()
+            raise
+    return []
+
+
+def _run_local(spec: dict, tasks: list[list[dict]], threads: int, workers: int, record: Callable[[list[dict]], None],
+               execute: Callable = execute_runs) -> None:
+    """Run the tasks on worker processes. When a worker dies, the tasks that were in flight
+    are run again, each alone in a fresh worker, and one whose worker dies again is
+    recorded as an error (WORKER_DIED); the others go on in a fresh pool. A run that kills
+    its worker never stops the campaign, and a worker killed from outside loses nothing."""
+    queue = collections.deque(tasks)
+    while queue:
+        for chunk in _pool_pass(spec, queue, threads, workers, record, execute):
+            if _pool_pass(spec, collections.deque([chunk]), threads, 1, record, execute):
+                record([_row(run, None, WORKER_DIED, 0.0) for run in chunk])
+
+
 def run_campaign(campaign: Campaign, out: Path, workers: int | None = None, dask: str | None = None,
                  batch: int = 1, threads: int = 1, progress: bool = True) -> dict:
     """Run what the journal in `out` lacks, then write the results. Returns the outputs' paths
@@ -541,31 +640,22 @@ def run_campaign(campaign: Campaign, out: Path, workers: int | None = None, dask
     journal = _Journal(journal_path)
     started = time.perf_counter()
     busy = 0.0
+    tasks = _chunks(todo, max(1, batch))
+    n, _ = local_workers(workers, len(tasks))
+
+    def record(rows: list[dict]) -> None:
+        nonlocal busy
+        journal.append(rows)
+        busy += sum(r["wall_seconds"] or 0.0 for r in rows)
+        bar and bar.update(len(rows))
+
     try:
-        tasks = _chunks(todo, max(1, batch))
         if dask is None:
-            n = workers or os.cpu_count() or 1
             if todo and n == 1:
                 for chunk in tasks:
-                    rows = execute_runs(spec, chunk, threads)
-                    journal.append(rows)
-                    busy += sum(r["wall_seconds"] or 0.0 for r in rows)
-                    bar and bar.update(len(rows))
+                    record(execute_runs(spec, chunk, threads))
             elif todo:
-                with ProcessPoolExecutor(max_workers=n) as pool:
-                    pending = {pool.submit(execute_runs, spec, chunk, threads) for chunk in tasks}
-                    try:
-                        while pending:
-                            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-                            for fut in finished:
-                                rows = fut.result()
-                                journal.append(rows)
-                                busy += sum(r["wall_seconds"] or 0.0 for r in rows)
-                                bar and bar.update(len(rows))
-                    except BaseException:
-                        for fut in pending:
-                            fut.cancel()
-                        raise
+                _run_local(spec, tasks, threads, n, record)
         elif todo:
             busy += _run_on_dask(dask, workers, spec, tasks, threads, journal, bar)
     finally:
@@ -573,7 +663,7 @@ def run_campaign(campaign: Campaign, out: Path, workers: int | None = None, dask
         bar and bar.close()
     elapsed = time.perf_counter() - started
     outputs = write_results(campaign, out)
-    outputs.update({"elapsed": elapsed, "ran": len(todo), "busy": busy})
+    outputs.update({"elapsed": elapsed, "ran": len(todo), "busy": busy, "workers": 1 if dask else n})
     return outputs
 
 

@@ -120,7 +120,7 @@ def _bench(args: argparse.Namespace) -> int:
 
 
 def _sweep(args: argparse.Namespace) -> int:
-    from .campaign import bundled_campaign, load_campaign, run_campaign
+    from .campaign import bundled_campaign, load_campaign, local_workers, run_campaign, runs_left
 
     path = Path(args.campaign) if Path(args.campaign).suffix == ".toml" or Path(args.campaign).exists() else bundled_campaign(args.campaign)
     campaign = load_campaign(path)
@@ -131,10 +131,16 @@ def _sweep(args: argparse.Namespace) -> int:
         client.close()
     out = Path(args.out or f"sweep-{campaign.name}")
     total = len(campaign.cells) * campaign.runs_per_cell
-    where = f"Dask ({args.dask})" if args.dask else f"{args.workers or os.cpu_count()} local worker(s)"
+    workers = args.workers
+    if not args.dask:  # no more workers than tasks left or cores, and said so
+        left = runs_left(campaign, out) if out.is_dir() else total
+        workers, note = local_workers(args.workers, -(-left // args.batch))
+        if note:
+            print(note, file=sys.stderr)
+    where = f"Dask ({args.dask})" if args.dask else f"{workers} local worker(s)"
     print(f"campaign {campaign.name}: {len(campaign.cells)} cells x {campaign.runs_per_cell} runs = {total} runs on {where}; out: {out}", flush=True)
     try:
-        res = run_campaign(campaign, out, workers=args.workers, dask=args.dask, batch=args.batch, threads=args.threads,
+        res = run_campaign(campaign, out, workers=workers, dask=args.dask, batch=args.batch, threads=args.threads,
                            progress=not args.quiet)
     except KeyboardInterrupt:
         from .campaign import read_journal
@@ -144,7 +150,7 @@ def _sweep(args: argparse.Namespace) -> int:
         return 130
     ran, elapsed = res["ran"], res["elapsed"]
     if ran:
-        workers = 1 if args.dask else (args.workers or os.cpu_count() or 1)
+        workers = res["workers"]
         print(f"ran {ran} runs in {elapsed:.1f} s: {60 * ran / elapsed:.0f} runs/min; "
               f"core busy {res['busy']:.1f} s ({100 * res['busy'] / (elapsed * workers):.0f} % of {workers} worker(s))")
     else:
@@ -228,7 +234,7 @@ def _parser() -> argparse.ArgumentParser:
     bench.set_defaults(run=_bench)
     sweep = sub.add_parser("sweep", help="run a seeded Monte Carlo campaign (resumes from its journal)")
     sweep.add_argument("campaign", help="campaign TOML file, or the name of a bundled campaign")
-    sweep.add_argument("--workers", type=int, default=None, help="local worker processes (default: every core)")
+    sweep.add_argument("--workers", type=int, default=None, help="local worker processes (default: every core; never more than the cores or the tasks left)")
     sweep.add_argument("--dask", default=None, metavar="ADDRESS|local", help="run on a Dask scheduler, or a LocalCluster")
     sweep.add_argument("--out", default=None, help="output directory (default: sweep-NAME)")
     sweep.add_argument("--batch", type=int, default=1, help="runs per task")
