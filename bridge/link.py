@@ -10,6 +10,8 @@ from pathlib import Path
 
 from pymavlink import mavutil  # the package's __init__ has asked for MAVLink 2
 
+from stringnet.inputs import read_input
+
 URL_PATTERN = re.compile(r"^(udpin|udpout|tcp):([A-Za-z0-9_.\-]+|\[[0-9a-fA-F:]+\]):(\d{1,5})$")
 
 
@@ -29,9 +31,9 @@ def read_signing_key(path: str | Path) -> bytes:
     """The 32-byte MAVLink 2 signing key in FILE: 32 raw bytes, 64 hexadecimal characters,
     or any other text, a passphrase hashed with SHA-256 (as MAVProxy's `signing setup` does)."""
     try:
-        data = Path(path).read_bytes()
-    except OSError as exc:
-        raise BridgeInputError(f"--signing-key {path}: cannot read it ({exc.strerror})") from None
+        data = read_input(path, BridgeInputError, limit=1 << 20)  # a regular file: not /dev/zero or a FIFO
+    except BridgeInputError as exc:
+        raise BridgeInputError(f"--signing-key {exc}") from None
     if len(data) == 32:
         return data
     text = data.decode("utf-8", errors="replace").strip()

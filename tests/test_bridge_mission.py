@@ -261,7 +261,7 @@ def test_signing_both_ways_and_an_unsigned_third_party_is_ignored(tmp_path):
         (["--defenders", "udpout:127.0.0.1:9,serial:/dev/tty0,udpout:127.0.0.1:11,udpout:127.0.0.1:12"],
          "'serial:/dev/tty0': not a connection string"),
         (["--defenders", "udpout:127.0.0.1:9,udpout:127.0.0.1:10,udpout:127.0.0.1:11,udpout:127.0.0.1:12",
-          "--signing-key", "/nonexistent/key"], "--signing-key /nonexistent/key: cannot read it"),
+          "--signing-key", "/nonexistent/key"], "--signing-key /nonexistent/key: no such file"),
         (["--defenders", "udpout:127.0.0.1:9,udpout:127.0.0.1:10,udpout:127.0.0.1:11,udpout:127.0.0.1:12",
           "--altitude", "0"], "--altitude 0: must be above 0 m"),
         (["--defenders", "udpout:127.0.0.1:9,udpout:127.0.0.1:10,udpout:127.0.0.1:11,udpout:127.0.0.1:12",

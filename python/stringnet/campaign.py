@@ -54,7 +54,6 @@ import signal
 import sys
 import threading
 import time
-import tomllib
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
@@ -66,6 +65,7 @@ import numpy as np
 from . import _core
 from .bench import swarm
 from .fields import FieldError, check_field_keys, field_dict
+from .inputs import read_toml
 from .scenario import ScenarioError, bundled_scenario, scenario_from_dict
 
 __all__ = ["CampaignError", "Campaign", "load_campaign", "run_campaign", "wilson_interval", "bundled_campaign",
@@ -169,13 +169,7 @@ def load_campaign(path: str | Path) -> Campaign:
     def fail(key: str, rule: str):
         raise CampaignError(f"{src}: {key}: {rule}")
 
-    try:
-        text = path.read_bytes()
-        data = tomllib.loads(text.decode())
-    except FileNotFoundError:
-        raise CampaignError(f"{src}: no such file") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise CampaignError(f"{src}: not valid TOML: {exc}") from None
+    data = read_toml(path, CampaignError)
     for key in data:
         if key not in ("campaign", "overrides", "perturb", "grid", "field"):
             fail(key, "unknown section (known: campaign, field, grid, overrides, perturb)")
@@ -200,12 +194,12 @@ def load_campaign(path: str | Path) -> Campaign:
     if not isinstance(base_name, str):
         fail("campaign.base", "must be a bundled scenario name or a path")
     base_path = path.parent / base_name
-    if not base_path.is_file():
+    if not base_path.exists():  # a bundled name (anything else there is read, or refused, below)
         try:
             base_path = bundled_scenario(base_name)
         except ScenarioError:
             fail("campaign.base", f"no scenario file {base_path} and no bundled scenario {base_name!r}")
-    base = tomllib.loads(base_path.read_text())
+    base = read_toml(base_path, CampaignError)
 
     overrides = data.get("overrides", {})
     if not isinstance(overrides, dict):

@@ -24,13 +24,13 @@ file, the key and the rule.
 from __future__ import annotations
 
 import math
-import tomllib
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from . import _core
+from .inputs import read_toml
 
 __all__ = ["ScenarioError", "load_scenario", "scenario_from_dict", "BUNDLED_SCENARIOS", "bundled_scenario"]
 
@@ -52,14 +52,7 @@ def bundled_scenario(name: str = "cdc2019") -> Path:
 def load_scenario(path: str | Path) -> _core.Scenario:
     """Read and validate a scenario file."""
     path = Path(path)
-    try:
-        with path.open("rb") as f:
-            data = tomllib.load(f)
-    except FileNotFoundError:
-        raise ScenarioError(f"{path}: no such file") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
-    return scenario_from_dict(data, source=str(path))
+    return scenario_from_dict(read_toml(path, ScenarioError), source=str(path))
 
 
 def _is_number(value: Any) -> bool:

@@ -1,0 +1,86 @@
+"""Input files: only regular files of bounded size are read, and every refusal is one
+line naming the file (no hang on a FIFO, no MemoryError on /dev/zero, no traceback)."""
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+import stringnet as sn
+from stringnet.inputs import MAX_INPUT_BYTES, read_input, read_toml
+
+
+def cli(*args, timeout=60):
+    return subprocess.run([sys.executable, "-m", "stringnet", *args], capture_output=True, text=True, timeout=timeout)
+
+
+@pytest.fixture
+def bad_files(tmp_path):
+    fifo = tmp_path / "fifo.toml"
+    os.mkfifo(fifo)
+    huge = tmp_path / "huge.toml"
+    with huge.open("wb") as f:  # sparse: nothing is written but its size
+        f.truncate(MAX_INPUT_BYTES + 1)
+    latin = tmp_path / "latin1.toml"
+    latin.write_bytes(b'name = "caf\xe9"\n')
+    deep = tmp_path / "deep.toml"
+    deep.write_text("x = " + "[" * 50_000 + "]" * 50_000 + "\n")
+    return {
+        "/dev/zero": ("/dev/zero", "not a regular file (a character device)"),
+        "fifo": (str(fifo), "not a regular file (a FIFO)"),
+        "directory": (str(tmp_path), "not a regular file (a directory)"),
+        "huge": (str(huge), f"{MAX_INPUT_BYTES + 1} bytes, more than the {MAX_INPUT_BYTES} an input file may have"),
+        "missing": (str(tmp_path / "none.toml"), "no such file"),
+        "latin1": (str(latin), "not UTF-8 text (byte 0xe9 at offset 11)"),
+        "deep": (str(deep), "not valid TOML: arrays or tables nested too deeply"),
+    }
+
+
+CASES = ["/dev/zero", "fifo", "directory", "huge", "missing", "latin1", "deep"]
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_read_toml_refuses_with_the_file_and_the_reason(bad_files, case):
+    path, reason = bad_files[case]
+    with pytest.raises(ValueError) as err:
+        read_toml(path)
+    assert str(err.value) == f"{path}: {reason}"
+
+
+@pytest.mark.parametrize("command", ["run", "params", "sweep"])
+@pytest.mark.parametrize("case", ["/dev/zero", "fifo", "directory", "huge", "latin1"])
+def test_every_command_exits_2_with_one_line(bad_files, command, case):
+    path, reason = bad_files[case]
+    res = cli(command, path)
+    assert res.returncode == 2, res.stderr
+    assert res.stderr.strip() == f"stringnet {command}: {path}: {reason}"
+
+
+def test_a_campaign_whose_base_is_not_a_regular_file_is_refused(tmp_path):
+    os.mkfifo(tmp_path / "base.toml")
+    path = tmp_path / "c.toml"
+    path.write_text('[campaign]\nname = "c"\nbase = "base.toml"\nruns_per_cell = 1\nmaster_seed = 1\n[grid]\nnoise = [0.0]\n')
+    res = cli("sweep", str(path), "--out", str(tmp_path / "o"))
+    assert res.returncode == 2 and res.stderr.strip().endswith("base.toml: not a regular file (a FIFO)"), res.stderr
+
+
+def test_a_regular_file_within_the_cap_is_read_whole(tmp_path):
+    path = tmp_path / "ok.bin"
+    path.write_bytes(b"\x00\xff" * 1000)
+    assert read_input(path) == b"\x00\xff" * 1000
+    with pytest.raises(ValueError, match=r"2000 bytes, more than the 1999 an input file may have"):
+        read_input(path, limit=1999)
+    assert len(sn.load_scenario(sn.bundled_scenario()).attacker_positions) == 4  # the bundled file, through the same reader
+
+
+@pytest.mark.parametrize("case", ["/dev/zero", "fifo", "huge"])
+def test_the_signing_key_is_read_the_same_way(bad_files, case):
+    from bridge.link import BridgeInputError, read_signing_key
+
+    path, reason = bad_files[case]
+    if case == "huge":
+        reason = f"{MAX_INPUT_BYTES + 1} bytes, more than the {1 << 20} an input file may have"
+    with pytest.raises(BridgeInputError) as err:
+        read_signing_key(path)
+    assert str(err.value) == f"--signing-key {path}: {reason}"
