@@ -153,6 +153,26 @@ def test_a_run_that_raises_is_recorded_and_the_others_run():
     assert "ValueError" in rows[1]["error"] and rows[1]["run_id"] == "c000-r001"
 
 
+def test_errors_are_counted_apart_from_the_outcomes(tmp_path):
+    from stringnet.campaign import cell_summaries
+
+    campaign = load_campaign(small(tmp_path))
+
+    def rows(cell, outcomes):
+        return [{"cell": cell, "outcome": o, "herding_time": 100.0 if o == "herded" else None} for o in outcomes]
+
+    table = rows(0, ["herded", "error", "timeout", "error"]) + rows(1, ["error", "error"])
+    cells = cell_summaries(campaign, table)
+    # Cell 0: 1 herded of the 2 judged runs, 2 errors apart; Wilson over 2, not 4.
+    assert (cells[0]["runs"], cells[0]["judged"], cells[0]["errors"], cells[0]["herded"]) == (4, 2, 2, 1)
+    assert cells[0]["success_rate"] == 0.5
+    assert (cells[0]["wilson_low"], cells[0]["wilson_high"]) == wilson_interval(1, 2)
+    # Cell 1: every run an error says nothing of the defence: no rate, the whole interval.
+    assert (cells[1]["judged"], cells[1]["errors"], cells[1]["success_rate"]) == (0, 2, None)
+    assert (cells[1]["wilson_low"], cells[1]["wilson_high"]) == (0.0, 1.0)
+    assert cells[1]["outcomes"]["error"] == 2
+
+
 @pytest.fixture(scope="module")
 def frontier(tmp_path_factory):
     out = tmp_path_factory.mktemp("frontier")

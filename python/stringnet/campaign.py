@@ -711,12 +711,17 @@ def cell_summaries(campaign: Campaign, table: list[dict]) -> list[dict]:
     for c, values in enumerate(campaign.cells):
         rows = by_cell.get(c, [])
         n = len(rows)
+        # A run that failed to build or raised says nothing of the defence: the rate is
+        # over the judged runs only, the errors are counted apart.
+        errors = sum(r["outcome"] == "error" for r in rows)
+        judged = n - errors
         herded = sum(r["outcome"] == "herded" for r in rows)
-        lo, hi = wilson_interval(herded, n)
+        lo, hi = wilson_interval(herded, judged)
         times = sorted(r["herding_time"] for r in rows if r["outcome"] == "herded" and r["herding_time"] is not None)
         derived = _core.derive(build_scenario(campaign.spec(), values, seed=None))
         out.append({
-            "cell": c, **values, "runs": n, "herded": herded, "success_rate": herded / n if n else None,
+            "cell": c, **values, "runs": n, "judged": judged, "errors": errors, "herded": herded,
+            "success_rate": herded / judged if judged else None,
             "wilson_low": lo, "wilson_high": hi,
             "outcomes": {o: sum(r["outcome"] == o for r in rows) for o in OUTCOMES},
             "herding_time_median": float(np.median(times)) if times else None,
@@ -743,7 +748,7 @@ def write_results(campaign: Campaign, out: Path) -> dict:
     cells = cell_summaries(campaign, table)
     flat_cells = [{**{k: v for k, v in c.items() if k != "outcomes"}, **{f"n_{o}": c["outcomes"][o] for o in OUTCOMES}}
                   for c in cells]
-    cell_columns = ["cell", *campaign.grid, "runs", "herded", "success_rate", "wilson_low", "wilson_high",
+    cell_columns = ["cell", *campaign.grid, "runs", "judged", "errors", "herded", "success_rate", "wilson_low", "wilson_high",
                     *[f"n_{o}" for o in OUTCOMES], "herding_time_median", "herding_time_p90", "n_d_min"]
     _write_csv(out / "cells.csv", flat_cells, cell_columns)
     (out / "summary.json").write_text(json.dumps({"campaign": campaign.name, "runs": len(table),

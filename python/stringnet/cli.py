@@ -158,8 +158,9 @@ def _sweep(args: argparse.Namespace) -> int:
     for cell in res["cell_summaries"]:
         values = ", ".join(f"{k} = {cell[k]}" for k in campaign.grid)
         rate = "-" if cell["success_rate"] is None else f"{cell['success_rate']:.2f}"
-        print(f"  {values}: herded {cell['herded']}/{cell['runs']} = {rate} "
-              f"[{cell['wilson_low']:.2f}, {cell['wilson_high']:.2f}]")
+        errors = f"; {cell['errors']} error(s), not counted" if cell["errors"] else ""
+        print(f"  {values}: herded {cell['herded']}/{cell['judged']} = {rate} "
+              f"[{cell['wilson_low']:.2f}, {cell['wilson_high']:.2f}]{errors}")
     print(f"wrote results.csv, cells.csv, summary.json, success_rate.png, herding_times.png to {out}")
     return 0
 
