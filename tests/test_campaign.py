@@ -214,6 +214,11 @@ def test_bundled_campaign_shows_where_the_method_breaks(frontier):
         (lambda t: t.replace("acom_radius = 150.0", "acom_radius = -1.0"), "perturb.acom_radius: must be a non-negative number"),
         (lambda t: t.replace("[perturb]", "[perturb]\nwobble = 1"), "perturb.wobble: unknown key"),
         (lambda t: t.replace('"simulation.duration"', '"simulation.durration"'), "overrides (on cdc2019.toml)"),
+        # The name makes the default output directory: never a path out of the working directory.
+        (lambda t: t.replace('name = "small"', 'name = "../escape"'), "campaign.name: must be a plain name"),
+        (lambda t: t.replace('name = "small"', 'name = "/tmp/x"'), "campaign.name: must be a plain name"),
+        (lambda t: t.replace('name = "small"', 'name = ".."'), "campaign.name: must be a plain name"),
+        (lambda t: t.replace('name = "small"', 'name = 5'), "campaign.name: must be a plain name (up to 100 letters, digits, '_', '-', '.'; not starting with '.' or '-'), got 5"),
     ],
 )
 def test_bad_campaigns_exit_2_before_any_run(tmp_path, edit, message):

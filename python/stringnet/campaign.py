@@ -50,6 +50,7 @@ import itertools
 import json
 import math
 import os
+import re
 import signal
 import sys
 import threading
@@ -190,6 +191,12 @@ def load_campaign(path: str | Path) -> Campaign:
         fail("campaign.runs_per_cell", f"must be at least 1, got {head['runs_per_cell']}")
     if head["master_seed"] < 0:
         fail("campaign.master_seed", f"must be non-negative, got {head['master_seed']}")
+    # The name makes the default output directory (sweep-NAME): a plain name only, so that
+    # no campaign writes outside the working directory.
+    name = head.get("name", path.stem)
+    if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_.\-]{0,99}", name):
+        fail("campaign.name", f"must be a plain name (up to 100 letters, digits, '_', '-', '.'; "
+                              f"not starting with '.' or '-'), got {name!r}")
     base_name = head["base"]
     if not isinstance(base_name, str):
         fail("campaign.base", "must be a bundled scenario name or a path")
@@ -274,7 +281,7 @@ def load_campaign(path: str | Path) -> Campaign:
             check_field_keys(field_keys)
         except FieldError as exc:
             raise CampaignError(f"{src}: {exc}") from None
-    campaign = Campaign(source=src, name=str(head.get("name", path.stem)), base=base,
+    campaign = Campaign(source=src, name=name, base=base,
                         runs_per_cell=head["runs_per_cell"], master_seed=head["master_seed"], perturb=clean,
                         grid=flat_grid, field_keys=field_keys)
     keys = list(flat_grid)
