@@ -54,6 +54,7 @@ import numpy as np
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 import stringnet as sn
+from stringnet.outdir import prepare_output_dir
 
 from . import frames, setpoints
 from .clock import MissionClock
@@ -140,6 +141,8 @@ class Bridge:
             raise BridgeInputError(f"--attackers: {len(cfg.attackers)} connection string(s) for the scenario's {n_att} attackers")
         for url in [*cfg.defenders, *cfg.attackers]:
             check_url(url)
+        if cfg.out is not None:  # before anything arms: a mission must not end unable to write its summary
+            prepare_output_dir(cfg.out, "--out", BridgeInputError)
         if not (cfg.altitude > 0 and math.isfinite(cfg.altitude)):
             raise BridgeInputError(f"--altitude {cfg.altitude:g}: must be above 0 m")
         if not (cfg.rate > 0 and math.isfinite(cfg.rate)):

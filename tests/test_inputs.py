@@ -4,6 +4,7 @@ line naming the file (no hang on a FIFO, no MemoryError on /dev/zero, no traceba
 import os
 import subprocess
 import sys
+import time
 
 import pytest
 
@@ -84,3 +85,27 @@ def test_the_signing_key_is_read_the_same_way(bad_files, case):
     with pytest.raises(BridgeInputError) as err:
         read_signing_key(path)
     assert str(err.value) == f"--signing-key {path}: {reason}"
+
+
+@pytest.mark.parametrize("command", ["run", "sweep"])
+def test_an_output_that_is_a_file_is_refused_before_anything_runs(tmp_path, command):
+    taken = tmp_path / "taken"
+    taken.write_text("mine\n")
+    target = sn.bundled_scenario() if command == "run" else "frontier"
+    start = time.monotonic()
+    res = cli(command, str(target), "--out", str(taken))
+    assert res.returncode == 2 and res.stderr.strip() == f"stringnet {command}: --out {taken}: exists and is not a directory"
+    assert res.stdout == "" and taken.read_text() == "mine\n"  # nothing ran, nothing was touched
+    assert time.monotonic() - start < 30
+
+
+def test_the_bridge_checks_its_output_before_any_vehicle_arms(tmp_path):
+    from bridge.link import BridgeInputError
+    from bridge.runner import Bridge, BridgeConfig
+
+    taken = tmp_path / "taken"
+    taken.write_text("mine\n")
+    copter = sn.bundled_scenario("copter")
+    cfg = BridgeConfig(scenario=copter, defenders=[f"udpin:127.0.0.1:{14550 + k}" for k in range(4)], out=taken)
+    with pytest.raises(BridgeInputError, match=rf"^--out {taken}: exists and is not a directory$"):
+        Bridge(cfg)

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from . import StringNetParams, herding_overshoot, minimum_defenders, tracking_error_bound
+from .outdir import prepare_output_dir
 from .scenario import ScenarioError, bundled_scenario, load_scenario
 
 # Example geometry for `stringnet bounds`: the attackers' connectivity radius of
@@ -60,6 +61,8 @@ def _run(args: argparse.Namespace) -> int:
 
     path = _scenario_path(args.scenario)
     scenario = load_scenario(path)
+    if args.out:
+        prepare_output_dir(args.out)  # before the run, not after it
     result = simulate(scenario)
     s = result.summary
     print(f"scenario: {path}")
@@ -129,7 +132,7 @@ def _sweep(args: argparse.Namespace) -> int:
 
         client, _ = connect_dask(args.dask, args.workers)  # fail before any run if it does not answer
         client.close()
-    out = Path(args.out or f"sweep-{campaign.name}")
+    out = prepare_output_dir(args.out or f"sweep-{campaign.name}")
     total = len(campaign.cells) * campaign.runs_per_cell
     workers = args.workers
     if not args.dask:  # no more workers than tasks left or cores, and said so
