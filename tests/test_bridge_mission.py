@@ -263,9 +263,9 @@ def test_signing_both_ways_and_an_unsigned_third_party_is_ignored(tmp_path):
         (["--defenders", "udpout:127.0.0.1:9,udpout:127.0.0.1:10,udpout:127.0.0.1:11,udpout:127.0.0.1:12",
           "--signing-key", "/nonexistent/key"], "--signing-key /nonexistent/key: no such file"),
         (["--defenders", "udpout:127.0.0.1:9,udpout:127.0.0.1:10,udpout:127.0.0.1:11,udpout:127.0.0.1:12",
-          "--altitude", "0"], "--altitude 0: must be above 0 m"),
+          "--altitude", "0"], "argument --altitude: must be a positive finite number, got 0"),
         (["--defenders", "udpout:127.0.0.1:9,udpout:127.0.0.1:10,udpout:127.0.0.1:11,udpout:127.0.0.1:12",
-          "--velocity-lag", "-0.2"], "--velocity-lag -0.2: must be a finite number of seconds >= 0"),
+          "--velocity-lag", "-0.2"], "argument --velocity-lag: must be a finite number >= 0, got -0.2"),
     ],
 )
 def test_bad_input_exits_2_before_anything_arms(args, message):

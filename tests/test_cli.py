@@ -1,6 +1,8 @@
 import subprocess
 import sys
 
+import pytest
+
 from stringnet.cli import main
 
 
@@ -8,6 +10,7 @@ def test_bounds_prints_b_d_and_n_d_min(capsys):
     assert main(["bounds"]) == 0
     out = capsys.readouterr().out
     assert "b_d = 106.4125 m" in out
+    assert 'the error dynamics\' worst case (tracking_bound = "peak", a scenario\'s default): b_d = 19.8039 m' in out
     assert "N_d^min = 6 for rho_ac = 54 m, rho_sn_max = 300 m" in out
     assert main(["bounds", "--b-d", "15", "--rho-sn-max", "120"]) == 0
     assert "N_d^min = 4" in capsys.readouterr().out
@@ -18,3 +21,37 @@ def test_bad_geometry_is_one_line_and_status_2():
     assert proc.returncode == 2
     assert proc.stderr.strip().count("\n") == 0
     assert "rho_sn_max = 50: must be greater than rho_ac + 2 b_d" in proc.stderr
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["bridge", "--sim", "--telemetry-timeout", "-1"], "argument --telemetry-timeout: must be a positive finite number, got -1"),
+        (["bridge", "--sim", "--telemetry-timeout", "nan"], "argument --telemetry-timeout: must be a positive finite number, got nan"),
+        (["bridge", "--sim", "--arm-deadline", "-1"], "argument --arm-deadline: must be a positive finite number, got -1"),
+        (["bridge", "--sim", "--speedup", "0"], "argument --speedup: must be a speedup in (0, 1000], got 0"),
+        (["bridge", "--sim", "--speedup", "-5"], "argument --speedup: must be a speedup in (0, 1000], got -5"),
+        (["bridge", "--sim", "--speedup", "1e9"], "argument --speedup: must be a speedup in (0, 1000], got 1e9"),
+        (["bridge", "--sim", "--speedup", "fast"], "argument --speedup: must be a speedup in (0, 1000], got 'fast'"),
+        (["bridge", "--sim", "--origin", "nan,nan"], "argument --origin: must be LAT,LON in degrees with |LAT| <= 90 and |LON| <= 180, got 'nan,nan'"),
+        (["bridge", "--sim", "--origin", "91,0"], "argument --origin: must be LAT,LON in degrees with |LAT| <= 90 and |LON| <= 180, got '91,0'"),
+        (["bridge", "--sim", "--origin", "north"], "argument --origin: must be LAT,LON in degrees, got 'north'"),
+        (["bridge", "--sim", "--heartbeat-timeout", "inf"], "argument --heartbeat-timeout: must be a positive finite number, got inf"),
+        (["bridge", "--sim", "--velocity-lag", "-0.1"], "argument --velocity-lag: must be a finite number >= 0, got -0.1"),
+        (["vehicle", "--listen", "udpin:127.0.0.1:1", "--sysid", "0", "--home", "1,2"], "argument --sysid: must be a MAVLink system id in 1..255, got 0"),
+        (["vehicle", "--listen", "udpin:127.0.0.1:1", "--sysid", "1", "--home", "1,2", "--loss", "1"], "argument --loss: must be a fraction in [0, 1), got 1"),
+        (["bench", "--sizes", "-5"], "argument --sizes: must be an integer in 1..1000000, got -5"),
+        (["bench", "--campaign-runs", "-1"], "argument --campaign-runs: must be an integer >= 0, got -1"),
+        (["bench", "--seconds", "0"], "argument --seconds: must be a positive finite number, got 0"),
+        (["sweep", "frontier", "--workers", "0"], "argument --workers: must be an integer >= 1, got 0"),
+        (["sweep", "frontier", "--batch", "2.5"], "argument --batch: must be an integer >= 1, got '2.5'"),
+    ],
+)
+def test_numeric_options_are_checked_when_parsed(argv, message, capsys):
+    from stringnet.cli import main
+
+    with pytest.raises(SystemExit) as exit_:
+        main(argv)
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err
+    assert err == f"stringnet {argv[0]}: error: {message}\n"  # one line, no usage dump, no traceback

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import re
 import sys
@@ -20,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import StringNetParams, herding_overshoot, minimum_defenders, tracking_error_bound
+from . import StringNetParams, herding_overshoot, minimum_defenders, peak_tracking_error, tracking_error_bound
 from .outdir import prepare_output_dir
 from .scenario import ScenarioError, bundled_scenario, load_scenario
 
@@ -33,6 +34,41 @@ DEFAULT_RHO_SN_MAX = 300.0
 # latitude, as ArduPilot's default SITL home at -35.36) would read as an option to argparse.
 COORDINATE_OPTIONS = ("--origin", "--home")
 COORDINATES = re.compile(r"^-\d+(\.\d*)?(,-?\d+(\.\d*)?)+$")
+
+
+def _number(rule: str, ok, cast=float):
+    """An argparse type: a finite number (cast) for which ok(value) holds, else exit 2 with
+    the option named, the rule and the value given."""
+    def parse(text: str):
+        try:
+            value = cast(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be {rule}, got {text!r}") from None
+        if not (math.isfinite(value) and ok(value)):
+            raise argparse.ArgumentTypeError(f"must be {rule}, got {text}")
+        return value
+    return parse
+
+
+POSITIVE = _number("a positive finite number", lambda v: v > 0)
+NON_NEGATIVE = _number("a finite number >= 0", lambda v: v >= 0)
+SPEEDUP = _number("a speedup in (0, 1000]", lambda v: 0 < v <= 1000)
+FRACTION = _number("a fraction in [0, 1)", lambda v: 0 <= v < 1)
+COUNT = _number("an integer >= 1", lambda v: v >= 1, int)
+COUNT_OR_ZERO = _number("an integer >= 0", lambda v: v >= 0, int)
+SWARM_SIZE = _number("an integer in 1..1000000", lambda v: 1 <= v <= 1_000_000, int)
+SYSID = _number("a MAVLink system id in 1..255", lambda v: 1 <= v <= 255, int)
+
+
+def _lat_lon(text: str) -> tuple[float, float]:
+    """LAT,LON in degrees: finite, |LAT| <= 90, |LON| <= 180."""
+    try:
+        lat, lon = (float(x) for x in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be LAT,LON in degrees, got {text!r}") from None
+    if not (math.isfinite(lat) and math.isfinite(lon) and abs(lat) <= 90 and abs(lon) <= 180):
+        raise argparse.ArgumentTypeError(f"must be LAT,LON in degrees with |LAT| <= 90 and |LON| <= 180, got {text!r}")
+    return lat, lon
 
 
 def _join_coordinates(argv: list[str]) -> list[str]:
@@ -171,14 +207,7 @@ def _sweep(args: argparse.Namespace) -> int:
 def _bridge(args: argparse.Namespace) -> int:
     from .bridge.runner import BridgeConfig, run_bridge
 
-    origin = None
-    if args.origin:
-        try:
-            lat, lon = (float(x) for x in args.origin.split(","))
-        except ValueError:
-            print(f"stringnet bridge: --origin {args.origin!r}: must be LAT,LON in degrees", file=sys.stderr)
-            return 2
-        origin = (lat, lon)
+    origin = args.origin
     if not args.sim and not args.defenders:
         print("stringnet bridge: --defenders URL[,URL...] is required (or --sim)", file=sys.stderr)
         return 2
@@ -211,6 +240,8 @@ def _bounds(args: argparse.Namespace) -> int:
     print(f"  P = {np.round(tb.P, 6).tolist()}")
     print(f"  c1 = {tb.c1:.6f}, c2 = {tb.c2:.6f}, c3 = {tb.c3:.6f}, c4 = {tb.c4:.6f}")
     print(f"  b_d = {tb.bound:.4f} m")
+    peak = peak_tracking_error(formation.k_sn_position, formation.k_sn_velocity, disturbance)
+    print(f"the error dynamics' worst case (tracking_bound = \"peak\", a scenario's default): b_d = {peak:.4f} m")
     b_d = tb.bound if args.b_d is None else args.b_d
     source = "Theorem 1" if args.b_d is None else "--b-d"
     n_min = minimum_defenders(args.rho_ac, b_d, args.rho_sn_max)
@@ -220,8 +251,16 @@ def _bounds(args: argparse.Namespace) -> int:
     return 0
 
 
+class _Parser(argparse.ArgumentParser):
+    """Bad options: one line naming the option and the rule, exit status 2 (--help has the
+    usage)."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="stringnet", description="StringNet herding of an adversarial swarm.")
+    parser = _Parser(prog="stringnet", description="StringNet herding of an adversarial swarm.")
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="simulate a scenario (default: the bundled paper scenario)")
     run.add_argument("scenario", nargs="?", help="scenario TOML file")
@@ -232,17 +271,17 @@ def _parser() -> argparse.ArgumentParser:
     params.add_argument("scenario", nargs="?", help="scenario TOML file")
     params.set_defaults(run=_params)
     bench = sub.add_parser("bench", help="steps per second for the paper scenario and for large swarms")
-    bench.add_argument("--seconds", type=float, default=20.0, help="simulated seconds per swarm-size case")
-    bench.add_argument("--sizes", type=int, nargs="*", default=[16, 64, 256, 1024], help="swarm sizes")
-    bench.add_argument("--campaign-runs", type=int, default=64, help="runs for the campaign throughput figure (0: skip)")
+    bench.add_argument("--seconds", type=POSITIVE, default=20.0, help="simulated seconds per swarm-size case")
+    bench.add_argument("--sizes", type=SWARM_SIZE, nargs="*", default=[16, 64, 256, 1024], help="swarm sizes")
+    bench.add_argument("--campaign-runs", type=COUNT_OR_ZERO, default=64, help="runs for the campaign throughput figure (0: skip)")
     bench.set_defaults(run=_bench)
     sweep = sub.add_parser("sweep", help="run a seeded Monte Carlo campaign (resumes from its journal)")
     sweep.add_argument("campaign", help="campaign TOML file, or the name of a bundled campaign")
-    sweep.add_argument("--workers", type=int, default=None, help="local worker processes (default: every core; never more than the cores or the tasks left)")
+    sweep.add_argument("--workers", type=COUNT, default=None, help="local worker processes (default: every core; never more than the cores or the tasks left)")
     sweep.add_argument("--dask", default=None, metavar="ADDRESS|local", help="run on a Dask scheduler, or a LocalCluster")
     sweep.add_argument("--out", default=None, help="output directory (default: sweep-NAME)")
-    sweep.add_argument("--batch", type=int, default=1, help="runs per task")
-    sweep.add_argument("--threads", type=int, default=1, help="core threads per task (the GIL is released)")
+    sweep.add_argument("--batch", type=COUNT, default=1, help="runs per task")
+    sweep.add_argument("--threads", type=COUNT, default=1, help="core threads per task (the GIL is released)")
     sweep.add_argument("--quiet", action="store_true", help="no progress bar")
     sweep.set_defaults(run=_sweep)
     bridge = sub.add_parser("bridge", help="fly the scenario's defenders on MAVLink vehicles (or emulators with --sim)")
@@ -250,41 +289,41 @@ def _parser() -> argparse.ArgumentParser:
     bridge.add_argument("--defenders", help="pymavlink connection strings, one per defender in the scenario's order")
     bridge.add_argument("--attackers", default="virtual",
                         help="virtual (default: the core simulates them) or URL[,URL...]: attacker vehicles too")
-    bridge.add_argument("--origin", help="LAT,LON of the scenario's (0, 0) (default: the first defender)")
-    bridge.add_argument("--altitude", type=float, default=10.0, help="flight altitude above home [m]")
-    bridge.add_argument("--rate", type=float, default=10.0, help="control rate [Hz of vehicle time]")
+    bridge.add_argument("--origin", type=_lat_lon, help="LAT,LON of the scenario's (0, 0) (default: the first defender)")
+    bridge.add_argument("--altitude", type=POSITIVE, default=10.0, help="flight altitude above home [m]")
+    bridge.add_argument("--rate", type=POSITIVE, default=10.0, help="control rate [Hz of vehicle time]")
     bridge.add_argument("--tlog", help="record all traffic to this tlog")
     bridge.add_argument("--signing-key", help="MAVLink 2 signing key file: 32 bytes, 64 hex characters or a passphrase")
     bridge.add_argument("--setup-signing", action="store_true", help="send SETUP_SIGNING to the vehicles first")
     bridge.add_argument("--final-action", default="loiter", choices=["loiter", "brake", "land", "rtl"])
     bridge.add_argument("--out", help="write summary.json, trajectory.npz and the figures here")
     bridge.add_argument("--sim", action="store_true", help="start one emulated vehicle per defender on loopback")
-    bridge.add_argument("--speedup", type=float, default=1.0, help="--sim: the emulators' speedup")
-    bridge.add_argument("--telemetry-timeout", type=float, default=1.0, help="stale telemetry failsafe [vehicle s]")
-    bridge.add_argument("--arm-deadline", type=float, default=90.0, help="arming retries until [vehicle s]")
-    bridge.add_argument("--velocity-lag", type=float, default=None,
+    bridge.add_argument("--speedup", type=SPEEDUP, default=1.0, help="--sim: the emulators' speedup")
+    bridge.add_argument("--telemetry-timeout", type=POSITIVE, default=1.0, help="stale telemetry failsafe [vehicle s]")
+    bridge.add_argument("--arm-deadline", type=POSITIVE, default=90.0, help="arming retries until [vehicle s]")
+    bridge.add_argument("--velocity-lag", type=NON_NEGATIVE, default=None,
                         help="override: treat the vehicles as a first-order velocity lag of this time constant "
                              "and lead setpoints by it [vehicle s] (default: compensate the ArduCopter GUIDED "
                              "response modelled from each vehicle's parameters)")
-    bridge.add_argument("--heartbeat-timeout", type=float, default=10.0, help="wait this long for each HEARTBEAT [s]")
+    bridge.add_argument("--heartbeat-timeout", type=POSITIVE, default=10.0, help="wait this long for each HEARTBEAT [s]")
     bridge.add_argument("--sim-response", default="arducopter", choices=["arducopter", "first-order"],
                         help="--sim: the emulators' response model (first-order: a 0.4 s lag)")
     bridge.add_argument("--sim-fault", action="append", help=argparse.SUPPRESS)
     bridge.set_defaults(run=_bridge)
     vehicle = sub.add_parser("vehicle", help="an emulated ArduCopter on a MAVLink connection")
     vehicle.add_argument("--listen", required=True, help="connection string, e.g. udpin:127.0.0.1:14550")
-    vehicle.add_argument("--sysid", type=int, required=True)
+    vehicle.add_argument("--sysid", type=SYSID, required=True)
     vehicle.add_argument("--home", required=True, help="LAT,LON[,ALT]")
-    vehicle.add_argument("--speedup", type=float, default=1.0)
+    vehicle.add_argument("--speedup", type=SPEEDUP, default=1.0)
     vehicle.add_argument("--signing-key", help="accept only messages signed with this key, sign everything")
-    vehicle.add_argument("--loss", type=float, default=0.0, help="fraction of packets dropped each way")
-    vehicle.add_argument("--latency", type=float, default=0.0, help="outgoing delay [vehicle s]")
-    vehicle.add_argument("--silent-at", type=float, default=None, help="stop sending at this vehicle time [s]")
+    vehicle.add_argument("--loss", type=FRACTION, default=0.0, help="fraction of packets dropped each way")
+    vehicle.add_argument("--latency", type=NON_NEGATIVE, default=0.0, help="outgoing delay [vehicle s]")
+    vehicle.add_argument("--silent-at", type=NON_NEGATIVE, default=None, help="stop sending at this vehicle time [s]")
     vehicle.add_argument("--mode-at", default=None, help="T:MODE, e.g. 80:LOITER: a pilot's mode change")
-    vehicle.add_argument("--reboot-at", type=float, default=None, help="reboot at this vehicle time [s]")
+    vehicle.add_argument("--reboot-at", type=NON_NEGATIVE, default=None, help="reboot at this vehicle time [s]")
     vehicle.add_argument("--response", default="arducopter", choices=["arducopter", "first-order"],
                          help="horizontal velocity response: ArduCopter's GUIDED (default) or a first-order lag")
-    vehicle.add_argument("--lag", type=float, default=0.4, help="--response first-order: its time constant [s]")
+    vehicle.add_argument("--lag", type=POSITIVE, default=0.4, help="--response first-order: its time constant [s]")
     vehicle.add_argument("--param", action="append", metavar="NAME=VALUE",
                          help="report this parameter value (repeatable; nan allowed: a faulty vehicle)")
     vehicle.add_argument("--param-at", default=None, metavar="T:NAME=VALUE",
@@ -303,9 +342,6 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(_join_coordinates(sys.argv[1:] if argv is None else list(argv)))
     if getattr(args, "animate", False) and not args.out:
         parser.error("--animate needs --out DIR")
-    for name in ("workers", "batch", "threads"):
-        if getattr(args, name, None) is not None and getattr(args, name) < 1:
-            parser.error(f"--{name} must be at least 1")
     try:
         return args.run(args)
     except ValueError as exc:  # ScenarioError and ParameterError: one line, exit status 2
