@@ -254,6 +254,39 @@ def serve(conn, copter: Copter, speedup: float = 1.0, rate: float = 200.0, loss:
     def ack(command: int, ok: bool) -> None:
         send(mav.command_ack_encode(command, mavlink.MAV_RESULT_ACCEPTED if ok else mavlink.MAV_RESULT_FAILED))
 
+    def whole(x: float, lo: int, hi: int) -> int | None:
+        """A command parameter that must be an integer in [lo, hi]: NaN, infinities and
+        fractions are None (the command is DENIED, as ArduPilot does, and the vehicle flies on)."""
+        return int(x) if math.isfinite(x) and x == int(x) and lo <= x <= hi else None
+
+    def command_long(msg) -> None:
+        c = msg.command
+        deny = mav.command_ack_encode(c, mavlink.MAV_RESULT_DENIED)
+        if c == mavlink.MAV_CMD_SET_MESSAGE_INTERVAL:
+            msg_id = whole(msg.param1, 0, (1 << 24) - 1)
+            if msg_id is None or not math.isfinite(msg.param2):
+                return send(deny)
+            intervals[msg_id] = msg.param2 / 1e6 if msg.param2 > 0 else math.inf
+            ack(c, True)
+        elif c == mavlink.MAV_CMD_DO_SET_MODE:
+            base, custom = whole(msg.param1, 0, 255), whole(msg.param2, 0, (1 << 32) - 1)
+            if base is None or custom is None:
+                return send(deny)
+            ack(c, bool(base & mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED) and copter.set_mode(custom))
+        elif c == mavlink.MAV_CMD_COMPONENT_ARM_DISARM:
+            if not math.isfinite(msg.param1):
+                return send(deny)
+            ok, text = copter.arm(msg.param1 > 0.5)
+            if text:
+                send(mav.statustext_encode(mavlink.MAV_SEVERITY_CRITICAL, text.encode()))
+            ack(c, ok)
+        elif c == mavlink.MAV_CMD_NAV_TAKEOFF:
+            if not math.isfinite(msg.param7):
+                return send(deny)
+            ack(c, copter.takeoff(float(msg.param7)))
+        else:
+            send(mav.command_ack_encode(c, mavlink.MAV_RESULT_UNSUPPORTED))
+
     while not (stop and stop()) and (duration is None or copter.t < duration):
         # Receive everything waiting.
         while True:
@@ -267,21 +300,7 @@ def serve(conn, copter: Copter, speedup: float = 1.0, rate: float = 200.0, loss:
             if target not in (0, copter.sysid) or kind == "BAD_DATA":
                 continue
             if kind == "COMMAND_LONG":
-                c = msg.command
-                if c == mavlink.MAV_CMD_SET_MESSAGE_INTERVAL:
-                    intervals[int(msg.param1)] = msg.param2 / 1e6 if msg.param2 > 0 else math.inf
-                    ack(c, True)
-                elif c == mavlink.MAV_CMD_DO_SET_MODE:
-                    ack(c, bool(int(msg.param1) & mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED) and copter.set_mode(int(msg.param2)))
-                elif c == mavlink.MAV_CMD_COMPONENT_ARM_DISARM:
-                    ok, text = copter.arm(msg.param1 > 0.5)
-                    if text:
-                        send(mav.statustext_encode(mavlink.MAV_SEVERITY_CRITICAL, text.encode()))
-                    ack(c, ok)
-                elif c == mavlink.MAV_CMD_NAV_TAKEOFF:
-                    ack(c, copter.takeoff(float(msg.param7)))
-                else:
-                    send(mav.command_ack_encode(c, mavlink.MAV_RESULT_UNSUPPORTED))
+                command_long(msg)
             elif kind == "SET_POSITION_TARGET_LOCAL_NED":
                 copter.velocity_command(msg.coordinate_frame, msg.type_mask, np.array([msg.vx, msg.vy, msg.vz]))
             elif kind == "PARAM_REQUEST_READ":

@@ -216,3 +216,46 @@ def test_the_mavlink_sequence_of_the_facts_over_loopback():
         thread.join(5)
         gcs.close()
         vehicle.close()
+
+
+def test_bad_command_parameters_are_denied_and_the_vehicle_flies_on():
+    """NaN or infinite parameters once killed the emulator (int(nan), OverflowError); ArduPilot
+    answers such commands with a COMMAND_ACK and keeps flying."""
+    port = free_port()
+    vehicle = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", source_system=5, dialect="ardupilotmega")
+    stop = threading.Event()
+    thread = threading.Thread(target=serve, args=(vehicle, Copter(5, HOME)), kwargs={"speedup": 20.0, "stop": stop.is_set},
+                              daemon=True)
+    thread.start()
+    gcs = mavutil.mavlink_connection(f"udpout:127.0.0.1:{port}", source_system=255, dialect="ardupilotmega")
+    try:
+        gcs.mav.heartbeat_send(mavlink.MAV_TYPE_GCS, mavlink.MAV_AUTOPILOT_INVALID, 0, 0, 0)
+        assert gcs.recv_match(type="HEARTBEAT", blocking=True, timeout=5) is not None
+
+        def command(cmd, *params):
+            gcs.mav.command_long_send(5, 1, cmd, 0, *params, *([0.0] * (7 - len(params))))
+            ack = gcs.recv_match(type="COMMAND_ACK", blocking=True, timeout=5)
+            assert ack is not None and ack.command == cmd
+            return ack.result
+
+        nan, inf = math.nan, math.inf
+        for cmd, params in [(mavlink.MAV_CMD_SET_MESSAGE_INTERVAL, (nan, 100000)),
+                            (mavlink.MAV_CMD_SET_MESSAGE_INTERVAL, (33, nan)),
+                            (mavlink.MAV_CMD_SET_MESSAGE_INTERVAL, (inf, 100000)),
+                            (mavlink.MAV_CMD_DO_SET_MODE, (nan, GUIDED)),
+                            (mavlink.MAV_CMD_DO_SET_MODE, (1, inf)),
+                            (mavlink.MAV_CMD_DO_SET_MODE, (1, 4.5)),
+                            (mavlink.MAV_CMD_COMPONENT_ARM_DISARM, (nan,)),
+                            (mavlink.MAV_CMD_NAV_TAKEOFF, (0, 0, 0, 0, 0, 0, nan))]:
+            assert command(cmd, *params) == mavlink.MAV_RESULT_DENIED, (cmd, params)
+        # Still there, and still obeying good commands.
+        assert command(mavlink.MAV_CMD_DO_SET_MODE, 1, GUIDED) == mavlink.MAV_RESULT_ACCEPTED
+        while gcs.recv_match(blocking=False) is not None:
+            pass
+        hb = gcs.recv_match(type="HEARTBEAT", blocking=True, timeout=5)
+        assert hb is not None and hb.custom_mode == GUIDED and thread.is_alive()
+    finally:
+        stop.set()
+        thread.join(5)
+        gcs.close()
+        vehicle.close()
