@@ -27,6 +27,22 @@ def check_url(url: str) -> str:
     return url
 
 
+def is_loopback(url: str) -> bool:
+    """Whether a checked connection string stays on this host (127.0.0.0/8, ::1, localhost)."""
+    host = URL_PATTERN.match(url).group(2).strip("[]")
+    return host == "localhost" or host == "::1" or host.startswith("127.")
+
+
+def unsigned_warning(urls: list[str], signed: bool) -> str | None:
+    """One warning for links that leave this host without MAVLink 2 signing: any host that
+    reaches such a port can steer the vehicle (as with ArduPilot itself)."""
+    exposed = [u for u in urls if not is_loopback(u)]
+    if signed or not exposed:
+        return None
+    return (f"warning: unsigned MAVLink on {', '.join(exposed)}: any host that reaches these ports can steer the "
+            "vehicles; sign with --signing-key")
+
+
 def read_signing_key(path: str | Path) -> bytes:
     """The 32-byte MAVLink 2 signing key in FILE: 32 raw bytes, 64 hexadecimal characters,
     or any other text, a passphrase hashed with SHA-256 (as MAVProxy's `signing setup` does)."""

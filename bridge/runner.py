@@ -58,7 +58,7 @@ from stringnet.outdir import prepare_output_dir
 
 from . import frames, setpoints
 from .clock import MissionClock
-from .link import BridgeInputError, Link, TLog, check_url, read_signing_key
+from .link import BridgeInputError, Link, TLog, check_url, read_signing_key, unsigned_warning
 from .response import BRIDGE_PARAMETERS, PARAMETERS, RESPONSES, ResponseParams
 from .vehicle import BRAKE, GUIDED, LAND, LOITER, RTL
 
@@ -536,6 +536,9 @@ def run_bridge(cfg: BridgeConfig) -> int:
         if cfg.sim:
             cfg, emulators = start_emulators(cfg)
         bridge = Bridge(cfg)
+        warning = unsigned_warning([*cfg.defenders, *cfg.attackers], cfg.signing_key is not None)
+        if warning:
+            print(warning, file=sys.stderr, flush=True)
         previous = signal.signal(signal.SIGTERM, _term)
         status, summary = 0, {}
         try:

@@ -91,3 +91,4 @@ def test_the_setpoint_message_is_velocity_only_in_local_ned():
     assert decoded.get_type() == "SET_POSITION_TARGET_LOCAL_NED"
     assert decoded.coordinate_frame == mavlink.MAV_FRAME_LOCAL_NED and decoded.type_mask == 3527
     assert (decoded.vx, decoded.vy, decoded.vz, decoded.target_system) == (1.0, -2.0, 0.5, 3)
+
