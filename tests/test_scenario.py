@@ -84,11 +84,23 @@ def _drop(section, key=None):
         (lambda d: d.update(strategy={"rho_sn": 60.0}), r"strategy\.rho_sn = 60: must be greater than rho_ac \+ b_d"),
         (lambda d: d.update(strategy={"rho_df_g": 100.0}), r"strategy\.rho_df_g = 100: must be greater than protected_area\.radius \+ d_ac_max"),
         (lambda d: d.update(finite_time={"alpha_velocity": 1.5}), r"finite_time\.alpha_velocity = 1\.5: must be in the open interval"),
+        # Beyond the integrator's stability for the drag (C_d dt = 3 > 2.785 for rk4, 2.5 > 2 for euler).
+        (lambda d: d["environment"].update(drag=300.0),
+         r"simulation\.dt = 0\.01: must be less than 2\.7853 / environment\.drag \(rk4's stability limit for the drag\) \(0\.009284"),
+        (lambda d: (d["environment"].update(drag=250.0), d["simulation"].update(integrator="euler")),
+         r"simulation\.dt = 0\.01: must be less than 2 / environment\.drag \(euler's stability limit for the drag\) \(0\.008\)"),
     ],
 )
 def test_bad_scenarios_raise_value_error_naming_file_key_and_rule(mod, message):
     with pytest.raises(ValueError, match=message):
         modified(mod)
+
+
+def test_the_exact_integrator_takes_any_drag_and_the_others_up_to_their_limit():
+    stiff = modified(lambda d: (d["environment"].update(drag=300.0), d["simulation"].update(integrator="exact")))
+    assert stiff.params.environment.drag == 300.0
+    # Just inside rk4's limit: C_d dt = 2.78 < 2.7853.
+    assert modified(lambda d: d["environment"].update(drag=278.0)).simulation.dt == 0.01
 
 
 def test_bad_file_exits_2_with_one_line(tmp_path):

@@ -75,6 +75,17 @@ void Scenario::validate() const {
   sensing.validate("sensing");
   strategy.validate("strategy");
   params.validate("");
+  // The drag term v' = -C_d v is stable under the explicit integrators only for C_d dt
+  // within their real stability interval: |1 - z| < 1 for Euler (z < 2); for RK4
+  // |1 - z + z^2/2 - z^3/6 + z^4/24| < 1 up to the real root of z^3 - 4 z^2 + 12 z = 24,
+  // z = 2.7853. Beyond it a run blows up into a false collision. The exact integrator
+  // has no limit.
+  const double drag = params.environment.drag;
+  if (simulation.integrator == Integrator::Euler)
+    check::less("simulation.dt", simulation.dt, "2 / environment.drag (euler's stability limit for the drag)", 2.0 / drag);
+  if (simulation.integrator == Integrator::RK4)
+    check::less("simulation.dt", simulation.dt, "2.7853 / environment.drag (rk4's stability limit for the drag)",
+                2.785293563405282 / drag);
   check_disc("protected_area", protected_area);
   check_disc("safe_area", safe_area);
   for (std::size_t k = 0; k < obstacles.size(); ++k) {
