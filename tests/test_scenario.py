@@ -84,6 +84,13 @@ def _drop(section, key=None):
         (lambda d: d.update(strategy={"rho_sn": 60.0}), r"strategy\.rho_sn = 60: must be greater than rho_ac \+ b_d"),
         (lambda d: d.update(strategy={"rho_df_g": 100.0}), r"strategy\.rho_df_g = 100: must be greater than protected_area\.radius \+ d_ac_max"),
         (lambda d: d.update(finite_time={"alpha_velocity": 1.5}), r"finite_time\.alpha_velocity = 1\.5: must be in the open interval"),
+        # Values beyond what a double, the core's integers or a planar world in metres hold.
+        (lambda d: d["simulation"].update(dt=10**400), r"simulation\.dt: must be finite, got an integer of 401 digits"),
+        (lambda d: d["simulation"].update(record_every=2**31), r"simulation\.record_every: must be at most 2\^31 - 1, got 2147483648"),
+        (lambda d: d.setdefault("sensing", {}).update(seed=2**64), r"sensing\.seed: must be at most 2\^64 - 1, got 18446744073709551616"),
+        (lambda d: d["attackers"]["positions"].__setitem__(0, [1e200, 0.0]),
+         r"attackers\.positions\[0\]\[0\] = 1e\+200: must be within \+- the world's extent \(10000000\)"),
+        (lambda d: d["obstacles"][0].update(size=[1e8, 10.0]), r"obstacles\[0\]\.size\[0\] = 100000000: must be within \+- the world's extent \(10000000\)"),
         # Beyond the integrator's stability for the drag (C_d dt = 3 > 2.785 for rk4, 2.5 > 2 for euler).
         (lambda d: d["environment"].update(drag=300.0),
          r"simulation\.dt = 0\.01: must be less than 2\.7853 / environment\.drag \(rk4's stability limit for the drag\) \(0\.009284"),

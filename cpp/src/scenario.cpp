@@ -17,17 +17,26 @@ namespace {
 
 std::string indexed(const std::string& key, Eigen::Index i) { return key + "[" + std::to_string(i) + "]"; }
 
+// A planar world in metres: coordinates and sizes beyond the Earth's (1e7 m) are input
+// errors; far beyond it distances and their squares overflow into infinities downstream.
+constexpr double kWorldExtent = 1e7;  // [m]
+
+void check_coordinate(const std::string& key, double x) {
+  check::within(key, x, "the world's extent", kWorldExtent);
+}
+
 void check_points(const std::string& key, const Points& p) {
   for (Eigen::Index i = 0; i < p.rows(); ++i) {
-    check::finite(indexed(key, i) + "[0]", p(i, 0));
-    check::finite(indexed(key, i) + "[1]", p(i, 1));
+    check_coordinate(indexed(key, i) + "[0]", p(i, 0));
+    check_coordinate(indexed(key, i) + "[1]", p(i, 1));
   }
 }
 
 void check_disc(const std::string& key, const Disc& d) {
-  check::finite(key + ".center[0]", d.center.x());
-  check::finite(key + ".center[1]", d.center.y());
+  check_coordinate(key + ".center[0]", d.center.x());
+  check_coordinate(key + ".center[1]", d.center.y());
   check::positive(key + ".radius", d.radius);
+  check_coordinate(key + ".radius", d.radius);
 }
 
 [[noreturn]] void geometry_error(const std::string& key, const std::string& rule) {
@@ -90,10 +99,12 @@ void Scenario::validate() const {
   check_disc("safe_area", safe_area);
   for (std::size_t k = 0; k < obstacles.size(); ++k) {
     const std::string key = "obstacles[" + std::to_string(k) + "]";
-    check::finite(key + ".center[0]", obstacles[k].center.x());
-    check::finite(key + ".center[1]", obstacles[k].center.y());
+    check_coordinate(key + ".center[0]", obstacles[k].center.x());
+    check_coordinate(key + ".center[1]", obstacles[k].center.y());
     check::positive(key + ".size[0]", obstacles[k].width);
     check::positive(key + ".size[1]", obstacles[k].height);
+    check_coordinate(key + ".size[0]", obstacles[k].width);
+    check_coordinate(key + ".size[1]", obstacles[k].height);
   }
   if (attacker_positions.rows() < 1) throw ParameterError("attackers.positions: must list at least one attacker");
   if (defender_positions.rows() < 2) throw ParameterError("defenders.positions: must list at least two defenders");

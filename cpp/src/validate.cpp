@@ -56,6 +56,11 @@ void less_equal(std::string_view field, double value, std::string_view other, do
   if (!(value <= bound)) fail(field, value, describe("at most", other, bound));
 }
 
+void within(std::string_view field, double value, std::string_view other, double bound) {
+  finite(field, value);
+  if (!(std::abs(value) <= bound)) fail(field, value, describe("within +-", other, bound));
+}
+
 void open_interval(std::string_view field, double value, double lo, double hi) {
   finite(field, value);
   if (!(value > lo && value < hi)) {

@@ -77,9 +77,13 @@ class _Reader:
     def number(self, value: Any, key: str) -> float:
         if not _is_number(value):
             self.fail(key, f"must be a number, got {type(value).__name__} {value!r}")
-        if not math.isfinite(value):
+        try:
+            as_float = float(value)
+        except OverflowError:  # an integer beyond any double
+            self.fail(key, f"must be finite, got an integer of {len(str(abs(value)))} digits")
+        if not math.isfinite(as_float):
             self.fail(key, f"must be finite, got {value}")
-        return float(value)
+        return as_float
 
     def required(self, table: dict, section: str, name: str) -> Any:
         if name not in table:
@@ -119,7 +123,11 @@ class _Reader:
             elif isinstance(current, int) and not isinstance(current, bool):
                 if not isinstance(value, int) or isinstance(value, bool) or value < 0:
                     self.fail(key, f"must be a non-negative integer, got {value!r}")
-                setattr(target, name, value)
+                try:
+                    setattr(target, name, value)
+                except TypeError:  # beyond the core's integer (int, or uint64 for seeds)
+                    limit = "2^64 - 1" if name == "seed" else "2^31 - 1"
+                    self.fail(key, f"must be at most {limit}, got {value}")
             else:
                 setattr(target, name, self.number(value, key))
 

@@ -32,6 +32,7 @@ void greater(std::string_view field, double value, std::string_view other, doubl
 void greater_equal(std::string_view field, double value, std::string_view other, double bound);
 void less(std::string_view field, double value, std::string_view other, double bound);
 void less_equal(std::string_view field, double value, std::string_view other, double bound);
+void within(std::string_view field, double value, std::string_view other, double bound);  // |value| <= bound
 void open_interval(std::string_view field, double value, double lo, double hi);
 
 // "prefix.field", or just "field" when prefix is empty.
