@@ -153,6 +153,20 @@ def test_a_run_that_raises_is_recorded_and_the_others_run():
     assert "ValueError" in rows[1]["error"] and rows[1]["run_id"] == "c000-r001"
 
 
+def test_a_changed_campaign_refuses_to_resume_into_the_old_directory(tmp_path):
+    path = small(tmp_path, runs=1, duration=1.0)
+    out = tmp_path / "o"
+    run_campaign(load_campaign(path), out, workers=1, progress=False)
+    path.write_text(path.read_text().replace("master_seed = 7", "master_seed = 8"))
+    with pytest.raises(CampaignError, match=r"holds the journal of another campaign \(master_seed 7 -> 8\); use another --out"):
+        run_campaign(load_campaign(path), out, workers=1, progress=False)
+    # Without campaign.json the journal's campaign cannot be told: refused, not mixed in.
+    (out / "campaign.json").unlink()
+    with pytest.raises(CampaignError, match=r"holds a journal but no campaign\.json"):
+        run_campaign(load_campaign(path), out, workers=1, progress=False)
+    assert len(read_journal(out / "journal.jsonl")) == 4  # untouched: the seed-7 runs only
+
+
 def test_errors_are_counted_apart_from_the_outcomes(tmp_path):
     from stringnet.campaign import cell_summaries
 

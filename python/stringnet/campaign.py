@@ -626,13 +626,25 @@ def run_campaign(campaign: Campaign, out: Path, workers: int | None = None, dask
     meta = {"name": campaign.name, "source": campaign.source, "fingerprint": campaign.fingerprint,
             "runs": len(campaign.cells) * campaign.runs_per_cell, "grid": campaign.grid,
             "runs_per_cell": campaign.runs_per_cell, "master_seed": campaign.master_seed}
-    if meta_path.exists():
-        old = json.loads(meta_path.read_text())
-        if old.get("fingerprint") != campaign.fingerprint:
-            raise CampaignError(f"{out}: holds the journal of another campaign ({old.get('source')}); use another --out")
-    else:
-        meta_path.write_text(json.dumps(meta, indent=2) + "\n")
     journal_path = out / "journal.jsonl"
+    if meta_path.exists():
+        try:
+            old = json.loads(meta_path.read_text())
+        except (ValueError, UnicodeDecodeError):
+            raise CampaignError(f"{meta_path}: not a campaign record (not JSON); use another --out") from None
+        if not isinstance(old, dict) or old.get("fingerprint") != campaign.fingerprint:
+            old = old if isinstance(old, dict) else {}
+            changed = [f"{k} {old.get(k)!r} -> {meta[k]!r}" for k in ("name", "master_seed", "runs_per_cell", "grid", "source")
+                       if old.get(k) != meta[k]]
+            raise CampaignError(f"{out}: holds the journal of another campaign ({'; '.join(changed) or 'its spec or base changed'}); "
+                                "use another --out")
+    else:
+        if journal_path.exists() and journal_path.stat().st_size > 0:
+            # Without its record the journal's campaign cannot be told: resuming into it could
+            # mix runs of another spec or seed into this one's table.
+            raise CampaignError(f"{out}: holds a journal but no campaign.json, so which campaign wrote it cannot be "
+                                "told; use another --out")
+        meta_path.write_text(json.dumps(meta, indent=2) + "\n")
     done = read_journal(journal_path)
     runs = campaign.runs()
     todo = [r for r in runs if r["run_id"] not in done]
