@@ -670,7 +670,7 @@ def run_campaign(campaign: Campaign, out: Path, workers: int | None = None, dask
             elif todo:
                 _run_local(spec, tasks, threads, n, record)
         elif todo:
-            busy += _run_on_dask(dask, workers, spec, tasks, threads, journal, bar)
+            _run_on_dask(dask, workers, spec, tasks, threads, record)
     finally:
         journal.close()
         bar and bar.close()
@@ -696,24 +696,19 @@ def connect_dask(address: str, workers: int | None):
         raise CampaignError(f"--dask {address}: the scheduler does not answer ({type(exc).__name__}: {exc})") from None
 
 
-def _run_on_dask(address, workers, spec, tasks, threads, journal, bar) -> float:
+def _run_on_dask(address, workers, spec, tasks, threads, record: Callable[[list[dict]], None]) -> None:
     from distributed import as_completed
 
     client, cluster = connect_dask(address, workers)
-    busy = 0.0
     try:
         spec_future = client.scatter(spec, broadcast=True)
         futures = [client.submit(execute_runs, spec_future, chunk, threads, pure=False) for chunk in tasks]
         for fut in as_completed(futures):
-            rows = fut.result()
-            journal.append(rows)
-            busy += sum(r["wall_seconds"] or 0.0 for r in rows)
-            bar and bar.update(len(rows))
+            record(fut.result())
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
-    return busy
 
 
 # --- results -------------------------------------------------------------------------------
