@@ -612,6 +612,11 @@ py::dict summary_dict(const RunSummary& s) {
   }
   d["saturation"] = saturation;
   d["wall_seconds"] = s.wall_seconds;
+  py::dict recording;
+  recording["every"] = s.recording.every;
+  recording["steps"] = s.recording.steps;
+  recording["decimations"] = s.recording.decimations;
+  d["recording"] = recording;
   d["roles"] = s.roles;
   d["gathering_center"] = std::vector<double>{s.gathering_center.x(), s.gathering_center.y()};
   py::dict gathering;
@@ -669,6 +674,9 @@ void bind_simulation(py::module_& m) {
       .value("rk4", Integrator::RK4)
       .value("euler", Integrator::Euler)
       .value("exact", Integrator::Exact);
+  py::enum_<RecordOverflow>(m, "RecordOverflow", "What a recording does beyond simulation.record_budget.")
+      .value("decimate", RecordOverflow::Decimate)
+      .value("refuse", RecordOverflow::Refuse);
   py::enum_<Phase>(m, "Phase", "The defenders' phase.")
       .value("idle", Phase::Idle)
       .value("gathering", Phase::Gathering)
@@ -679,6 +687,8 @@ void bind_simulation(py::module_& m) {
       .field("duration", &SimulationParams::duration, "[s]")
       .field("integrator", &SimulationParams::integrator, "rk4 (default), euler or exact")
       .field("record_every", &SimulationParams::record_every, "keep every k-th step")
+      .field("record_budget", &SimulationParams::record_budget, "the most a recording may hold [MiB]")
+      .field("record_overflow", &SimulationParams::record_overflow, "decimate (default) or refuse beyond the budget")
       .finish();
   py::enum_<TrackingRule>(m, "TrackingRule", "Which b_d sizes the net when tracking_bound is not given.")
       .value("peak", TrackingRule::Peak)

@@ -56,6 +56,8 @@ void SimulationParams::validate(std::string_view name) const {
   check::greater_equal(check::join(name, "duration"), duration, check::join(name, "dt"), dt);
   check::less_equal(check::join(name, "duration") + " / dt", duration / dt, "1e9 steps", 1e9);
   if (record_every < 1) throw ParameterError(check::join(name, "record_every") + ": must be at least 1");
+  check::positive(check::join(name, "record_budget"), record_budget);
+  check::less_equal(check::join(name, "record_budget"), record_budget, "2^40 MiB", 1099511627776.0);
 }
 
 void StrategyParams::validate(std::string_view name) const {

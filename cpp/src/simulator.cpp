@@ -229,6 +229,23 @@ bool Simulator::step() {
   return summary_.outcome == Outcome::Running;
 }
 
+namespace {
+
+void reserve(Recording& rec, long steps) {
+  const auto n = static_cast<std::size_t>(steps);
+  const auto na = 2 * static_cast<std::size_t>(rec.n_attackers), nd = 2 * static_cast<std::size_t>(rec.n_defenders);
+  rec.time.reserve(n);
+  for (auto* v : {&rec.attacker_r, &rec.attacker_v, &rec.attacker_u}) v->reserve(n * na);
+  for (auto* v : {&rec.defender_r, &rec.defender_v, &rec.defender_u}) v->reserve(n * nd);
+  rec.acom.reserve(2 * n);
+  rec.herd.reserve(2 * n);
+  rec.ratios.reserve(n * kRatioCount);
+  rec.phase.reserve(n);
+  rec.strings.reserve(n * nd / 2);
+}
+
+}  // namespace
+
 void Simulator::record_into(Recording& rec) const {
   auto push_points = [](std::vector<double>& out, const Points& m) {
     for (Eigen::Index i = 0; i < m.rows(); ++i) out.push_back(m(i, 0)), out.push_back(m(i, 1));
@@ -247,20 +264,83 @@ void Simulator::record_into(Recording& rec) const {
   for (bool e : defense_.edges()) rec.strings.push_back(e ? 1 : 0);
 }
 
+namespace {
+
+// Rows of a flattened [step][...] array: keep rows 0, 2, 4, ...
+template <class T>
+void keep_even_rows(std::vector<T>& v, std::size_t width, std::size_t rows) {
+  const std::size_t kept = (rows + 1) / 2;
+  for (std::size_t r = 1; r < kept; ++r)
+    std::copy_n(v.begin() + static_cast<std::ptrdiff_t>(2 * r * width), width, v.begin() + static_cast<std::ptrdiff_t>(r * width));
+  v.resize(kept * width);
+}
+
+}  // namespace
+
+void Recording::keep_every_other() {
+  const std::size_t rows = steps();
+  const std::size_t na = 2 * static_cast<std::size_t>(n_attackers), nd = 2 * static_cast<std::size_t>(n_defenders);
+  keep_even_rows(time, 1, rows);
+  for (auto* v : {&attacker_r, &attacker_v, &attacker_u}) keep_even_rows(*v, na, rows);
+  for (auto* v : {&defender_r, &defender_v, &defender_u}) keep_even_rows(*v, nd, rows);
+  keep_even_rows(acom, 2, rows);
+  keep_even_rows(herd, 2, rows);
+  keep_even_rows(ratios, kRatioCount, rows);
+  keep_even_rows(phase, 1, rows);
+  keep_even_rows(strings, nd / 2, rows);
+  every *= 2;
+}
+
+std::size_t recording_step_bytes(int n_attackers, int n_defenders) {
+  const auto na = static_cast<std::size_t>(n_attackers), nd = static_cast<std::size_t>(n_defenders);
+  // time, 3 x [agent][xy] per side, acom and herd [xy], the ratios; phase and strings bytes
+  return sizeof(double) * (1 + 6 * (na + nd) + 4 + kRatioCount) + 1 + nd;
+}
+
+RecordingPlan plan_recording(const Scenario& s) {
+  RecordingPlan plan;
+  const double step_bytes = static_cast<double>(recording_step_bytes(static_cast<int>(s.attacker_positions.rows()),
+                                                                     static_cast<int>(s.defender_positions.rows())));
+  const double budget = s.simulation.record_budget * 1048576.0;
+  const long total = std::lround(std::ceil(s.simulation.duration / s.simulation.dt - 1e-9));
+  plan.every = s.simulation.record_every;
+  plan.planned = total / plan.every + 1 + (total % plan.every != 0);  // the first and the last step too
+  plan.capacity = static_cast<long>(std::min(budget / step_bytes, 4e18));
+  plan.bytes = static_cast<double>(plan.planned) * step_bytes;
+  auto mib = [](double bytes) { return std::to_string(static_cast<long long>(std::ceil(bytes / 1048576.0))); };
+  // Halving keeps the first step and needs a free row for the last: three rows at least.
+  if (plan.capacity < std::min(plan.planned, 3L))
+    throw ParameterError("simulation.record_budget = " + mib(budget) + " MiB: cannot hold the first and last steps (" +
+                         mib(std::min(plan.planned, 3L) * step_bytes) + " MiB)");
+  if (!plan.fits() && s.simulation.record_overflow == RecordOverflow::Refuse)
+    throw ParameterError("simulation.record_budget = " + mib(budget) + " MiB: the recording of " +
+                         std::to_string(plan.planned) + " steps needs " + mib(plan.bytes) +
+                         " MiB (record_overflow = refuse; raise record_every or the budget, or decimate)");
+  return plan;
+}
+
 RunSummary Simulator::run(Recording* rec) {
   const auto start = std::chrono::steady_clock::now();
-  const int every = scenario_.simulation.record_every;
+  long capacity = 0;
   if (rec) {
+    const RecordingPlan plan = plan_recording(scenario_);
+    capacity = plan.capacity;
     *rec = Recording{};
     rec->n_attackers = static_cast<int>(state_.attacker_r.rows());
     rec->n_defenders = static_cast<int>(state_.defender_r.rows());
+    rec->every = plan.every;
+    reserve(*rec, std::min(plan.planned, plan.capacity));
     record_into(*rec);  // t = 0: controls not yet computed (zeros)
   }
   long recorded = 0;
   while (step()) {
-    if (rec && step_index_ % every == 0) record_into(*rec), recorded = step_index_;
+    if (!rec || step_index_ % rec->every != 0) continue;
+    // Keep a row free for the final step; halve when this one would take it.
+    if (static_cast<long>(rec->steps()) + 1 >= capacity) rec->keep_every_other(), ++summary_.recording.decimations;
+    if (step_index_ % rec->every == 0) record_into(*rec), recorded = step_index_;
   }
   if (rec && recorded != step_index_) record_into(*rec);  // the final step, always
+  if (rec) summary_.recording.every = rec->every, summary_.recording.steps = static_cast<long>(rec->steps());
   summary_.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   summary_.t_final = t_;
   summary_.steps = step_index_;

@@ -173,6 +173,10 @@ def peak_tracking_error(k_position: float, k_velocity: float, disturbance: float
 def herding_overshoot(max_accel_herd: float, drag: float) -> float: ...
 def _buffer_address(points: Points) -> int: ...
 
+class RecordOverflow:
+    decimate: ClassVar[RecordOverflow]
+    refuse: ClassVar[RecordOverflow]
+
 class Integrator:
     rk4: ClassVar[Integrator]
     euler: ClassVar[Integrator]
@@ -189,6 +193,8 @@ class SimulationParams(_Struct):
     duration: float
     integrator: Integrator
     record_every: int
+    record_budget: float
+    record_overflow: RecordOverflow
     def __init__(self, **fields: Any) -> None: ...
 
 class TrackingRule:

@@ -83,6 +83,11 @@ def simulate(scenario: _core.Scenario, record: bool = True) -> SimulationResult:
     derived = _core.derive(scenario)
     warnings = list(_core.broken_assumptions(scenario, derived))
     summary, arrays = _core.run(scenario, record)
+    kept = summary["recording"]
+    if kept["decimations"]:
+        warnings.append(f"recording: kept one step in {kept['every']} ({kept['steps']} steps), record_every doubled "
+                        f"{kept['decimations']} times to stay within simulation.record_budget = "
+                        f"{scenario.simulation.record_budget:g} MiB")
     summary["warnings"] = warnings
     summary["derived"] = derived.as_dict()
     if arrays is None:

@@ -24,12 +24,19 @@ struct Disc {
 
 enum class Integrator { RK4 = 0, Euler = 1, Exact = 2 };
 
+// What a recording does when keeping every record_every-th step would outgrow
+// record_budget: keep every other recorded step and double the stride, as often as it
+// takes (a run that ends early keeps its full resolution), or refuse before the run.
+enum class RecordOverflow { Decimate = 0, Refuse = 1 };
+
 // Time stepping: controls are computed at the start of each step and held over it.
 struct SimulationParams {
   double dt = 0.01;           // [s]
   double duration = 600.0;    // [s]
   Integrator integrator = Integrator::RK4;  // rk4 (default), euler, or exact (zero-order hold)
   int record_every = 1;       // keep every k-th step in the result (the last step always)
+  double record_budget = 512.0;  // [MiB] the most a recording may hold
+  RecordOverflow record_overflow = RecordOverflow::Decimate;
 
   void validate(std::string_view name = "simulation") const;
 };

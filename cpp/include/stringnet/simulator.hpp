@@ -32,10 +32,12 @@ enum class Outcome { Running = -1, Collision = 0, Escaped = 1, Breached = 2, Her
 
 const char* outcome_name(Outcome o);
 
-// What a run keeps: every record_every-th step (and the first and last), flattened
-// row-major: positions are [step][agent][xy].
+// What a run keeps: every `every`-th step (and the first and last), flattened
+// row-major: positions are [step][agent][xy]. `every` starts at record_every and
+// doubles each time the recording would outgrow simulation.record_budget.
 struct Recording {
   int n_attackers = 0, n_defenders = 0;
+  long every = 1;
   std::vector<double> time;
   std::vector<double> attacker_r, attacker_v, attacker_u;
   std::vector<double> defender_r, defender_v, defender_u;
@@ -44,7 +46,22 @@ struct Recording {
   std::vector<std::uint8_t> phase;   // Phase per step
   std::vector<std::uint8_t> strings; // [step][N_d]: edge k joins roles k and k + 1
   std::size_t steps() const { return time.size(); }
+  // Keep recorded steps 0, 2, 4, ... and double `every`.
+  void keep_every_other();
 };
+
+// How much one recorded step holds, and how a run's recording is laid out before it
+// starts: `every` the stride it starts with, `capacity` the most steps the budget holds,
+// `planned` the steps the full duration would record at that stride, `bytes` their size.
+std::size_t recording_step_bytes(int n_attackers, int n_defenders);
+struct RecordingPlan {
+  long every = 1, capacity = 0, planned = 0;
+  double bytes = 0.0;
+  bool fits() const { return planned <= capacity; }
+};
+// ParameterError naming simulation.record_budget when it cannot hold the first and last
+// steps, or (record_overflow = refuse) the planned recording.
+RecordingPlan plan_recording(const Scenario& s);
 
 // Steps at which each agent's input was at its bound, per phase (Phase order). The
 // proofs of Theorems 1 and 2 assume unsaturated defenders.
@@ -80,6 +97,11 @@ struct RunSummary {
   ContactStats contacts;
   double closest_string = INFINITY;  // the closest an attacker's centre came to a string [m]
   SaturationCounts saturation;
+  // The recording's final stride (record_every doubled `decimations` times to stay
+  // within simulation.record_budget) and its steps; zeros when nothing was recorded.
+  struct RecordingStats {
+    long every = 0, steps = 0, decimations = 0;
+  } recording;
 };
 
 class Simulator {
