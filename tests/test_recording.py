@@ -69,3 +69,11 @@ def test_a_bad_budget_names_the_key(value, message):
 def test_record_overflow_names_its_choices():
     with pytest.raises(ValueError, match=r"simulation\.record_overflow.*decimate.*refuse"):
         modified(lambda d: d["simulation"].update(record_overflow="stream"))
+
+
+def test_record_overflow_is_set_from_python_too():
+    s = modified(lambda d: d["simulation"].update(duration=30.0, record_budget=1.0))
+    assert s.simulation.record_overflow == sn.RecordOverflow.decimate
+    s.simulation.record_overflow = sn.RecordOverflow.refuse
+    with pytest.raises(ValueError, match=r"record_overflow = refuse"):
+        sn.simulate(s)
