@@ -63,7 +63,7 @@ from typing import Any, Callable, Iterable
 
 import numpy as np
 
-from . import _core
+from . import _core, limits
 from .bench import swarm
 from .fields import FieldError, check_field_keys, field_dict
 from .inputs import read_toml
@@ -162,8 +162,9 @@ def _number_pair(fail, key, value, positive=False):
     return [lo, hi]
 
 
-def load_campaign(path: str | Path) -> Campaign:
-    """Read a campaign file and check it completely: every cell's scenario is built once."""
+def load_campaign(path: str | Path, force: bool = False) -> Campaign:
+    """Read a campaign file and check it completely: every cell's scenario is built once.
+    A campaign past the size limits of `stringnet.limits` is refused unless forced."""
     path = Path(path)
     src = str(path)
 
@@ -285,15 +286,20 @@ def load_campaign(path: str | Path) -> Campaign:
                         runs_per_cell=head["runs_per_cell"], master_seed=head["master_seed"], perturb=clean,
                         grid=flat_grid, field_keys=field_keys)
     keys = list(flat_grid)
+    limits.check_campaign_counts(src, math.prod(len(v) for v in flat_grid.values()), campaign.runs_per_cell, force)
     campaign.cells = [dict(zip(keys, combo)) for combo in itertools.product(*(flat_grid[k] for k in keys))]
     campaign.fingerprint = hashlib.sha256(json.dumps({"spec": campaign.spec(), "runs": campaign.runs_per_cell,
                                                       "seed": campaign.master_seed}, sort_keys=True).encode()).hexdigest()
+    spec = campaign.spec()
+    work = largest = 0.0
     for c, values in enumerate(campaign.cells):  # every cell's scenario must build: errors now, not mid-campaign
         try:
-            build_scenario(campaign.spec(), values, seed=None)
+            cell_work = limits.run_work(build_scenario(spec, values, seed=None))
         except (ScenarioError, ValueError) as exc:
             desc = ", ".join(f"{k} = {v!r}" for k, v in values.items())
             raise CampaignError(f"grid cell {c} ({desc}): {exc}") from None
+        work, largest = work + cell_work * campaign.runs_per_cell, max(largest, cell_work)
+    limits.check_campaign_work(src, work, largest, force)
     return campaign
 
 

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from . import StringNetParams, herding_overshoot, minimum_defenders, peak_tracking_error, tracking_error_bound
+from .limits import check_run
 from .outdir import prepare_output_dir
 from .scenario import ScenarioError, bundled_scenario, load_scenario
 
@@ -97,6 +98,7 @@ def _run(args: argparse.Namespace) -> int:
 
     path = _scenario_path(args.scenario)
     scenario = load_scenario(path)
+    check_run(scenario, str(path), args.force)
     if args.out:
         prepare_output_dir(args.out)  # before the run, not after it
     result = simulate(scenario)
@@ -162,7 +164,7 @@ def _sweep(args: argparse.Namespace) -> int:
     from .campaign import bundled_campaign, load_campaign, local_workers, run_campaign, runs_left
 
     path = Path(args.campaign) if Path(args.campaign).suffix == ".toml" or Path(args.campaign).exists() else bundled_campaign(args.campaign)
-    campaign = load_campaign(path)
+    campaign = load_campaign(path, force=args.force)
     if args.dask and args.dask != "local":
         from .campaign import connect_dask
 
@@ -266,6 +268,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("scenario", nargs="?", help="scenario TOML file")
     run.add_argument("--out", help="write summary.json, trajectory.npz, paths.png and metrics.png here")
     run.add_argument("--animate", action="store_true", help="also write animation.gif (needs --out)")
+    run.add_argument("--force", action="store_true", help="start a run past the size limit (stringnet.limits)")
     run.set_defaults(run=_run)
     params = sub.add_parser("params", help="print the derived parameters and the paper's assumptions a scenario breaks")
     params.add_argument("scenario", nargs="?", help="scenario TOML file")
@@ -283,6 +286,7 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--batch", type=COUNT, default=1, help="runs per task")
     sweep.add_argument("--threads", type=COUNT, default=1, help="core threads per task (the GIL is released)")
     sweep.add_argument("--quiet", action="store_true", help="no progress bar")
+    sweep.add_argument("--force", action="store_true", help="start a campaign past the soft size limits (stringnet.limits)")
     sweep.set_defaults(run=_sweep)
     bridge = sub.add_parser("bridge", help="fly the scenario's defenders on MAVLink vehicles (or emulators with --sim)")
     bridge.add_argument("scenario", nargs="?", help="scenario TOML file (default: the bundled paper scenario)")
