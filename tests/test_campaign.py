@@ -112,7 +112,8 @@ def test_a_killed_campaign_resumes_without_rerunning_finished_runs(tmp_path):
         time.sleep(0.05)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
-    before = read_journal(journal)
+    campaign = load_campaign(path)
+    before = read_journal(campaign, out)
     assert 5 <= len(before) < 24, len(before)
     with journal.open("ab") as f:  # a torn last line, as a kill mid-write leaves it
         f.write(b'{"run_id": "c003-r005", "outco')
@@ -122,6 +123,10 @@ def test_a_killed_campaign_resumes_without_rerunning_finished_runs(tmp_path):
     ids = [row["run_id"] for row in lines]
     assert len(ids) == len(set(ids)) == 24  # nothing ran twice
     assert all(lines[k] == before[ids[k]] for k in range(len(before)))  # the finished runs were kept as they were
+    torn = [json.loads(line) for line in (out / "quarantine.jsonl").read_text().splitlines()]
+    assert [(q["reason"], q["text"]) for q in torn][-1] == ("an unfinished last line (an interrupted write)",
+                                                            '{"run_id": "c003-r005", "outco')
+    assert "set aside to quarantine.jsonl (an unfinished last line" in resumed.stderr
     fresh = tmp_path / "fresh"
     run_campaign(load_campaign(path), fresh, workers=2, progress=False)
     assert table(out) == table(fresh)
@@ -164,7 +169,9 @@ def test_a_changed_campaign_refuses_to_resume_into_the_old_directory(tmp_path):
     (out / "campaign.json").unlink()
     with pytest.raises(CampaignError, match=r"holds a journal but no campaign\.json"):
         run_campaign(load_campaign(path), out, workers=1, progress=False)
-    assert len(read_journal(out / "journal.jsonl")) == 4  # untouched: the seed-7 runs only
+    (out / "campaign.json").write_text("{}")  # even read as this campaign's, the seed-7 lines do not count
+    assert read_journal(load_campaign(path), out) == {}
+    assert len((out / "journal.jsonl").read_bytes().splitlines()) == 4  # untouched: the seed-7 runs only
 
 
 def test_errors_are_counted_apart_from_the_outcomes(tmp_path):

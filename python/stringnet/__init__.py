@@ -69,11 +69,13 @@ from ._core import (
     string_agents,
     tracking_error_bound,
 )
+from importlib.metadata import version as _package_version
+
 from .perturb import seeded_variant
 from .scenario import ScenarioError, bundled_scenario, load_scenario, scenario_from_dict
 from .sim import PHASE_NAMES, RATIO_NAMES, SimulationResult, saturation_notes, simulate
 
-__version__ = "0.1.0"
+__version__ = _package_version("stringnet")  # pyproject.toml's, the one source
 
 __all__ = [
     "Circle",

@@ -37,7 +37,8 @@ lists, negative counts and values the scenario rejects are errors before any run
 
 Execution appends each finished run to ``journal.jsonl`` in the output directory as
 it completes; the same command resumes an interrupted campaign and runs only what the
-journal lacks. The result table and the per-cell summary are built from the journal.
+journal lacks (``stringnet.journal`` says which lines count). The result table and the
+per-cell summary are built from the journal.
 """
 
 from __future__ import annotations
@@ -63,10 +64,11 @@ from typing import Any, Callable, Iterable
 
 import numpy as np
 
-from . import _core, limits
+from . import __version__, _core, limits
 from .bench import swarm
 from .fields import FieldError, check_field_keys, field_dict
 from .inputs import read_toml
+from .journal import OUTCOME_COLUMNS, OUTCOMES, JournalWriter, read_rows, set_aside
 from .scenario import ScenarioError, bundled_scenario, scenario_from_dict
 
 __all__ = ["CampaignError", "Campaign", "load_campaign", "run_campaign", "wilson_interval", "bundled_campaign",
@@ -76,10 +78,6 @@ BUNDLED_CAMPAIGNS = Path(__file__).parent / "campaigns"
 SPECIAL = {"n_attackers", "n_defenders", "speed_ratio", "noise"}
 PERTURB_KEYS = {"acom_radius", "heading_deg", "speed", "rotate", "swarm_scale", "defender_jitter", "obstacle_jitter"}
 RESULT_COLUMNS = ["run_id", "seed", "cell"]
-OUTCOME_COLUMNS = ["outcome", "reason", "t_detected", "t_gathered", "t_net_closed", "t_herded", "t_final",
-                   "herding_time", "max_dd", "max_ad", "max_aa", "max_ao", "max_do", "max_as", "tracking_formation", "tracking_herding",
-                   "contacts", "steps", "error", "wall_seconds"]
-OUTCOMES = ("herded", "collision", "escaped", "breached", "timeout", "error")
 
 
 class CampaignError(ValueError):
@@ -135,6 +133,10 @@ class Campaign:
                 run_id = f"c{c:03d}-r{r:03d}"
                 out.append({"run_id": run_id, "seed": run_seed(self.master_seed, run_id), "cell": c, **values})
         return out
+
+    def expected(self) -> dict[str, dict]:
+        """Every run by id: what a journal record of it must repeat."""
+        return {r["run_id"]: r for r in self.runs()}
 
     def spec(self) -> dict:
         """What a worker needs to build any run (plain data: picklable)."""
@@ -288,8 +290,10 @@ def load_campaign(path: str | Path, force: bool = False) -> Campaign:
     keys = list(flat_grid)
     limits.check_campaign_counts(src, math.prod(len(v) for v in flat_grid.values()), campaign.runs_per_cell, force)
     campaign.cells = [dict(zip(keys, combo)) for combo in itertools.product(*(flat_grid[k] for k in keys))]
+    # What makes two journals comparable: the spec, the runs, the seed and the code that ran them.
     campaign.fingerprint = hashlib.sha256(json.dumps({"spec": campaign.spec(), "runs": campaign.runs_per_cell,
-                                                      "seed": campaign.master_seed}, sort_keys=True).encode()).hexdigest()
+                                                      "seed": campaign.master_seed, "version": __version__},
+                                                     sort_keys=True).encode()).hexdigest()
     spec = campaign.spec()
     work = largest = 0.0
     for c, values in enumerate(campaign.cells):  # every cell's scenario must build: errors now, not mid-campaign
@@ -458,42 +462,9 @@ def execute_runs(spec: dict, runs: list[dict], threads: int = 1) -> list[dict]:
     return rows
 
 
-def read_journal(path: Path) -> dict[str, dict]:
-    """The finished runs in a journal; a torn last line (an interrupted write) is dropped."""
-    rows: dict[str, dict] = {}
-    if not path.exists():
-        return rows
-    lines = path.read_bytes().split(b"\n")
-    for n, line in enumerate(lines):
-        if not line.strip():
-            continue
-        try:
-            row = json.loads(line)
-        except json.JSONDecodeError:
-            if n >= len(lines) - 2:  # the last (possibly unterminated) line
-                break
-            raise CampaignError(f"{path}: line {n + 1} is not JSON: the journal is damaged") from None
-        rows.setdefault(row["run_id"], row)
-    return rows
-
-
-class _Journal:
-    def __init__(self, path: Path):
-        self.path = path
-        # Drop a torn tail so the next append starts on a fresh line.
-        if path.exists():
-            data = path.read_bytes()
-            if data and not data.endswith(b"\n"):
-                path.write_bytes(data[: data.rfind(b"\n") + 1])
-        self.file = path.open("ab")
-
-    def append(self, rows: list[dict]) -> None:
-        self.file.write(b"".join(json.dumps(r, sort_keys=True).encode() + b"\n" for r in rows))
-        self.file.flush()
-        os.fsync(self.file.fileno())
-
-    def close(self) -> None:
-        self.file.close()
+def read_journal(campaign: Campaign, out: Path) -> dict[str, dict]:
+    """The campaign's finished runs in the journal in `out` (damaged or foreign lines skipped)."""
+    return read_rows(out / "journal.jsonl", campaign.fingerprint, campaign.expected())
 
 
 class _Progress:
@@ -551,7 +522,7 @@ def local_workers(requested: int | None, tasks: int, cores: int | None = None) -
 
 def runs_left(campaign: Campaign, out: Path) -> int:
     """The campaign's runs that the journal in `out` does not hold yet."""
-    done = read_journal(out / "journal.jsonl")
+    done = read_journal(campaign, out)
     return sum(1 for r in campaign.runs() if r["run_id"] not in done)
 
 
@@ -631,7 +602,7 @@ def run_campaign(campaign: Campaign, out: Path, workers: int | None = None, dask
     meta_path = out / "campaign.json"
     meta = {"name": campaign.name, "source": campaign.source, "fingerprint": campaign.fingerprint,
             "runs": len(campaign.cells) * campaign.runs_per_cell, "grid": campaign.grid,
-            "runs_per_cell": campaign.runs_per_cell, "master_seed": campaign.master_seed}
+            "runs_per_cell": campaign.runs_per_cell, "master_seed": campaign.master_seed, "version": __version__}
     journal_path = out / "journal.jsonl"
     if meta_path.exists():
         try:
@@ -640,7 +611,7 @@ def run_campaign(campaign: Campaign, out: Path, workers: int | None = None, dask
             raise CampaignError(f"{meta_path}: not a campaign record (not JSON); use another --out") from None
         if not isinstance(old, dict) or old.get("fingerprint") != campaign.fingerprint:
             old = old if isinstance(old, dict) else {}
-            changed = [f"{k} {old.get(k)!r} -> {meta[k]!r}" for k in ("name", "master_seed", "runs_per_cell", "grid", "source")
+            changed = [f"{k} {old.get(k)!r} -> {meta[k]!r}" for k in ("name", "master_seed", "runs_per_cell", "grid", "source", "version")
                        if old.get(k) != meta[k]]
             raise CampaignError(f"{out}: holds the journal of another campaign ({'; '.join(changed) or 'its spec or base changed'}); "
                                 "use another --out")
@@ -651,12 +622,14 @@ def run_campaign(campaign: Campaign, out: Path, workers: int | None = None, dask
             raise CampaignError(f"{out}: holds a journal but no campaign.json, so which campaign wrote it cannot be "
                                 "told; use another --out")
         meta_path.write_text(json.dumps(meta, indent=2) + "\n")
-    done = read_journal(journal_path)
     runs = campaign.runs()
+    done, notes = set_aside(journal_path, campaign.fingerprint, {r["run_id"]: r for r in runs})
+    for note in notes:
+        print(note, file=sys.stderr)
     todo = [r for r in runs if r["run_id"] not in done]
     spec = campaign.spec()
     bar = _Progress(len(runs), len(runs) - len(todo)) if progress else None
-    journal = _Journal(journal_path)
+    journal = JournalWriter(journal_path, campaign.fingerprint)
     started = time.perf_counter()
     busy = 0.0
     tasks = _chunks(todo, max(1, batch))
@@ -761,7 +734,7 @@ def _write_csv(path: Path, rows: list[dict], columns: list[str]) -> None:
 
 
 def write_results(campaign: Campaign, out: Path) -> dict:
-    rows = read_journal(out / "journal.jsonl")
+    rows = read_journal(campaign, out)
     table = result_table(campaign, rows)
     columns = RESULT_COLUMNS + list(campaign.grid) + OUTCOME_COLUMNS
     _write_csv(out / "results.csv", table, columns)

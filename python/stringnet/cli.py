@@ -186,7 +186,7 @@ def _sweep(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         from .campaign import read_journal
 
-        done = len(read_journal(out / "journal.jsonl"))
+        done = len(read_journal(campaign, out))
         print(f"interrupted: {done}/{total} runs are in {out / 'journal.jsonl'}; the same command resumes", file=sys.stderr)
         return 130
     ran, elapsed = res["ran"], res["elapsed"]

@@ -1,0 +1,155 @@
+"""The journal cannot lie: every line is checked against its run and the campaign's
+fingerprint; damaged or foreign lines are set aside to quarantine.jsonl and redone."""
+
+import csv
+import json
+
+import pytest
+
+from stringnet.campaign import load_campaign, read_journal, run_campaign
+from stringnet.journal import OUTCOME_COLUMNS, record_problem
+
+CAMPAIGN = """
+[campaign]
+name = "journalled"
+base = "cdc2019"
+runs_per_cell = 2
+master_seed = {seed}
+
+[overrides]
+"simulation.duration" = 1.0
+
+[perturb]
+acom_radius = 50.0
+
+[grid]
+n_defenders = [3, 5]
+"""
+
+
+def campaign_file(tmp_path, seed=11, name="journalled.toml"):
+    path = tmp_path / name
+    path.write_text(CAMPAIGN.format(seed=seed))
+    return path
+
+
+def table(out):
+    with (out / "results.csv").open() as f:
+        return [{k: v for k, v in r.items() if k != "wall_seconds"} for r in csv.DictReader(f)]
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory):
+    """A finished four-run campaign: its file, its output and the journal's lines."""
+    tmp = tmp_path_factory.mktemp("journal")
+    path = campaign_file(tmp)
+    out = tmp / "clean"
+    run_campaign(load_campaign(path), out, workers=1, progress=False)
+    return path, out, (out / "journal.jsonl").read_bytes().splitlines(keepends=True)
+
+
+def resume_with(tmp_path, finished, journal: bytes, capsys):
+    """Copy the finished campaign's output with this journal, resume it, return what it said."""
+    import shutil
+
+    path, out, _ = finished
+    damaged = tmp_path / "damaged"
+    shutil.copytree(out, damaged)
+    (damaged / "journal.jsonl").write_bytes(journal)
+    res = run_campaign(load_campaign(path), damaged, workers=1, progress=False)
+    return damaged, res, capsys.readouterr().err.splitlines()
+
+
+def quarantined(out):
+    return [json.loads(line) for line in (out / "quarantine.jsonl").read_text().splitlines()]
+
+
+def test_a_clean_resume_reruns_nothing_and_quarantines_nothing(tmp_path, finished, capsys):
+    _, _, lines = finished
+    damaged, res, err = resume_with(tmp_path, finished, b"".join(lines), capsys)
+    assert res["ran"] == 0 and err == [] and not (damaged / "quarantine.jsonl").exists()
+    assert all(json.loads(line)["campaign"] == load_campaign(finished[0]).fingerprint for line in lines)
+
+
+@pytest.mark.parametrize("bad, reason", [
+    (b'{"run_id": "c000-r001", "outcome": "herd', "not JSON"),                 # garbled, then a newline
+    (b"\xff\xfe\x00garbage", "not UTF-8"),
+    (b"\x00" * 40, "not JSON (NUL bytes)"),
+    (b"42", "not a run record (a JSON int)"),
+    (b'{"foo": 1}', "no campaign fingerprint"),
+])
+def test_a_damaged_line_is_set_aside_and_its_run_redone(tmp_path, finished, capsys, bad, reason):
+    _, out, lines = finished
+    # The damaged line takes the place of run 2's record, in the middle of the journal.
+    journal = b"".join(lines[:2]) + bad + b"\n" + b"".join(lines[3:])
+    damaged, res, err = resume_with(tmp_path, finished, journal, capsys)
+    assert res["ran"] == 1
+    assert table(damaged) == table(out)
+    (entry,) = quarantined(damaged)
+    assert (entry["line"], entry["reason"]) == (3, reason)
+    assert entry["text"] == bad.decode("utf-8", errors="backslashreplace")
+    assert err == [f"{damaged / 'journal.jsonl'}: line 3 set aside to quarantine.jsonl ({reason}); its run will be redone"]
+    # The journal now holds only good lines: the next resume is clean.
+    run_campaign(load_campaign(finished[0]), damaged, workers=1, progress=False)
+    assert capsys.readouterr().err == "" and len(quarantined(damaged)) == 1
+
+
+def test_two_torn_lines_and_a_torn_tail_are_all_set_aside(tmp_path, finished, capsys):
+    _, out, lines = finished
+    journal = lines[0] + lines[1][:30] + b"\n" + lines[2][:-20] + b"\n" + lines[3][:17]  # the last unterminated
+    damaged, res, err = resume_with(tmp_path, finished, journal, capsys)
+    assert res["ran"] == 3 and table(damaged) == table(out)
+    assert [(q["line"], q["reason"]) for q in quarantined(damaged)] == [
+        (2, "not JSON"), (3, "not JSON"), (4, "an unfinished last line (an interrupted write)")]
+    assert len(err) == 3
+
+
+def run_record(lines, k):
+    return json.loads(lines[k])
+
+
+@pytest.mark.parametrize("edit, reason", [
+    (lambda r: {"run_id": r["run_id"]}, "no campaign fingerprint"),
+    (lambda r: {**r, "campaign": "0" * 64}, "written by another campaign (its fingerprint differs)"),
+    (lambda r: {**r, "run_id": "c099-r000"}, "run_id 'c099-r000' is not one of this campaign's runs"),
+    (lambda r: {**r, "seed": r["seed"] + 1}, "c000-r001: seed = {seed1}, this campaign's run has {seed}"),
+    (lambda r: {**r, "n_defenders": 4}, "c000-r001: n_defenders = 4, this campaign's run has 3"),
+    (lambda r: {**r, "cell": True}, "c000-r001: cell = True, this campaign's run has 0"),
+    (lambda r: {k: v for k, v in r.items() if k != "steps"}, "c000-r001: no steps"),
+    (lambda r: {**r, "outcome": "won"}, "c000-r001: outcome 'won' is not one of herded, collision, escaped, "
+                                         "breached, timeout, error"),
+    (lambda r: {**r, "t_final": "soon"}, "c000-r001: t_final must be a number or null, got 'soon'"),
+    (lambda r: {**r, "max_dd": float("nan")}, "c000-r001: max_dd must be a number or null, got nan"),
+    (lambda r: {**r, "steps": -3}, "c000-r001: steps must be a count or null, got -3"),
+    (lambda r: {**r, "error": "boom"}, "c000-r001: an error record needs its error, and only an error record has one"),
+    (lambda r: {**r, "outcome": "error"}, "c000-r001: an error record needs its error, and only an error record has one"),
+])
+def test_a_record_that_is_not_its_runs_is_named(finished, edit, reason):
+    path, _, lines = finished
+    campaign = load_campaign(path)
+    row = run_record(lines, 1)
+    assert record_problem(row, campaign.fingerprint, campaign.expected()) is None
+    assert set(OUTCOME_COLUMNS) <= set(row)
+    want = reason.format(seed=row["seed"], seed1=row["seed"] + 1)
+    assert record_problem(edit(row), campaign.fingerprint, campaign.expected()) == want
+
+
+def test_a_second_record_of_a_run_is_set_aside(tmp_path, finished, capsys):
+    _, out, lines = finished
+    damaged, res, err = resume_with(tmp_path, finished, b"".join(lines) + lines[0], capsys)
+    assert res["ran"] == 0 and table(damaged) == table(out)
+    assert [q["reason"] for q in quarantined(damaged)] == ["a second record of run c000-r000"]
+
+
+def test_a_foreign_campaigns_lines_never_count(tmp_path, finished, capsys):
+    """Another seed's records under this campaign's record (campaign.json copied in): the
+    fingerprints differ, so every line is set aside and every run redone; the table is
+    this campaign's alone."""
+    _, out, lines = finished
+    other = campaign_file(tmp_path, seed=12, name="other.toml")
+    foreign = tmp_path / "foreign"
+    run_campaign(load_campaign(other), foreign, workers=1, progress=False)
+    damaged, res, err = resume_with(tmp_path, finished, (foreign / "journal.jsonl").read_bytes(), capsys)
+    assert res["ran"] == 4 and table(damaged) == table(out)
+    assert {q["reason"] for q in quarantined(damaged)} == {"written by another campaign (its fingerprint differs)"}
+    assert read_journal(load_campaign(other), damaged) == {}
