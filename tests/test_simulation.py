@@ -198,6 +198,23 @@ def test_integrators_agree_on_the_outcome():
         assert s["outcome"] == "herded", (method, s["reason"])
 
 
+def test_a_drag_too_stiff_for_the_explicit_integrators_runs_with_the_exact_one():
+    """C_d = 1000 (a terminal speed of u_max / 1000): rk4 is refused at dt 0.01 (C_d dt =
+    10 > 2.785), the exact zero-order hold runs, nobody gets anywhere, and it ends a
+    timeout with finite states rather than an error from inside the defence."""
+    def stiff(integrator):
+        def edit(d):
+            d["environment"]["drag"] = 1000.0
+            d["simulation"].update(integrator=integrator, duration=60.0)
+        return edit
+    with pytest.raises(ValueError, match=r"simulation\.dt = 0\.01: must be less than 2\.7853 / environment\.drag"):
+        modified(stiff("rk4"))
+    result = sn.simulate(modified(stiff("exact")))
+    assert result.summary["outcome"] == "timeout" and np.isfinite(result.attacker_positions).all()
+    # Every agent creeps at most at its terminal speed, u_max / C_d.
+    assert np.abs(result.defender_velocities).max() <= modified().params.defenders.max_accel / 1000.0 + 1e-9
+
+
 def test_run_batch_equals_single_runs_and_reports_errors():
     base = sn.load_scenario(sn.bundled_scenario())
     variants = [sn.seeded_variant(base, seed) for seed in range(4)]
