@@ -165,6 +165,11 @@ def test_a_changed_campaign_refuses_to_resume_into_the_old_directory(tmp_path):
     path.write_text(path.read_text().replace("master_seed = 7", "master_seed = 8"))
     with pytest.raises(CampaignError, match=r"holds the journal of another campaign \(master_seed 7 -> 8\); use another --out"):
         run_campaign(load_campaign(path), out, workers=1, progress=False)
+    # From the command line: refused before the campaign's header line, in one line.
+    res = subprocess.run([sys.executable, "-m", "stringnet", "sweep", str(path), "--out", str(out)],
+                         capture_output=True, text=True, timeout=60)
+    assert (res.returncode, res.stdout) == (2, "")
+    assert res.stderr.count("\n") == 1 and "master_seed 7 -> 8" in res.stderr
     # Without campaign.json the journal's campaign cannot be told: refused, not mixed in.
     (out / "campaign.json").unlink()
     with pytest.raises(CampaignError, match=r"holds a journal but no campaign\.json"):

@@ -72,7 +72,7 @@ from .journal import OUTCOME_COLUMNS, OUTCOMES, JournalWriter, read_rows, set_as
 from .scenario import ScenarioError, bundled_scenario, scenario_from_dict
 
 __all__ = ["CampaignError", "Campaign", "load_campaign", "run_campaign", "wilson_interval", "bundled_campaign",
-           "local_workers", "runs_left"]
+           "local_workers", "claim_output"]
 
 BUNDLED_CAMPAIGNS = Path(__file__).parent / "campaigns"
 SPECIAL = {"n_attackers", "n_defenders", "speed_ratio", "noise"}
@@ -520,12 +520,6 @@ def local_workers(requested: int | None, tasks: int, cores: int | None = None) -
     return n, f"--workers {requested} lowered to {n}: {why}"
 
 
-def runs_left(campaign: Campaign, out: Path) -> int:
-    """The campaign's runs that the journal in `out` does not hold yet."""
-    done = read_journal(campaign, out)
-    return sum(1 for r in campaign.runs() if r["run_id"] not in done)
-
-
 def _watch_parent(parent: int) -> None:
     """In a worker: exit as soon as the sweep that started it is gone (SIGKILL or SIGTERM of
     the sweep would otherwise leave the worker running under init)."""
@@ -594,10 +588,10 @@ def _run_local(spec: dict, tasks: list[list[dict]], threads: int, workers: int, 
                 record([_row(run, None, WORKER_DIED, 0.0) for run in chunk])
 
 
-def run_campaign(campaign: Campaign, out: Path, workers: int | None = None, dask: str | None = None,
-                 batch: int = 1, threads: int = 1, progress: bool = True) -> dict:
-    """Run what the journal in `out` lacks, then write the results. Returns the outputs' paths
-    and the timing figures."""
+def claim_output(campaign: Campaign, out: Path) -> dict[str, dict]:
+    """Make `out` this campaign's (or check that it is: campaign.json names the same
+    fingerprint), set aside the journal's damaged or foreign lines (a note on stderr for
+    each), and return the finished runs. Everything a sweep must know before it starts."""
     out.mkdir(parents=True, exist_ok=True)
     meta_path = out / "campaign.json"
     meta = {"name": campaign.name, "source": campaign.source, "fingerprint": campaign.fingerprint,
@@ -622,10 +616,20 @@ def run_campaign(campaign: Campaign, out: Path, workers: int | None = None, dask
             raise CampaignError(f"{out}: holds a journal but no campaign.json, so which campaign wrote it cannot be "
                                 "told; use another --out")
         meta_path.write_text(json.dumps(meta, indent=2) + "\n")
-    runs = campaign.runs()
-    done, notes = set_aside(journal_path, campaign.fingerprint, {r["run_id"]: r for r in runs})
+    done, notes = set_aside(journal_path, campaign.fingerprint, campaign.expected())
     for note in notes:
         print(note, file=sys.stderr)
+    return done
+
+
+def run_campaign(campaign: Campaign, out: Path, workers: int | None = None, dask: str | None = None,
+                 batch: int = 1, threads: int = 1, progress: bool = True, done: dict[str, dict] | None = None) -> dict:
+    """Run what the journal in `out` lacks, then write the results. Returns the outputs' paths
+    and the timing figures. `done`: what claim_output(campaign, out) returned, if called."""
+    if done is None:
+        done = claim_output(campaign, out)
+    journal_path = out / "journal.jsonl"
+    runs = campaign.runs()
     todo = [r for r in runs if r["run_id"] not in done]
     spec = campaign.spec()
     bar = _Progress(len(runs), len(runs) - len(todo)) if progress else None

@@ -161,7 +161,7 @@ def _bench(args: argparse.Namespace) -> int:
 
 
 def _sweep(args: argparse.Namespace) -> int:
-    from .campaign import bundled_campaign, load_campaign, local_workers, run_campaign, runs_left
+    from .campaign import bundled_campaign, claim_output, load_campaign, local_workers, run_campaign
 
     path = Path(args.campaign) if Path(args.campaign).suffix == ".toml" or Path(args.campaign).exists() else bundled_campaign(args.campaign)
     campaign = load_campaign(path, force=args.force)
@@ -172,17 +172,17 @@ def _sweep(args: argparse.Namespace) -> int:
         client.close()
     out = prepare_output_dir(args.out or f"sweep-{campaign.name}")
     total = len(campaign.cells) * campaign.runs_per_cell
+    done = claim_output(campaign, out)  # another campaign's directory is refused before anything is said
     workers = args.workers
     if not args.dask:  # no more workers than tasks left or cores, and said so
-        left = runs_left(campaign, out) if out.is_dir() else total
-        workers, note = local_workers(args.workers, -(-left // args.batch))
+        workers, note = local_workers(args.workers, -(-(total - len(done)) // args.batch))
         if note:
             print(note, file=sys.stderr)
     where = f"Dask ({args.dask})" if args.dask else f"{workers} local worker(s)"
     print(f"campaign {campaign.name}: {len(campaign.cells)} cells x {campaign.runs_per_cell} runs = {total} runs on {where}; out: {out}", flush=True)
     try:
         res = run_campaign(campaign, out, workers=workers, dask=args.dask, batch=args.batch, threads=args.threads,
-                           progress=not args.quiet)
+                           progress=not args.quiet, done=done)
     except KeyboardInterrupt:
         from .campaign import read_journal
 
@@ -206,6 +206,20 @@ def _sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sysid_list(text: str) -> list[int]:
+    """--sysids ID,ID,...: MAVLink system ids in 1..255, none twice."""
+    try:
+        ids = [int(x) for x in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be system ids in 1..255 separated by commas, got {text!r}") from None
+    if not all(1 <= i <= 255 for i in ids):
+        raise argparse.ArgumentTypeError(f"must be system ids in 1..255 separated by commas, got {text!r}")
+    twice = sorted({i for i in ids if ids.count(i) > 1})
+    if twice:
+        raise argparse.ArgumentTypeError(f"system id {twice[0]} given twice in {text!r}")
+    return ids
+
+
 def _bridge(args: argparse.Namespace) -> int:
     from .bridge.runner import BridgeConfig, run_bridge
 
@@ -220,7 +234,7 @@ def _bridge(args: argparse.Namespace) -> int:
                        final_action=args.final_action, out=Path(args.out) if args.out else None, sim=args.sim,
                        speedup=args.speedup, telemetry_timeout=args.telemetry_timeout, arm_deadline=args.arm_deadline,
                        sim_faults=args.sim_fault or [], heartbeat_timeout=args.heartbeat_timeout,
-                       velocity_lag=args.velocity_lag, sim_response=args.sim_response)
+                       velocity_lag=args.velocity_lag, sim_response=args.sim_response, sysids=args.sysids)
     return run_bridge(cfg)
 
 
@@ -309,7 +323,11 @@ def _parser() -> argparse.ArgumentParser:
                         help="override: treat the vehicles as a first-order velocity lag of this time constant "
                              "and lead setpoints by it [vehicle s] (default: compensate the ArduCopter GUIDED "
                              "response modelled from each vehicle's parameters)")
-    bridge.add_argument("--heartbeat-timeout", type=POSITIVE, default=10.0, help="wait this long for each HEARTBEAT [s]")
+    bridge.add_argument("--heartbeat-timeout", type=POSITIVE, default=10.0,
+                        help="wait this long for each HEARTBEAT, and for a refused tcp: connection [s]")
+    bridge.add_argument("--sysids", type=_sysid_list, default=None, metavar="ID,ID,...",
+                        help="the system id of each connection, defenders then attackers; messages from any other "
+                             "system are dropped (default: --sim's emulators' ids, else each link's first HEARTBEAT)")
     bridge.add_argument("--sim-response", default="arducopter", choices=["arducopter", "first-order"],
                         help="--sim: the emulators' response model (first-order: a 0.4 s lag)")
     bridge.add_argument("--sim-fault", action="append", help=argparse.SUPPRESS)
@@ -332,6 +350,8 @@ def _parser() -> argparse.ArgumentParser:
                          help="report this parameter value (repeatable; nan allowed: a faulty vehicle)")
     vehicle.add_argument("--param-at", default=None, metavar="T:NAME=VALUE",
                          help="at vehicle time T set the parameter and send its PARAM_VALUE")
+    vehicle.add_argument("--record", default=None, metavar="FILE",
+                         help="write one JSON line per setpoint or command taken (wall and vehicle time)")
     vehicle.set_defaults(run=_vehicle)
     bounds = sub.add_parser("bounds", help="print Theorem 1's b_d and N_d^min for the default parameters")
     bounds.add_argument("--rho-ac", type=float, default=DEFAULT_RHO_AC, help="attackers' connectivity radius [m]")
