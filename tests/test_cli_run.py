@@ -3,6 +3,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 import stringnet as sn
 from stringnet.cli import main
@@ -45,6 +46,25 @@ def test_bench_prints_figures(capsys):
     assert main(["bench", "--seconds", "0.5", "--sizes", "16", "--campaign-runs", "8"]) == 0
     out = capsys.readouterr().out
     assert "steps/s" in out and "16 attackers" in out and "parallel efficiency" in out
+
+
+@pytest.mark.parametrize("n", [16, 100_000, 1_000_000])
+def test_every_bench_swarm_size_starts_clear_of_p_and_the_obstacles(n):
+    """--sizes takes up to 1e6: each case's swarm must be a valid start (it once reached P
+    at 1e5). Its near edge keeps the small swarm's distance from P, 2840 m."""
+    from stringnet.bench import bench_swarm
+
+    s = sn.load_scenario(sn.bundled_scenario("cdc2019"))
+    p = s.params.attackers.neighbor.potential
+    pos = bench_swarm(n, p.R_hat + p.R_tilde)
+    assert len(pos) == n and np.linalg.norm(pos, axis=1).min() >= np.hypot(2200.0, 1800.0) - 1e-6
+    if n <= 100_000:  # the start checks, as the benchmark meets them
+        s.attacker_positions = pos
+        s.attacker_velocities = np.tile(s.attacker_velocities[:1], (n, 1))
+        sim = s.simulation
+        sim.duration = sim.dt
+        s.simulation = sim
+        assert sn._core.run(s, False)[0]["outcome"] == "timeout"
 
 
 def test_animate_needs_out():

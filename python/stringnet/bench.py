@@ -26,6 +26,15 @@ def swarm(n: int, center: np.ndarray, spacing: float) -> np.ndarray:
     return pts - pts.mean(axis=0) + center
 
 
+def bench_swarm(n: int, spacing: float) -> np.ndarray:
+    """The swarm of a benchmark case: out along the bearing of (2200, 1800) m from P, far
+    enough that its near edge stays there whatever its size (clear of P and the paper
+    scenario's obstacles)."""
+    bearing = np.array([2200.0, 1800.0])
+    pos = swarm(n, np.zeros(2), spacing)
+    return pos + bearing * (1.0 + np.linalg.norm(pos, axis=1).max() / np.linalg.norm(bearing))
+
+
 CAMPAIGN = """
 [campaign]
 name = "throughput"
@@ -72,10 +81,9 @@ def run_benchmarks(seconds: float = 20.0, sizes=(16, 64, 256, 1024), campaign_ru
                  "wall": time.perf_counter() - start})
     p = base.params.attackers.neighbor.potential
     spacing = p.R_hat + p.R_tilde
-    center = np.array([2200.0, 1800.0])  # clear of the obstacles for every size
     for n in sizes:
         s = load_scenario(bundled_scenario("cdc2019"))
-        pos = swarm(n, center, spacing)
+        pos = bench_swarm(n, spacing)
         s.attacker_positions = pos
         s.attacker_velocities = np.tile(base.attacker_velocities[:1], (n, 1))
         sim = s.simulation
