@@ -28,7 +28,10 @@ def test_reference_calibrated_defaults():
     assert p.attackers.max_accel / p.environment.drag == pytest.approx(6.0)  # v_ma
     assert p.defenders.max_accel / p.environment.drag == pytest.approx(12.27, abs=0.01)
     assert p.finite_time.alpha_position == pytest.approx(0.818, abs=1e-3)
-    assert p.herding.max_accel_herd == pytest.approx(0.7 * p.attackers.max_accel)
+    # u_md^h = 0.7 u_ma (REFERENCE_VALUES.md), derived from the attackers unless given
+    assert p.herding.max_accel_herd is None and p.herding.herd_fraction == 0.7
+    assert p.herding.accel(9.0) == pytest.approx(6.3) and p.herding.accel(5.0) == pytest.approx(3.5)
+    assert sn.HerdingParams(max_accel_herd=2.0).accel(9.0) == 2.0
     assert p.formation.disturbance_bound is None and p.formation.disturbance(9.0) == 18.0
 
 

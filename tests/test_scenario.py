@@ -234,7 +234,8 @@ def test_derived_parameters_follow_their_documented_rules():
     assert d.rho_sn == pytest.approx(d.rho_ac + d.b_d + p.formation.connectivity.blend.hi)
     assert d.rho_ac + d.b_d < d.rho_sn <= d.rho_sn_max - d.b_d  # the paper's inequality
     assert d.rho_df_s == d.rho_sn and d.rho_df_g > s.protected_area.radius + d.d_ac_max
-    assert d.rho_bar == pytest.approx(sn.herding_overshoot(p.herding.max_accel_herd, p.environment.drag))
+    assert d.u_md_h == pytest.approx(0.7 * p.attackers.max_accel)
+    assert d.rho_bar == pytest.approx(sn.herding_overshoot(d.u_md_h, p.environment.drag))
     assert d.n_d_min == sn.minimum_defenders(d.rho_ac, d.b_d, d.rho_sn_max) <= len(s.defender_positions)
     assert d.v_ma == pytest.approx(6.0) and d.epsilon == pytest.approx(d.rho_df_s - p.attackers.defender.potential.R_hat)
     assert set(d.as_dict()) >= {"rho_ac", "rho_sn", "rho_sn_max", "rho_df_g", "rho_df_s", "d_ac_max", "b_d", "n_d_min"}
@@ -255,3 +256,19 @@ def test_scenario_objects_and_struct_bindings():
     with pytest.raises(sn.ScenarioError, match="nope: no such bundled scenario"):
         sn.bundled_scenario("nope")
     assert paper_dict()["name"] == "cdc2019"
+
+
+def test_the_herding_input_bound_follows_slower_attackers():
+    """3 attackers with max_accel 5 (a first scenario from the README) used to fail on a
+    fixed u_md^h = 6.3 >= u_ma; the default is 0.7 u_ma, reported as derived."""
+    def slow(d):
+        d["attackers"]["max_accel"] = 5.0
+        d["attackers"]["positions"] = d["attackers"]["positions"][:3]
+        d["attackers"]["velocities"] = d["attackers"]["velocities"][:3]
+    s = modified(slow)
+    d = sn._core.derive(s)
+    assert d.u_md_h == pytest.approx(3.5) and d.as_dict()["u_md_h"] == pytest.approx(3.5)
+    assert d.rho_bar == pytest.approx(3.5 * (1 - np.log(2)) / s.params.environment.drag ** 2)
+    # Given, it is checked against the attackers' bound.
+    with pytest.raises(ValueError, match=r"herding\.max_accel_herd = 6\.3: must be less than .*attackers\.max_accel \(5\)"):
+        modified(lambda data: (slow(data), data.update(herding={"max_accel_herd": 6.3})))

@@ -224,14 +224,16 @@ void bind_params(py::module_& m) {
       .def("disturbance", &FormationParams::disturbance, "attacker_max_accel"_a, "The disturbance bound in use.");
   StructBinder<HerdingParams>(m, "HerdingParams", "The herding virtual agent of eq. (def_des_control3).")
       .field("k_herd_position", &HerdingParams::k_herd_position, "k1 [1/s^2]")
-      .field("max_accel_herd", &HerdingParams::max_accel_herd, "u_md^h < u_ma [m/s^2]")
+      .field("max_accel_herd", &HerdingParams::max_accel_herd, "u_md^h < u_ma [m/s^2]; None: herd_fraction u_ma")
+      .field("herd_fraction", &HerdingParams::herd_fraction, "u_md^h over u_ma when max_accel_herd is None")
       .field("k_route_position", &HerdingParams::k_route_position, "route tracker's position gain [1/s^2]")
       .field("k_route_velocity", &HerdingParams::k_route_velocity, "route tracker's velocity gain [1/s]")
       .field("route_input", &HerdingParams::route_input, "the share of u_md^h the route's reference asks [-]")
       .field("route_braking", &HerdingParams::route_braking, "the route's largest deceleration [m/s^2]")
       .field("obstacle", &HerdingParams::obstacle, "obstacle avoidance of the virtual agent (clearance: margin beyond the footprint)")
       .field("protected_area", &HerdingParams::protected_area, "keeping the formation off the protected area")
-      .finish();
+      .finish()
+      .def("accel", &HerdingParams::accel, "attacker_max_accel"_a, "The u_md^h in use.");
   StructBinder<StringNetParams>(m, "StringNetParams", "All controllers' parameters, with the rules that tie them.")
       .field("environment", &StringNetParams::environment, "EnvironmentParams")
       .field("attackers", &StringNetParams::attackers, "FlockingParams")
@@ -775,6 +777,7 @@ void bind_simulation(py::module_& m) {
       .def_readonly("d_ac_max", &Derived::d_ac_max)
       .def_readonly("epsilon", &Derived::epsilon)
       .def_readonly("b_close", &Derived::b_close)
+      .def_readonly("u_md_h", &Derived::u_md_h)
       .def_readonly("rho_bar", &Derived::rho_bar)
       .def_readonly("herd_clearance", &Derived::herd_clearance)
       .def_readonly("n_d_min", &Derived::n_d_min)
@@ -783,7 +786,7 @@ void bind_simulation(py::module_& m) {
         out["v_ma"] = d.v_ma, out["v_md"] = d.v_md, out["rho_ac"] = d.rho_ac, out["b_d"] = d.b_d;
         out["b_d_theorem"] = d.b_d_theorem, out["b_d_peak"] = d.b_d_peak, out["rho_sn"] = d.rho_sn, out["rho_sn_max"] = d.rho_sn_max;
         out["rho_df_s"] = d.rho_df_s, out["rho_df_g"] = d.rho_df_g, out["d_ac_max"] = d.d_ac_max;
-        out["epsilon"] = d.epsilon, out["b_close"] = d.b_close, out["rho_bar"] = d.rho_bar;
+        out["epsilon"] = d.epsilon, out["b_close"] = d.b_close, out["u_md_h"] = d.u_md_h, out["rho_bar"] = d.rho_bar;
         out["herd_clearance"] = d.herd_clearance, out["n_d_min"] = d.n_d_min;
         return out;
       });

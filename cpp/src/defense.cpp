@@ -158,7 +158,7 @@ void Defense::plan_herding(double t) {
   const StrategyParams& st = scenario_.strategy;
   const HerdingParams& h = scenario_.params.herding;
   PathProfile profile;
-  profile.input = h.route_input * h.max_accel_herd;
+  profile.input = h.route_input * derived_.u_md_h;
   profile.drag = scenario_.params.environment.drag;
   profile.fillet_radius = st.path_fillet;
   profile.corner_cut = st.path_corner_cut;
@@ -430,7 +430,7 @@ void Defense::controls(const SwarmState& s, const Vec2& herd_r, const Vec2& herd
       const Vec2 n = (herd_r - footprint.center).norm() > 0 ? Vec2((herd_r - footprint.center).normalized()) : Vec2(Vec2::UnitX());
       u += clamped_avoidance(h.protected_area.potential, sigma_p, s_p, n, herd_v, delta.velocity);
     }
-    u_herd = saturate(u, h.max_accel_herd);
+    u_herd = saturate(u, derived_.u_md_h);
   }
   for (int k = 0; k < nd_; ++k) {
     const int j = roles_[static_cast<std::size_t>(k)];

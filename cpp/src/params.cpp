@@ -79,7 +79,8 @@ void FormationParams::validate(std::string_view name) const {
 
 void HerdingParams::validate(std::string_view name) const {
   check::positive(join(name, "k_herd_position"), k_herd_position);
-  check::positive(join(name, "max_accel_herd"), max_accel_herd);
+  if (max_accel_herd) check::positive(join(name, "max_accel_herd"), *max_accel_herd);
+  check::open_interval(join(name, "herd_fraction"), herd_fraction, 0.0, 1.0);
   check::positive(join(name, "k_route_position"), k_route_position);
   check::non_negative(join(name, "k_route_velocity"), k_route_velocity);
   check::positive(join(name, "route_input"), route_input);
@@ -102,8 +103,9 @@ void StringNetParams::validate(std::string_view name) const {
   herding.validate(check::join(name, "herding"));
   check::less_equal(check::join(name, "defenders.radius"), defenders.radius,
                     check::join(name, "attackers.radius"), attackers.radius);
-  check::less(check::join(name, "herding.max_accel_herd"), herding.max_accel_herd,
-              check::join(name, "attackers.max_accel"), attackers.max_accel);
+  if (herding.max_accel_herd)
+    check::less(check::join(name, "herding.max_accel_herd"), *herding.max_accel_herd,
+                check::join(name, "attackers.max_accel"), attackers.max_accel);
   check::greater_equal(check::join(name, "attackers.defender.potential.R_hat"),
                        attackers.defender.potential.R_hat, "attackers.radius + defenders.radius",
                        attackers.radius + defenders.radius);

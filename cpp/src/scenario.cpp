@@ -230,7 +230,8 @@ Derived derive(const Scenario& s) {
   d.b_d_peak = peak_tracking_error(p.formation.k_sn_position, p.formation.k_sn_velocity,
                                    p.formation.disturbance(p.attackers.max_accel));
   d.b_d = s.strategy.tracking_bound.value_or(s.strategy.tracking_rule == TrackingRule::Peak ? d.b_d_peak : d.b_d_theorem);
-  d.rho_bar = herding_overshoot(p.herding.max_accel_herd, drag);
+  d.u_md_h = p.herding.accel(p.attackers.max_accel);
+  d.rho_bar = herding_overshoot(d.u_md_h, drag);
   size_net(s, d, s.strategy.rho_sn.value_or(d.rho_ac + d.b_d + p.formation.connectivity.blend.hi));
   // A derived net wider than the paper's rho_sn <= rho_sn_max - b_d shrinks to it while
   // that still clears rho_ac + b_d. The smaller net gathers nearer P, from where

@@ -71,3 +71,15 @@ TEST(Params, CrossControllerOrderings) {
                        }),
                        "attackers.defender.blend.hi = 200: must be at most"));
 }
+
+TEST(Params, HerdingInputBoundFollowsTheAttackers) {
+  HerdingParams h;
+  EXPECT_FALSE(h.max_accel_herd.has_value());
+  EXPECT_DOUBLE_EQ(h.accel(9.0), 0.7 * 9.0);
+  EXPECT_DOUBLE_EQ(h.accel(5.0), 3.5);
+  h.max_accel_herd = 2.0;
+  EXPECT_DOUBLE_EQ(h.accel(5.0), 2.0);
+  StringNetParams p;
+  p.attackers.max_accel = 5.0;  // slower attackers: the derived u_md^h = 3.5 stays below u_ma
+  EXPECT_NO_THROW(p.validate());
+}

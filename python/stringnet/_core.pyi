@@ -88,13 +88,15 @@ class FormationParams(_Struct):
 
 class HerdingParams(_Struct):
     k_herd_position: float
-    max_accel_herd: float
+    max_accel_herd: float | None
+    herd_fraction: float
     k_route_position: float
     k_route_velocity: float
     route_input: float
     route_braking: float
     obstacle: ObstacleAvoidance
     protected_area: PairAvoidance
+    def accel(self, attacker_max_accel: float) -> float: ...
     def __init__(self, **fields: Any) -> None: ...
 
 class StringNetParams(_Struct):
@@ -292,6 +294,7 @@ class Derived:
     d_ac_max: float
     epsilon: float
     b_close: float
+    u_md_h: float
     rho_bar: float
     herd_clearance: float
     n_d_min: int

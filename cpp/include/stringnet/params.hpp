@@ -143,7 +143,12 @@ struct FormationParams {
 // Theorem 2's overshoot rho_bar, so Theorem 2's safety condition holds by construction.
 struct HerdingParams {
   double k_herd_position = 0.02;  // k1 of eq. def_des_control3 [1/s^2]
-  double max_accel_herd = 6.3;    // u_md^h < u_ma [m/s^2] (0.7 u_ma)
+  // u_md^h < u_ma [m/s^2]. Unset: herd_fraction u_ma (the reference's 0.7 u_ma), so
+  // that it follows the attackers given.
+  std::optional<double> max_accel_herd;
+  double herd_fraction = 0.7;  // of u_ma, when max_accel_herd is unset [-]
+
+  double accel(double attacker_max_accel) const { return max_accel_herd.value_or(herd_fraction * attacker_max_accel); }
   // Along a planned herding route (herd_route.hpp; strategy.herding_route) the goal term
   // -k1 (r_df - r_s) becomes a tracker of the route's moving point (xi, eta, eta'):
   //   C_d eta + eta' - k_route_position (r_df - xi) - k_route_velocity (v_df - eta),

@@ -177,6 +177,7 @@ struct Derived {
   double b_d_peak = 0;          // the worst case of the formation's error dynamics (bounds.hpp)
   double b_d = 0;               // in use
   double rho_sn = 0, rho_sn_max = 0, rho_df_s = 0, rho_df_g = 0, d_ac_max = 0, epsilon = 0, b_close = 0;
+  double u_md_h = 0;            // the virtual agent's input bound u_md^h
   double rho_bar = 0;           // Theorem 2
   double herd_clearance = 0;    // virtual agent's contour clearance: rho_sn + rho_d + rho_bar + margin
   int n_d_min = 0;              // 0: no StringNet fits (rho_sn_max <= rho_ac + 2 b_d)
@@ -195,6 +196,7 @@ struct Derived {
 //   d_ac_max   = 2 v_ma (largest arc a defender travels from its slot to its polygon place,
 //                with the formation_split's polygon) / v_md
 //   rho_df_g   = rho_p + d_ac_max + rho_sn + rho_d + rho_bar + herding.protected_area.blend.hi
+//   u_md_h     = herding.max_accel_herd, or herding.herd_fraction u_ma
 //   epsilon    = rho_df_s - R^_ad: the ACoM inside the semicircle's circle (attackers pressed
 //                against the semicircle keep their center short of r_df^g)
 Derived derive(const Scenario& s);
