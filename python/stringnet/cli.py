@@ -262,8 +262,9 @@ def _bounds(args: argparse.Namespace) -> int:
     source = "Theorem 1" if args.b_d is None else "--b-d"
     n_min = minimum_defenders(args.rho_ac, b_d, args.rho_sn_max)
     print(f"N_d^min = {n_min} for rho_ac = {args.rho_ac:g} m, rho_sn_max = {args.rho_sn_max:g} m, b_d = {b_d:.4f} m ({source})")
-    rho_bar = herding_overshoot(params.herding.max_accel_herd, params.environment.drag)
-    print(f"rho_bar = {rho_bar:.4f} m (Theorem 2, u_md^h = {params.herding.max_accel_herd:g} m/s^2, C_d = {params.environment.drag:g} 1/s)")
+    u_md_h = params.herding.accel(params.attackers.max_accel)
+    rho_bar = herding_overshoot(u_md_h, params.environment.drag)
+    print(f"rho_bar = {rho_bar:.4f} m (Theorem 2, u_md^h = {u_md_h:g} m/s^2, C_d = {params.environment.drag:g} 1/s)")
     return 0
 
 
