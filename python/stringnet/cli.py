@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import StringNetParams, herding_overshoot, minimum_defenders, peak_tracking_error, tracking_error_bound
+from . import __version__, StringNetParams, herding_overshoot, minimum_defenders, peak_tracking_error, tracking_error_bound
 from .limits import check_run
 from .outdir import prepare_output_dir
 from .scenario import ScenarioError, bundled_scenario, load_scenario
@@ -268,9 +268,23 @@ def _bounds(args: argparse.Namespace) -> int:
     return 0
 
 
+class _DefaultsFormatter(argparse.HelpFormatter):
+    """--help gives each option's default, where it has one worth saying."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if action.option_strings and action.default not in (None, False, argparse.SUPPRESS) and "default" not in text:
+            text += " (default: %(default)s)"
+        return text
+
+
 class _Parser(argparse.ArgumentParser):
     """Bad options: one line naming the option and the rule, exit status 2 (--help has the
-    usage)."""
+    usage, with the defaults)."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", _DefaultsFormatter)
+        super().__init__(*args, **kwargs)
 
     def error(self, message: str):
         self.exit(2, f"{self.prog}: error: {message}\n")
@@ -278,6 +292,7 @@ class _Parser(argparse.ArgumentParser):
 
 def _parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="stringnet", description="StringNet herding of an adversarial swarm.")
+    parser.add_argument("--version", action="version", version=f"stringnet {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="simulate a scenario (default: the bundled paper scenario)")
     run.add_argument("scenario", nargs="?", help="scenario TOML file")
@@ -289,7 +304,8 @@ def _parser() -> argparse.ArgumentParser:
     params.add_argument("scenario", nargs="?", help="scenario TOML file")
     params.set_defaults(run=_params)
     bench = sub.add_parser("bench", help="steps per second for the paper scenario and for large swarms")
-    bench.add_argument("--seconds", type=POSITIVE, default=20.0, help="simulated seconds per swarm-size case")
+    bench.add_argument("--seconds", type=POSITIVE, default=None,
+                       help="simulated seconds of every case (default: the paper scenario to its end, 20 s of each swarm)")
     bench.add_argument("--sizes", type=SWARM_SIZE, nargs="*", default=[16, 64, 256, 1024], help="swarm sizes")
     bench.add_argument("--campaign-runs", type=COUNT_OR_ZERO, default=64, help="runs for the campaign throughput figure (0: skip)")
     bench.set_defaults(run=_bench)
@@ -314,7 +330,8 @@ def _parser() -> argparse.ArgumentParser:
     bridge.add_argument("--tlog", help="record all traffic to this tlog")
     bridge.add_argument("--signing-key", help="MAVLink 2 signing key file: 32 bytes, 64 hex characters or a passphrase")
     bridge.add_argument("--setup-signing", action="store_true", help="send SETUP_SIGNING to the vehicles first")
-    bridge.add_argument("--final-action", default="loiter", choices=["loiter", "brake", "land", "rtl"])
+    bridge.add_argument("--final-action", default="loiter", choices=["loiter", "brake", "land", "rtl"],
+                        help="the mode every vehicle still answering is put in when the mission ends, after a zero-velocity setpoint")
     bridge.add_argument("--out", help="write summary.json, trajectory.npz and the figures here")
     bridge.add_argument("--sim", action="store_true", help="start one emulated vehicle per defender on loopback")
     bridge.add_argument("--speedup", type=SPEEDUP, default=1.0, help="--sim: the emulators' speedup")
@@ -335,9 +352,9 @@ def _parser() -> argparse.ArgumentParser:
     bridge.set_defaults(run=_bridge)
     vehicle = sub.add_parser("vehicle", help="an emulated ArduCopter on a MAVLink connection")
     vehicle.add_argument("--listen", required=True, help="connection string, e.g. udpin:127.0.0.1:14550")
-    vehicle.add_argument("--sysid", type=SYSID, required=True)
+    vehicle.add_argument("--sysid", type=SYSID, required=True, help="its MAVLink system id")
     vehicle.add_argument("--home", required=True, help="LAT,LON[,ALT]")
-    vehicle.add_argument("--speedup", type=SPEEDUP, default=1.0)
+    vehicle.add_argument("--speedup", type=SPEEDUP, default=1.0, help="vehicle seconds per wall second")
     vehicle.add_argument("--signing-key", help="accept only messages signed with this key, sign everything")
     vehicle.add_argument("--loss", type=FRACTION, default=0.0, help="fraction of packets dropped each way")
     vehicle.add_argument("--latency", type=NON_NEGATIVE, default=0.0, help="outgoing delay [vehicle s]")
