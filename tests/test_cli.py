@@ -55,3 +55,37 @@ def test_numeric_options_are_checked_when_parsed(argv, message, capsys):
     assert exit_.value.code == 2
     err = capsys.readouterr().err
     assert err == f"stringnet {argv[0]}: error: {message}\n"  # one line, no usage dump, no traceback
+
+
+def test_version_is_the_packages():
+    import tomllib
+    from pathlib import Path
+
+    import stringnet
+
+    pyproject = tomllib.loads((Path(__file__).parents[1] / "pyproject.toml").read_text())
+    proc = subprocess.run([sys.executable, "-m", "stringnet", "--version"], capture_output=True, text=True)
+    assert (proc.returncode, proc.stdout) == (0, f"stringnet {pyproject['project']['version']}\n")
+    assert stringnet.__version__ == pyproject["project"]["version"]
+
+
+@pytest.mark.parametrize("command, shown", [
+    ("bridge", ["--altitude ALTITUDE", "(default: 10.0)", "(default: loiter)"]),
+    ("vehicle", ["(default: 1.0)"]),
+    ("bench", ["(default: [16, 64, 256, 1024])", "(default: 64)"]),
+])
+def test_help_gives_the_defaults(capsys, command, shown):
+    with pytest.raises(SystemExit) as done:
+        main([command, "--help"])
+    out = " ".join(capsys.readouterr().out.split())  # argparse wraps lines
+    assert done.value.code == 0
+    for text in shown:
+        assert " ".join(text.split()) in out, text
+    assert "(default: None)" not in out and "(default: False)" not in out
+
+
+def test_bench_seconds_shortens_every_case(capsys):
+    assert main(["bench", "--seconds", "0.5", "--sizes", "16", "--campaign-runs", "0"]) == 0
+    rows = [line.split() for line in capsys.readouterr().out.splitlines()[1:]]
+    # 0.5 s at dt = 0.01: 50 steps for the paper scenario and the swarm alike
+    assert [r[-3] for r in rows] == ["50", "50"]

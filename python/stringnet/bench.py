@@ -1,6 +1,6 @@
 """``stringnet bench``: steps per second and real-time factors (a benchmark, not a test).
 
-The paper scenario runs to its end; the swarm cases run `seconds` of simulated time
+The paper scenario runs to its end; the swarm cases run 20 s (or `seconds`) of simulated time
 of the bundled scenario with its 4 attackers replaced by N attackers on a hexagonal
 lattice at the flock's equilibrium spacing. Nothing is recorded, so the figures are
 the core's stepping speed, on one core.
@@ -50,10 +50,12 @@ rotate = true
 """
 
 
-def campaign_throughput(single_run_seconds: float, runs: int = 64, workers: int | None = None) -> dict:
-    """Runs per minute of `runs` seeded variants of the paper scenario as a campaign on the
-    local pool, and the parallel efficiency against the single-run rate of the paper
-    scenario measured above (60 / its wall seconds, one core)."""
+def campaign_throughput(single_run_seconds: float, runs: int = 64, workers: int | None = None,
+                        duration: float | None = None) -> dict:
+    """Runs per minute of `runs` seeded variants of the paper scenario (shortened to
+    `duration` if given) as a campaign on the local pool, and the parallel efficiency
+    against the single-run rate of the paper scenario measured the same way (60 / its wall
+    seconds, one core)."""
     import os
     import tempfile
     from pathlib import Path
@@ -63,7 +65,10 @@ def campaign_throughput(single_run_seconds: float, runs: int = 64, workers: int 
     workers = workers or os.cpu_count() or 1
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "throughput.toml"
-        path.write_text(CAMPAIGN.format(runs=runs))
+        text = CAMPAIGN.format(runs=runs)
+        if duration is not None:
+            text += f'[overrides]\n"simulation.duration" = {duration!r}\n'
+        path.write_text(text)
         res = run_campaign(load_campaign(path), Path(tmp) / "out", workers=workers, progress=False)
     single = 60.0 / single_run_seconds
     pool = res["ran"] / res["elapsed"] * 60
@@ -71,9 +76,20 @@ def campaign_throughput(single_run_seconds: float, runs: int = 64, workers: int 
             "busy_efficiency": res["busy"] / (workers * res["elapsed"])}
 
 
-def run_benchmarks(seconds: float = 20.0, sizes=(16, 64, 256, 1024), campaign_runs: int = 0) -> list[dict]:
+def _shortened(s, seconds: float):
+    sim = s.simulation
+    sim.duration = min(sim.duration, seconds)
+    s.simulation = sim
+    return s
+
+
+def run_benchmarks(seconds: float | None = None, sizes=(16, 64, 256, 1024), campaign_runs: int = 0) -> list[dict]:
+    """`seconds`: simulated time of every case; None: the paper scenario to its end and
+    20 s of each swarm."""
     rows = []
     base = load_scenario(bundled_scenario("cdc2019"))
+    if seconds is not None:
+        base = _shortened(base, seconds)
     _core.run(base, False)  # warm-up: caches and the allocator, so the timed run below is steady
     start = time.perf_counter()
     summary, _ = _core.run(base, False)
@@ -86,9 +102,7 @@ def run_benchmarks(seconds: float = 20.0, sizes=(16, 64, 256, 1024), campaign_ru
         pos = bench_swarm(n, spacing)
         s.attacker_positions = pos
         s.attacker_velocities = np.tile(base.attacker_velocities[:1], (n, 1))
-        sim = s.simulation
-        sim.duration = seconds
-        s.simulation = sim
+        s = _shortened(s, 20.0 if seconds is None else seconds)
         start = time.perf_counter()
         summary, _ = _core.run(s, False)
         wall = time.perf_counter() - start
@@ -97,7 +111,7 @@ def run_benchmarks(seconds: float = 20.0, sizes=(16, 64, 256, 1024), campaign_ru
     for r in rows:
         print(f"{r['case']:38s} {r['steps']:8d} {r['steps'] / r['wall']:10.0f} {r['sim'] / r['wall']:12.1f}")
     if campaign_runs:
-        t = campaign_throughput(rows[0]["wall"], campaign_runs)
+        t = campaign_throughput(rows[0]["wall"], campaign_runs, duration=base.simulation.duration)
         print(f"campaign of {campaign_runs} paper-scenario variants on a local pool of {t['workers']}: {t['pool']:.0f} runs/min; "
               f"single run (the paper scenario above) {t['single']:.0f} runs/min; parallel efficiency "
               f"{100 * t['efficiency']:.0f} % (cores busy {100 * t['busy_efficiency']:.0f} % of the time)")
