@@ -89,3 +89,25 @@ def test_bench_seconds_shortens_every_case(capsys):
     rows = [line.split() for line in capsys.readouterr().out.splitlines()[1:]]
     # 0.5 s at dt = 0.01: 50 steps for the paper scenario and the swarm alike
     assert [r[-3] for r in rows] == ["50", "50"]
+
+
+def test_params_gives_every_derived_quantity_a_unit_and_a_meaning(capsys):
+    import stringnet as sn
+    from stringnet.cli import DERIVED_MEANING
+
+    derived = sn._core.derive(sn.load_scenario(sn.bundled_scenario("cdc2019")))
+    assert set(DERIVED_MEANING) == set(derived.as_dict())  # in step with the core's Derived
+    assert main(["params"]) == 0
+    out = capsys.readouterr().out
+    assert "  b_d                  15.0000 m      given  the tracking bound in use" in out
+    assert "  rho_sn               77.0000 m             radius of the StringNet formation" in out
+    assert "  u_md_h                6.3000 m/s^2         input bound" in out
+    assert "warning: the tracking bound b_d = 15 m is below" in out and "no broken assumptions" not in out
+
+
+def test_params_says_when_no_assumption_is_broken(capsys):
+    from pathlib import Path
+
+    assert main(["params", str(Path(__file__).parents[1] / "scenarios" / "copter.toml")]) == 0
+    out = capsys.readouterr().out
+    assert "no broken assumptions" in out and "warning" not in out

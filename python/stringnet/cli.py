@@ -139,6 +139,32 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+# What `stringnet params` prints for each derived quantity: its unit and a few words (the
+# rules are in cpp/include/stringnet/scenario.hpp). A test keeps it in step with Derived.
+DERIVED_MEANING = {
+    "v_ma": ("m/s", "attackers' top speed, u_ma / C_d"),
+    "v_md": ("m/s", "defenders' top speed, u_md / C_d"),
+    "rho_ac": ("m", "radius of the attackers' connectivity region"),
+    "b_d": ("m", "the tracking bound in use (strategy.tracking_bound)"),
+    "b_d_theorem": ("m", "Theorem 1's tracking bound"),
+    "b_d_peak": ("m", "worst case of the formation's error dynamics"),
+    "rho_sn": ("m", "radius of the StringNet formation"),
+    "rho_sn_max": ("m", "widest net that passes from the gathering center to S"),
+    "rho_df_s": ("m", "radius of the gathering semicircle"),
+    "rho_df_g": ("m", "distance from P of the gathering center"),
+    "d_ac_max": ("m", "farthest the swarm's center moves while the net closes"),
+    "epsilon": ("m", "the swarm's center this close to the gathering center starts the formation"),
+    "b_close": ("m", "a defender this close to its place counts as there (strings, phases)"),
+    "u_md_h": ("m/s^2", "input bound of the herding virtual agent, u_md^h"),
+    "rho_bar": ("m", "Theorem 2's overshoot of the virtual agent"),
+    "herd_clearance": ("m", "clearance of the virtual agent's contours: rho_sn + rho_d + rho_bar + margin"),
+    "n_d_min": ("", "fewest defenders whose net fits (from rho_ac, b_d and rho_sn_max above)"),
+}
+# Derived quantities a scenario may give under [strategy] instead (b_d: tracking_bound).
+GIVEN_AS = {"rho_ac": "rho_ac", "b_d": "tracking_bound", "rho_sn": "rho_sn", "rho_sn_max": "rho_sn_max",
+            "rho_df_s": "rho_df_s", "rho_df_g": "rho_df_g", "d_ac_max": "d_ac_max", "epsilon": "epsilon"}
+
+
 def _params(args: argparse.Namespace) -> int:
     from . import _core
 
@@ -146,9 +172,18 @@ def _params(args: argparse.Namespace) -> int:
     scenario = load_scenario(path)
     derived = _core.derive(scenario)
     print(f"scenario: {path}")
+    print("parameters of the plan for this scenario (given: set in its [strategy]; else derived by the rules "
+          "of scenario.hpp):")
     for key, value in derived.as_dict().items():
-        print(f"  {key:15s} {value:12.4f}" if isinstance(value, float) else f"  {key:15s} {value:12d}")
-    for warning in _core.broken_assumptions(scenario, derived):
+        unit, meaning = DERIVED_MEANING[key]
+        given = GIVEN_AS.get(key)
+        source = "given" if given and getattr(scenario.strategy, given) is not None else ""
+        number = f"{value:12.4f}" if isinstance(value, float) else f"{value:12d}"
+        print(f"  {key:15s} {number} {unit:6s} {source:5s}  {meaning}")
+    warnings = list(_core.broken_assumptions(scenario, derived))
+    if not warnings:
+        print("no broken assumptions: the scenario meets every assumption of the paper that is checked")
+    for warning in warnings:
         print(f"warning: {warning}")
     return 0
 
@@ -262,6 +297,7 @@ def _bounds(args: argparse.Namespace) -> int:
     source = "Theorem 1" if args.b_d is None else "--b-d"
     n_min = minimum_defenders(args.rho_ac, b_d, args.rho_sn_max)
     print(f"N_d^min = {n_min} for rho_ac = {args.rho_ac:g} m, rho_sn_max = {args.rho_sn_max:g} m, b_d = {b_d:.4f} m ({source})")
+    print("  (example geometry: --rho-ac and --rho-sn-max; `stringnet params SCENARIO` gives a scenario's own N_d^min)")
     u_md_h = params.herding.accel(params.attackers.max_accel)
     rho_bar = herding_overshoot(u_md_h, params.environment.drag)
     print(f"rho_bar = {rho_bar:.4f} m (Theorem 2, u_md^h = {u_md_h:g} m/s^2, C_d = {params.environment.drag:g} 1/s)")
