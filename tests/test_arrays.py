@@ -38,3 +38,11 @@ def test_wrong_shapes_and_types_are_type_errors(bad, message):
 
 def test_empty_arrays_are_fine():
     assert sn.sig(np.zeros((0, 2)), 0.5).shape == (0, 2)
+
+
+def test_phase_codes_are_the_indices_of_phase_names():
+    import stringnet as sn
+
+    assert [sn.PHASE_NAMES[int(p.value)] for p in sn.Phase.__members__.values()] == list(sn.Phase.__members__)
+    assert "PHASE_NAMES" in sn.__all__ and "RATIO_NAMES" in sn.__all__
+    assert "PHASE_NAMES" in sn.SimulationResult.__doc__ and "RATIO_NAMES" in sn.SimulationResult.__doc__

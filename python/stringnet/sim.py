@@ -43,7 +43,10 @@ class SimulationResult:
     order of ``RATIO_NAMES`` (the paper's five, then ``as``: the attackers' string
     potential's R_hat over the distance to the nearest string); ``strings[:, k]`` says whether the string joining roles
     k and k + 1 (mod N_d) exists, ``summary["roles"][k]`` being the defender that plays
-    role D_{k+1}. Controls at a step are those applied over the step that ended there.
+    role D_{k+1}. ``phase[t]`` is the defenders' phase code, an index into
+    ``PHASE_NAMES``: 0 idle (attackers not yet sensed), 1 gathering, 2 formation (the net
+    closing), 3 herding. Controls at a step are those applied over the step that ended
+    there. ``stringnet.RATIO_NAMES`` and ``stringnet.PHASE_NAMES`` are exported.
     """
 
     time: np.ndarray
