@@ -11,7 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from stringnet import campaign as cp
+from stringnet.campaign import execute as cp
+from stringnet.campaign import load_campaign
 
 CAMPAIGN = """
 [campaign]
@@ -96,7 +97,7 @@ def die_on_second_run(spec, runs, threads=1):
 
 
 def test_a_run_that_kills_its_worker_is_an_error_and_the_others_finish(tmp_path):
-    campaign = cp.load_campaign(write(tmp_path, runs=5, duration=1.0))
+    campaign = load_campaign(write(tmp_path, runs=5, duration=1.0))
     runs = campaign.runs()
     rows: list[dict] = []
     cp._run_local(campaign.spec(), [[r] for r in runs], 1, 2, rows.extend, execute=die_on_second_run)

@@ -7,7 +7,7 @@ import json
 import pytest
 
 from stringnet.campaign import load_campaign, read_journal, run_campaign
-from stringnet.journal import OUTCOME_COLUMNS, record_problem
+from stringnet.campaign.journal import OUTCOME_COLUMNS, record_problem
 
 CAMPAIGN = """
 [campaign]

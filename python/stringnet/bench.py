@@ -8,22 +8,13 @@ the core's stepping speed, on one core.
 
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np
 
 from . import _core
+from .lattice import swarm
 from .scenario import bundled_scenario, load_scenario
-
-
-def swarm(n: int, center: np.ndarray, spacing: float) -> np.ndarray:
-    """n points of a hexagonal lattice around `center`, nearest first."""
-    k = int(math.ceil(math.sqrt(n))) + 2
-    i, j = np.meshgrid(np.arange(-k, k + 1), np.arange(-k, k + 1))
-    pts = np.column_stack([(i + 0.5 * (j % 2)).ravel() * spacing, (j * math.sqrt(3) / 2).ravel() * spacing])
-    pts = pts[np.argsort(np.linalg.norm(pts, axis=1), kind="stable")][:n]
-    return pts - pts.mean(axis=0) + center
 
 
 def bench_swarm(n: int, spacing: float) -> np.ndarray:
@@ -60,7 +51,7 @@ def campaign_throughput(single_run_seconds: float, runs: int = 64, workers: int 
     import tempfile
     from pathlib import Path
 
-    from .campaign import load_campaign, run_campaign
+    from .campaign import load_campaign, run_campaign  # here: campaigns import nothing of bench
 
     workers = workers or os.cpu_count() or 1
     with tempfile.TemporaryDirectory() as tmp:

@@ -45,7 +45,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from .bench import swarm
+from .lattice import swarm
 from .scenario import ScenarioError, scenario_from_dict
 from .scenario import _is_number as _is_scenario_number
 

@@ -105,6 +105,11 @@ def read_rows(path: Path, fingerprint: str, expected: dict[str, dict]) -> dict[s
     return {run_id: row for run_id, (_, row) in _scan(path, fingerprint, expected)[0].items()}
 
 
+def read_journal(campaign, out: Path) -> dict[str, dict]:
+    """A Campaign's finished runs in the journal in `out` (damaged or foreign lines skipped)."""
+    return read_rows(out / "journal.jsonl", campaign.fingerprint, campaign.expected())
+
+
 def set_aside(path: Path, fingerprint: str, expected: dict[str, dict]) -> tuple[dict[str, dict], list[str]]:
     """Move every damaged or foreign line of the journal to quarantine.jsonl (first there,
     fsynced, then the journal replaced), and return the valid records and one note per
