@@ -109,3 +109,39 @@ def test_the_bridge_checks_its_output_before_any_vehicle_arms(tmp_path):
     cfg = BridgeConfig(scenario=copter, defenders=[f"udpin:127.0.0.1:{14550 + k}" for k in range(4)], out=taken)
     with pytest.raises(BridgeInputError, match=rf"^--out {taken}: exists and is not a directory$"):
         Bridge(cfg)
+
+
+# Found by tests/test_input_mutations.py (issue 11): the smallest inputs that showed them.
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        # A newline or a CR in a key split the one-line error that names it.
+        ('[attackers]\n"a\\nb" = true\n', r"attackers.a\nb: a key must be printable text (no control characters or line breaks)"),
+        ('"cr\\rkey" = 1\n', r"cr\rkey: a key must be printable text (no control characters or line breaks)"),
+        # 900 dotted parts parse (TOML nests them without recursion) and then overflowed
+        # every recursive walk: a campaign's copy of its base, its overrides, its grid.
+        ("[overrides" + ".n" * 900 + "]\nx = 1\n", "overrides.n.n.n...(33 levels): nested more than 32 tables or arrays deep"),
+        ("x = " + "[" * 40 + "]" * 40 + "\n", "x[0][0][0]...(33 levels): nested more than 32 tables or arrays deep"),
+    ],
+)
+def test_keys_that_cannot_be_named_in_one_line_and_nesting_past_any_scenario_are_refused(tmp_path, text, message):
+    path = tmp_path / "odd.toml"
+    path.write_text(text)
+    with pytest.raises(ValueError) as err:
+        read_toml(path)
+    assert str(err.value) == f"{path}: {message}"
+
+
+@pytest.mark.parametrize("command", ["params", "sweep"])
+def test_a_key_with_a_line_break_or_a_deep_table_is_one_line_and_status_2(tmp_path, command):
+    from stringnet.cli import main
+
+    text = sn.bundled_scenario().read_text() if command == "params" else (
+        '[campaign]\nname = "c"\nbase = "cdc2019"\nruns_per_cell = 1\nmaster_seed = 1\n[grid]\nnoise = [0.0]\n')
+    for extra in ('\n[simulation."a\\nb"]\nx = 1\n', "\n[grid" + ".n" * 2000 + "]\nx = [1]\n"):
+        path = tmp_path / "odd.toml"
+        path.write_text(text + extra)
+        res = cli(command, str(path), *(["--out", str(tmp_path / "o")] if command == "sweep" else []))
+        assert res.returncode == 2 and res.stderr.count("\n") == 1 and "Traceback" not in res.stderr, res.stderr
+        assert res.stderr.startswith(f"stringnet {command}: {path}: "), res.stderr

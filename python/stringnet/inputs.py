@@ -4,6 +4,12 @@ A FIFO would block the reader forever and a device such as /dev/zero never ends;
 multi-gigabyte file would be read whole before TOML could refuse it. Every file the
 package reads on a user's word (scenarios, campaigns, their base scenarios, signing
 keys) goes through `read_input`, which refuses those with one line naming the file.
+
+`read_toml` also refuses what no scenario or campaign holds and what the readers after
+it cannot report or walk: a key with a control character (a newline in a key would
+split the one-line error that names it) and tables or arrays nested more than
+MAX_DEPTH deep (TOML's dotted keys nest without limit: ``[a.b.c....]`` of thousands of
+parts parses, and every recursive walk of it then overflows Python's stack).
 """
 
 from __future__ import annotations
@@ -14,11 +20,14 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-__all__ = ["MAX_INPUT_BYTES", "read_input", "read_toml"]
+__all__ = ["MAX_DEPTH", "MAX_INPUT_BYTES", "read_input", "read_toml"]
 
 # Far above any scenario a user writes: 10^5 attackers' positions and velocities take
 # about 10 MB of TOML.
 MAX_INPUT_BYTES = 16 * 1024 * 1024
+# Tables and arrays inside one another: the deepest key of a scenario is 4 levels down
+# (herding.protected_area.potential.R_hat), a position 3 (attackers.positions[0][1]).
+MAX_DEPTH = 32
 
 _KINDS = ((stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a FIFO"), (stat.S_ISCHR, "a character device"),
           (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket"))
@@ -59,8 +68,41 @@ def read_toml(path: str | Path, error: type[Exception] = ValueError) -> dict[str
     except UnicodeDecodeError as exc:
         raise error(f"{path}: not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start})") from None
     try:
-        return tomllib.loads(text)
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise error(f"{path}: not valid TOML: {exc}") from None
     except RecursionError:
         raise error(f"{path}: not valid TOML: arrays or tables nested too deeply") from None
+    _check_tree(data, path, error)
+    return data
+
+
+def _show(parts: tuple) -> str:
+    """A key's path as the readers name it (a.b[0].c), control characters escaped, a
+    long one cut short."""
+    if len(parts) > 8:
+        return f"{_show(parts[:4])}...({len(parts)} levels)"
+    out = ""
+    for part in parts:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            text = "".join(c if c.isprintable() else repr(c)[1:-1] for c in part)
+            out += f".{text}" if out else text
+    return out
+
+
+def _check_tree(data: dict, path: str | Path, error: type[Exception]) -> None:
+    """Every key printable, nothing nested more than MAX_DEPTH deep (without recursion:
+    the tree may be deeper than the stack)."""
+    stack: list[tuple[Any, tuple]] = [(data, ())]
+    while stack:
+        node, parts = stack.pop()
+        if len(parts) > MAX_DEPTH:
+            raise error(f"{path}: {_show(parts)}: nested more than {MAX_DEPTH} tables or arrays deep")
+        items = node.items() if isinstance(node, dict) else enumerate(node)
+        for key, value in items:
+            if isinstance(key, str) and not key.isprintable():
+                raise error(f"{path}: {_show((*parts, key))}: a key must be printable text (no control characters or line breaks)")
+            if isinstance(value, (dict, list)):
+                stack.append((value, (*parts, key)))
