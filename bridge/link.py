@@ -9,21 +9,30 @@ import time
 from pathlib import Path
 
 from pymavlink import mavutil  # the package's __init__ has asked for MAVLink 2
+from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from stringnet.inputs import read_input
 
-URL_PATTERN = re.compile(r"^(udpin|udpout|tcp):([A-Za-z0-9_.\-]+|\[[0-9a-fA-F:]+\]):(\d{1,5})$")
+URL_PATTERN = re.compile(r"^(udpin|udpout|tcpin|tcp):([A-Za-z0-9_.\-]+|\[[0-9a-fA-F:]+\]):(\d{1,5})$")
+BRIDGE_SCHEMES = ("udpin", "udpout", "tcp")
+CONNECT_RETRY = 0.1  # wall seconds between attempts to open a tcp: link that is refused
 
 
 class BridgeInputError(ValueError):
     """Bad input to the bridge: one line, exit status 2, before anything arms."""
 
 
-def check_url(url: str) -> str:
-    """A pymavlink connection string the bridge accepts: udpin:, udpout: or tcp: HOST:PORT."""
+class LinkLost(ConnectionError):
+    """A connection closed or reset by the other end, or refused: the vehicle is gone."""
+
+
+def check_url(url: str, schemes: tuple[str, ...] = BRIDGE_SCHEMES) -> str:
+    """A pymavlink connection string of one of `schemes` (the bridge's: udpin:, udpout:
+    or tcp: HOST:PORT)."""
     m = URL_PATTERN.match(url)
-    if not m or not 0 < int(m.group(3)) < 65536:
-        raise BridgeInputError(f"{url!r}: not a connection string (udpin:HOST:PORT, udpout:HOST:PORT or tcp:HOST:PORT)")
+    if not m or m.group(1) not in schemes or not 0 < int(m.group(3)) < 65536:
+        forms = ", ".join(f"{scheme}:HOST:PORT" for scheme in schemes)
+        raise BridgeInputError(f"{url!r}: not a connection string ({forms})")
     return url
 
 
@@ -74,42 +83,115 @@ class TLog:
         self.file.close()
 
 
+class TcpClient(mavutil.mavtcp):
+    """pymavlink's tcp: client without its reconnect. Reconnecting blocks for seconds, and
+    in the bridge's one control loop that starves every other vehicle: here an end of
+    stream or a reset raises LinkLost instead, and close() works in any state."""
+
+    def handle_eof(self):
+        raise LinkLost("connection closed by the vehicle")
+
+    def handle_disconnect(self):
+        raise LinkLost("connection reset")
+
+    def reconnect(self):  # pymavlink calls it when the socket is gone
+        raise LinkLost("not connected")
+
+    def close(self):
+        port, self.port = self.port, None
+        if port is not None:
+            port.close()
+
+
+def reason(exc: OSError) -> str:
+    """What happened to a connection, in words: 'connection refused', 'broken pipe', ..."""
+    return exc.strerror.lower() if exc.strerror else str(exc)
+
+
 class Link:
-    """One vehicle's connection. Incoming messages from other systems, and (with signing)
-    unsigned or wrongly signed ones, are dropped; everything is mirrored to the tlog."""
+    """One vehicle's connection. Once bound to a system id (given, or adopted from the first
+    HEARTBEAT), messages from other systems are dropped (HEARTBEATs from other autopilots are
+    counted in `others`); before that, only HEARTBEATs pass. With signing, unsigned or wrongly
+    signed input is dropped. Everything is mirrored to the tlog.
+
+    Sending and receiving never block and never raise: a connection that fails (closed,
+    reset, any socket error) makes the link lost, `lost` says why, and from then on sends
+    are dropped and nothing is received."""
 
     def __init__(self, url: str, source_system: int = 255, signing_key: bytes | None = None, tlog: TLog | None = None,
-                 sysid: int | None = None):
+                 sysid: int | None = None, connect_timeout: float = 0.0):
         self.url = check_url(url)
         self.sysid = sysid
         self.tlog = tlog
-        self.conn = mavutil.mavlink_connection(url, source_system=source_system, source_component=190,
-                                               dialect="ardupilotmega", autoreconnect=True)
+        self.lost: str | None = None
+        self.others: set[int] = set()
+        self.conn = None
+        self.conn = self._open(source_system, connect_timeout)
         self.mav = self.conn.mav
         if signing_key is not None:  # sign everything; drop unsigned or wrongly signed input
             self.conn.setup_signing(signing_key, sign_outgoing=True, allow_unsigned_callback=lambda mav, msg_id: False)
 
+    def _open(self, source_system: int, connect_timeout: float):
+        """The pymavlink connection; a refused tcp: one is tried again every CONNECT_RETRY
+        for `connect_timeout` wall seconds (a SITL that is still starting), then LinkLost."""
+        if not self.url.startswith("tcp:"):
+            return mavutil.mavlink_connection(self.url, source_system=source_system, source_component=190,
+                                              dialect="ardupilotmega")
+        mavutil.set_dialect("ardupilotmega")
+        deadline = time.monotonic() + connect_timeout
+        while True:
+            try:  # retries=0: one attempt, no sleep inside pymavlink
+                return TcpClient(self.url[4:], source_system=source_system, source_component=190, retries=0)
+            except OSError as exc:
+                if time.monotonic() >= deadline:
+                    raise LinkLost(f"{reason(exc)} (for {connect_timeout:g} s)") from None
+                time.sleep(CONNECT_RETRY)
+
+    def _lose(self, exc: OSError) -> None:
+        self.lost = self.lost or reason(exc)
+
     def send(self, msg) -> None:
-        self.mav.send(msg)
+        if self.lost is not None:
+            return
+        try:
+            self.mav.send(msg)
+        except OSError as exc:
+            self._lose(exc)
+            return
         if self.tlog is not None:
             self.tlog.write(msg.get_msgbuf())
 
     def recv(self):
         """The next message from this link's vehicle, or None."""
-        while True:
-            msg = self.conn.recv_match(blocking=False)
+        while self.lost is None:
+            try:
+                msg = self.conn.recv_match(blocking=False)
+            except OSError as exc:
+                self._lose(exc)
+                return None
             if msg is None:
                 return None
             if msg.get_type() == "BAD_DATA":
                 continue
             if self.tlog is not None:
                 self.tlog.write(msg.get_msgbuf())
-            if self.sysid is not None and msg.get_srcSystem() != self.sysid:
-                continue  # a system this link does not fly
+            if self.sysid is None:
+                if msg.get_type() == "HEARTBEAT":
+                    return msg  # whose it is decides which system this link flies
+                continue
+            if msg.get_srcSystem() != self.sysid:  # a system this link does not fly
+                if msg.get_type() == "HEARTBEAT" and msg.type != mavlink.MAV_TYPE_GCS:
+                    self.others.add(msg.get_srcSystem())
+                continue
             return msg
+        return None
 
     def close(self) -> None:
-        try:
-            self.conn.close()
-        except OSError:
-            pass
+        """Never raises: the link may be lost, half-open, never connected or closed already."""
+        conn, self.conn = self.conn, None
+        self.lost = self.lost or "closed"
+        if conn is not None:
+            try:
+                conn.close()
+            except OSError:
+                pass
