@@ -14,11 +14,13 @@ changes (the ``param_at`` fault knob). Time is vehicle
 time: at ``speedup`` K it runs K times faster than the wall clock.
 
 ``Copter`` is the vehicle itself (no I/O, stepped by the caller); ``serve`` puts one on a
-pymavlink connection, with fault knobs for tests.
+pymavlink connection (UDP either way, a TCP client, or ``tcpin:`` listening for one as
+SITL's SERIAL0 does), with fault knobs for tests and a record of the commands it received.
 """
 
 from __future__ import annotations
 
+import json
 import math
 import random
 import sys
@@ -205,14 +207,16 @@ class Copter:
 def serve(conn, copter: Copter, speedup: float = 1.0, rate: float = 200.0, loss: float = 0.0, latency: float = 0.0,
           silent_at: float | None = None, mode_change_at: tuple[float, int] | None = None, duration: float | None = None,
           seed: int = 0, stop=None, reboot_at: float | None = None,
-          param_at: tuple[float, str, float] | None = None) -> None:
+          param_at: tuple[float, str, float] | None = None, record=None) -> None:
     """Run `copter` on a pymavlink connection until `stop()` is true or `duration` of
     vehicle time has passed. Faults: `loss` drops that fraction of the packets each way,
     `latency` delays outgoing packets (vehicle seconds), `silent_at` stops all output from
     that vehicle time, `mode_change_at` = (time, mode) changes mode as a pilot would,
     `reboot_at` reboots the vehicle (its clock starts again from zero, on the ground),
     `param_at` = (time, name, value) sets a parameter and announces it with PARAM_VALUE,
-    as ArduCopter does when a ground station changes one."""
+    as ArduCopter does when a ground station changes one. `record`, a text file, gets one
+    JSON line per setpoint or command the vehicle took: the wall time it was read
+    (time.monotonic), the vehicle time, and what it was."""
     rng = random.Random(seed)
     mav = conn.mav
     mav.srcSystem, mav.srcComponent = copter.sysid, 1
@@ -299,6 +303,13 @@ def serve(conn, copter: Copter, speedup: float = 1.0, rate: float = 200.0, loss:
             target = getattr(msg, "target_system", copter.sysid)
             if target not in (0, copter.sysid) or kind == "BAD_DATA":
                 continue
+            if record is not None and kind in ("COMMAND_LONG", "SET_POSITION_TARGET_LOCAL_NED"):
+                taken = {"wall": time.monotonic(), "t": copter.t, "type": kind}
+                if kind == "COMMAND_LONG":
+                    taken.update(command=msg.command, params=[msg.param1, msg.param2])
+                else:
+                    taken.update(v=[msg.vx, msg.vy, msg.vz])
+                record.write(json.dumps(taken) + "\n")
             if kind == "COMMAND_LONG":
                 command_long(msg)
             elif kind == "SET_POSITION_TARGET_LOCAL_NED":
@@ -347,7 +358,7 @@ def main(args) -> int:
     from pymavlink import mavutil
 
     try:
-        check_url(args.listen)
+        check_url(args.listen, schemes=("udpin", "udpout", "tcpin", "tcp"))
         home = parse_home(args.home)
         mode_at = None
         if args.mode_at:
@@ -362,7 +373,11 @@ def main(args) -> int:
             t, _, item = args.param_at.partition(":")
             param_at = (float(t), *parse_param(item, "--param-at"))
         key = read_signing_key(args.signing_key) if args.signing_key else None
-        copter = Copter(args.sysid, home, lag=args.lag, params=params, response=args.response)
+        copter = Copter(args.sysid, home, warmup=args.warmup, lag=args.lag, params=params, response=args.response)
+        record = open(args.record, "w", buffering=1) if args.record else None  # line by line: a SIGKILL loses no line
+    except OSError as exc:
+        print(f"stringnet vehicle: bad argument: --record {args.record}: {exc.strerror}", file=sys.stderr)
+        return 2
     except (ValueError, KeyError, BridgeInputError) as exc:
         print(f"stringnet vehicle: bad argument: {exc}", file=sys.stderr)
         return 2
@@ -374,11 +389,13 @@ def main(args) -> int:
     try:
         serve(conn, copter, speedup=args.speedup, loss=args.loss, latency=args.latency,
               silent_at=args.silent_at, mode_change_at=mode_at, seed=args.sysid, stop=lambda: bool(stopping),
-              reboot_at=args.reboot_at, param_at=param_at)
+              reboot_at=args.reboot_at, param_at=param_at, record=record)
     except KeyboardInterrupt:
         pass
     finally:
         conn.close()
+        if record is not None:
+            record.close()
     return 0
 
 

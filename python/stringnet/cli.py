@@ -404,6 +404,8 @@ def _parser() -> argparse.ArgumentParser:
                          help="report this parameter value (repeatable; nan allowed: a faulty vehicle)")
     vehicle.add_argument("--param-at", default=None, metavar="T:NAME=VALUE",
                          help="at vehicle time T set the parameter and send its PARAM_VALUE")
+    vehicle.add_argument("--warmup", type=NON_NEGATIVE, default=43.0,
+                         help="arming is refused for this long after boot [vehicle s] (ArduCopter SITL: about 43)")
     vehicle.add_argument("--record", default=None, metavar="FILE",
                          help="write one JSON line per setpoint or command taken (wall and vehicle time)")
     vehicle.set_defaults(run=_vehicle)
