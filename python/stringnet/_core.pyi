@@ -1,323 +1,1952 @@
-"""Type stub for stringnet's compiled core (see cpp/bindings/module.cpp)."""
-
-from typing import Any, ClassVar
-
-import numpy as np
-import numpy.typing as npt
-
-Points = npt.ArrayLike  # (N, 2) real array-like
-FloatArray = npt.NDArray[np.float64]
-
-class ParameterError(ValueError): ...
-
-class _Struct:
-    fields: ClassVar[tuple[str, ...]]
-    def validate(self) -> None: ...
-    def as_dict(self) -> dict[str, Any]: ...
-
-class Doublet(_Struct):
-    lo: float
-    hi: float
-    def __init__(self, **fields: Any) -> None: ...
-
-class Potential(_Struct):
-    R_hat: float
-    R_tilde: float
-    mu: float
-    zeta: float
-    def __init__(self, **fields: Any) -> None: ...
-
-class EnvironmentParams(_Struct):
-    drag: float
-    def __init__(self, **fields: Any) -> None: ...
-
-class PairAvoidance(_Struct):
-    potential: Potential
-    blend: Doublet
-    def __init__(self, **fields: Any) -> None: ...
-
+"""
+stringnet's C++ core (private; use the stringnet package).
+"""
+from __future__ import annotations
+import collections.abc
+import numpy
+import numpy.typing
+import typing
+__all__: list[str] = ['Circle', 'DefenderParams', 'Derived', 'Disc', 'Doublet', 'EnvironmentParams', 'FiniteTimeParams', 'FlockingParams', 'FormationParams', 'FormationRoute', 'FormationSplit', 'GatheringRoute', 'HerdingParams', 'HerdingRoute', 'Integrator', 'ObstacleAvoidance', 'ObstacleBlend', 'PairAvoidance', 'ParameterError', 'Phase', 'Potential', 'RecordOverflow', 'Rectangle', 'Scenario', 'SensingParams', 'SimulationParams', 'Simulator', 'StrategyParams', 'StringModel', 'StringNetParams', 'StringsParams', 'Superellipse', 'TrackingBound', 'TrackingRule', 'blend', 'blend_coefficients', 'blend_derivative', 'blended_avoidance', 'broken_assumptions', 'circle_agents', 'contour_agents', 'crosses_string', 'derive', 'herding_overshoot', 'integrate', 'min_cost_assignment', 'minimum_defenders', 'peak_tracking_error', 'potential_control', 'potential_derivative', 'potential_gradient', 'potential_value', 'run', 'run_batch', 'saturate', 'shortest_path', 'sig', 'solve_lyapunov', 'string_agents', 'tracking_error_bound']
+class ParameterError(ValueError):
+    pass
+class Doublet:
+    """
+    Blending doublet (lo, hi) of eq. (1): sigma = 1 at and below lo, 0 at and above hi.
+    """
+    fields: typing.ClassVar[tuple] = ('lo', 'hi')
+    def __copy__(self) -> Doublet:
+        ...
+    def __deepcopy__(self, memo: dict) -> Doublet:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Keyword construction: every field has a documented default; unknown names are a TypeError and the result is validated (ValueError naming the field and the rule).
+        """
+    def __repr__(self) -> str:
+        ...
+    def as_dict(self) -> dict:
+        """
+        The fields as a (nested) dict of plain Python values.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field that breaks its rule.
+        """
+    @property
+    def hi(self) -> float:
+        """
+        upper end (sigma = 0)
+        """
+    @hi.setter
+    def hi(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def lo(self) -> float:
+        """
+        lower end (sigma = 1)
+        """
+    @lo.setter
+    def lo(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class Potential:
+    """
+    Potential V(R; R_hat, R_tilde) and the gains of u_p (eqs. potential_function1, potential_function_control).
+    """
+    fields: typing.ClassVar[tuple] = ('R_hat', 'R_tilde', 'mu', 'zeta')
+    def __copy__(self) -> Potential:
+        ...
+    def __deepcopy__(self, memo: dict) -> Potential:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Keyword construction: every field has a documented default; unknown names are a TypeError and the result is validated (ValueError naming the field and the rule).
+        """
+    def __repr__(self) -> str:
+        ...
+    def as_dict(self) -> dict:
+        """
+        The fields as a (nested) dict of plain Python values.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field that breaks its rule.
+        """
+    @property
+    def R_hat(self) -> float:
+        """
+        safety distance [m]
+        """
+    @R_hat.setter
+    def R_hat(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def R_tilde(self) -> float:
+        """
+        desired gap beyond R_hat [m]; V's minimum ln 2 is at R_hat + R_tilde
+        """
+    @R_tilde.setter
+    def R_tilde(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def mu(self) -> float:
+        """
+        gain on -grad V [m^2/s^2]
+        """
+    @mu.setter
+    def mu(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def zeta(self) -> float:
+        """
+        gain on the relative velocity [1/s]
+        """
+    @zeta.setter
+    def zeta(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class EnvironmentParams:
+    """
+    The environment: linear drag C_d.
+    """
+    fields: typing.ClassVar[tuple] = ('drag')
+    def __copy__(self) -> EnvironmentParams:
+        ...
+    def __deepcopy__(self, memo: dict) -> EnvironmentParams:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Keyword construction: every field has a documented default; unknown names are a TypeError and the result is validated (ValueError naming the field and the rule).
+        """
+    def __repr__(self) -> str:
+        ...
+    def as_dict(self) -> dict:
+        """
+        The fields as a (nested) dict of plain Python values.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field that breaks its rule.
+        """
+    @property
+    def drag(self) -> float:
+        """
+        C_d [1/s]
+        """
+    @drag.setter
+    def drag(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class PairAvoidance:
+    """
+    Avoidance term blended over a Euclidean distance.
+    """
+    fields: typing.ClassVar[tuple] = ('potential', 'blend')
+    def __copy__(self) -> PairAvoidance:
+        ...
+    def __deepcopy__(self, memo: dict) -> PairAvoidance:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Keyword construction: every field has a documented default; unknown names are a TypeError and the result is validated (ValueError naming the field and the rule).
+        """
+    def __repr__(self) -> str:
+        ...
+    def as_dict(self) -> dict:
+        """
+        The fields as a (nested) dict of plain Python values.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field that breaks its rule.
+        """
+    @property
+    def blend(self) -> Doublet:
+        """
+        blending doublet [m]
+        """
+    @blend.setter
+    def blend(self, arg0: Doublet) -> None:
+        ...
+    @property
+    def potential(self) -> Potential:
+        """
+        the pair's potential and gains
+        """
+    @potential.setter
+    def potential(self, arg0: Potential) -> None:
+        ...
 class ObstacleBlend:
-    levels: ClassVar[ObstacleBlend]
-    distance: ClassVar[ObstacleBlend]
-
-class ObstacleAvoidance(_Struct):
-    potential: Potential
-    clearance: float
-    level_offsets: Doublet
-    blend_over: ObstacleBlend
-    distance_blend: Doublet
-    def __init__(self, **fields: Any) -> None: ...
-
-class FlockingParams(_Struct):
-    radius: float
-    max_accel: float
-    k_goal: float
-    k_goal_velocity: float
-    neighbor_radius: float
-    defender_sensing_radius: float
-    string_sensing_radius: float
-    neighbor: PairAvoidance
-    defender: PairAvoidance
-    string: PairAvoidance
-    obstacle: ObstacleAvoidance
-    def __init__(self, **fields: Any) -> None: ...
-
-class DefenderParams(_Struct):
-    radius: float
-    max_accel: float
-    defender: PairAvoidance
-    obstacle: ObstacleAvoidance
-    def __init__(self, **fields: Any) -> None: ...
-
-class FiniteTimeParams(_Struct):
-    k_ft_position: float
-    k_ft_velocity: float
-    alpha_velocity: float
+    """
+    What an obstacle term blends over.
+    
+    Members:
+    
+      levels
+    
+      distance
+    """
+    __members__: typing.ClassVar[dict[str, ObstacleBlend]]
+    distance: typing.ClassVar[ObstacleBlend]
+    levels: typing.ClassVar[ObstacleBlend]
+    @typing.overload
+    def __eq__(self, other: ObstacleBlend) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: ObstacleBlend) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
     @property
-    def alpha_position(self) -> float: ...
-    def __init__(self, **fields: Any) -> None: ...
-
-class FormationParams(_Struct):
-    k_sn_position: float
-    k_sn_velocity: float
-    connectivity: PairAvoidance
-    c0: float
-    disturbance_bound: float | None
-    def disturbance(self, attacker_max_accel: float) -> float: ...
-    def __init__(self, **fields: Any) -> None: ...
-
-class HerdingParams(_Struct):
-    k_herd_position: float
-    max_accel_herd: float | None
-    herd_fraction: float
-    k_route_position: float
-    k_route_velocity: float
-    route_input: float
-    route_braking: float
-    obstacle: ObstacleAvoidance
-    protected_area: PairAvoidance
-    def accel(self, attacker_max_accel: float) -> float: ...
-    def __init__(self, **fields: Any) -> None: ...
-
-class StringNetParams(_Struct):
-    environment: EnvironmentParams
-    attackers: FlockingParams
-    defenders: DefenderParams
-    finite_time: FiniteTimeParams
-    formation: FormationParams
-    herding: HerdingParams
-    def __init__(self, **fields: Any) -> None: ...
-
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class ObstacleAvoidance:
+    """
+    Avoidance term toward beta/delta-agents on superelliptic obstacle contours.
+    """
+    fields: typing.ClassVar[tuple] = ('potential', 'clearance', 'level_offsets', 'blend_over', 'distance_blend')
+    def __copy__(self) -> ObstacleAvoidance:
+        ...
+    def __deepcopy__(self, memo: dict) -> ObstacleAvoidance:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Keyword construction: every field has a documented default; unknown names are a TypeError and the result is validated (ValueError naming the field and the rule).
+        """
+    def __repr__(self) -> str:
+        ...
+    def as_dict(self) -> dict:
+        """
+        The fields as a (nested) dict of plain Python values.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field that breaks its rule.
+        """
+    @property
+    def blend_over(self) -> ObstacleBlend:
+        """
+        levels (superelliptic, the paper) or distance (from the contour)
+        """
+    @blend_over.setter
+    def blend_over(self, arg0: ObstacleBlend) -> None:
+        ...
+    @property
+    def clearance(self) -> float:
+        """
+        contour's clearance around the rectangle [m]
+        """
+    @clearance.setter
+    def clearance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def distance_blend(self) -> Doublet:
+        """
+        blending distances from the contour [m]
+        """
+    @distance_blend.setter
+    def distance_blend(self, arg0: Doublet) -> None:
+        ...
+    @property
+    def level_offsets(self) -> Doublet:
+        """
+        blending levels above xi^m [-]
+        """
+    @level_offsets.setter
+    def level_offsets(self, arg0: Doublet) -> None:
+        ...
+    @property
+    def potential(self) -> Potential:
+        """
+        potential and gains toward the contour agent
+        """
+    @potential.setter
+    def potential(self, arg0: Potential) -> None:
+        ...
+class FlockingParams:
+    """
+    The attackers' flocking controller (eqs. att_flock_control1-3).
+    """
+    fields: typing.ClassVar[tuple] = ('radius', 'max_accel', 'k_goal', 'k_goal_velocity', 'neighbor_radius', 'defender_sensing_radius', 'string_sensing_radius', 'neighbor', 'defender', 'string', 'obstacle')
+    def __copy__(self) -> FlockingParams:
+        ...
+    def __deepcopy__(self, memo: dict) -> FlockingParams:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Keyword construction: every field has a documented default; unknown names are a TypeError and the result is validated (ValueError naming the field and the rule).
+        """
+    def __repr__(self) -> str:
+        ...
+    def as_dict(self) -> dict:
+        """
+        The fields as a (nested) dict of plain Python values.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field that breaks its rule.
+        """
+    @property
+    def defender(self) -> PairAvoidance:
+        """
+        defender avoidance (eq. att_flock_control2)
+        """
+    @defender.setter
+    def defender(self, arg0: PairAvoidance) -> None:
+        ...
+    @property
+    def defender_sensing_radius(self) -> float:
+        """
+        rho_a^s for defenders [m]
+        """
+    @defender_sensing_radius.setter
+    def defender_sensing_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def k_goal(self) -> float:
+        """
+        k_a^r toward r_p [1/s^2]
+        """
+    @k_goal.setter
+    def k_goal(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def k_goal_velocity(self) -> float:
+        """
+        the goal term's velocity feedback [1/s]
+        """
+    @k_goal_velocity.setter
+    def k_goal_velocity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_accel(self) -> float:
+        """
+        u_ma [m/s^2]
+        """
+    @max_accel.setter
+    def max_accel(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def neighbor(self) -> PairAvoidance:
+        """
+        V_ai^ai' over G_a, blended
+        """
+    @neighbor.setter
+    def neighbor(self, arg0: PairAvoidance) -> None:
+        ...
+    @property
+    def neighbor_radius(self) -> float:
+        """
+        G_a: neighbours closer than this [m]
+        """
+    @neighbor_radius.setter
+    def neighbor_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def obstacle(self) -> ObstacleAvoidance:
+        """
+        obstacle avoidance via beta-agents
+        """
+    @obstacle.setter
+    def obstacle(self, arg0: ObstacleAvoidance) -> None:
+        ...
+    @property
+    def radius(self) -> float:
+        """
+        rho_a [m]
+        """
+    @radius.setter
+    def radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def string(self) -> PairAvoidance:
+        """
+        string avoidance (eq. att_flock_control3)
+        """
+    @string.setter
+    def string(self, arg0: PairAvoidance) -> None:
+        ...
+    @property
+    def string_sensing_radius(self) -> float:
+        """
+        sensing radius for strings [m]
+        """
+    @string_sensing_radius.setter
+    def string_sensing_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class DefenderParams:
+    """
+    The defenders' bodies and collision avoidance u_col.
+    """
+    fields: typing.ClassVar[tuple] = ('radius', 'max_accel', 'defender', 'obstacle')
+    def __copy__(self) -> DefenderParams:
+        ...
+    def __deepcopy__(self, memo: dict) -> DefenderParams:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Keyword construction: every field has a documented default; unknown names are a TypeError and the result is validated (ValueError naming the field and the rule).
+        """
+    def __repr__(self) -> str:
+        ...
+    def as_dict(self) -> dict:
+        """
+        The fields as a (nested) dict of plain Python values.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field that breaks its rule.
+        """
+    @property
+    def defender(self) -> PairAvoidance:
+        """
+        inter-defender avoidance
+        """
+    @defender.setter
+    def defender(self, arg0: PairAvoidance) -> None:
+        ...
+    @property
+    def max_accel(self) -> float:
+        """
+        u_md [m/s^2]
+        """
+    @max_accel.setter
+    def max_accel(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def obstacle(self) -> ObstacleAvoidance:
+        """
+        obstacle avoidance via delta-agents
+        """
+    @obstacle.setter
+    def obstacle(self, arg0: ObstacleAvoidance) -> None:
+        ...
+    @property
+    def radius(self) -> float:
+        """
+        rho_d [m]
+        """
+    @radius.setter
+    def radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class FiniteTimeParams:
+    """
+    The finite-time tracker of eq. (def_control1).
+    """
+    fields: typing.ClassVar[tuple] = ('k_ft_position', 'k_ft_velocity', 'alpha_velocity')
+    def __copy__(self) -> FiniteTimeParams:
+        ...
+    def __deepcopy__(self, memo: dict) -> FiniteTimeParams:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Keyword construction: every field has a documented default; unknown names are a TypeError and the result is validated (ValueError naming the field and the rule).
+        """
+    def __repr__(self) -> str:
+        ...
+    def as_dict(self) -> dict:
+        """
+        The fields as a (nested) dict of plain Python values.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field that breaks its rule.
+        """
+    @property
+    def alpha_position(self) -> float:
+        """
+        alpha1 = alpha2 / (2 - alpha2)
+        """
+    @property
+    def alpha_velocity(self) -> float:
+        """
+        alpha2 in (0, 1)
+        """
+    @alpha_velocity.setter
+    def alpha_velocity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def k_ft_position(self) -> float:
+        """
+        k1
+        """
+    @k_ft_position.setter
+    def k_ft_position(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def k_ft_velocity(self) -> float:
+        """
+        k2
+        """
+    @k_ft_velocity.setter
+    def k_ft_velocity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class FormationParams:
+    """
+    The linear StringNet formation tracker of eq. (def_control2) and Theorem 1.
+    """
+    fields: typing.ClassVar[tuple] = ('k_sn_position', 'k_sn_velocity', 'connectivity', 'c0', 'disturbance_bound')
+    def __copy__(self) -> FormationParams:
+        ...
+    def __deepcopy__(self, memo: dict) -> FormationParams:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Keyword construction: every field has a documented default; unknown names are a TypeError and the result is validated (ValueError naming the field and the rule).
+        """
+    def __repr__(self) -> str:
+        ...
+    def as_dict(self) -> dict:
+        """
+        The fields as a (nested) dict of plain Python values.
+        """
+    def disturbance(self, attacker_max_accel: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        The disturbance bound in use.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field that breaks its rule.
+        """
+    @property
+    def c0(self) -> float:
+        """
+        Theorem 1's c0 in (0, 1)
+        """
+    @c0.setter
+    def c0(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def connectivity(self) -> PairAvoidance:
+        """
+        delta-agent on the attackers' connectivity region
+        """
+    @connectivity.setter
+    def connectivity(self, arg0: PairAvoidance) -> None:
+        ...
+    @property
+    def disturbance_bound(self) -> float | None:
+        """
+        bound on ||v_ac'|| [m/s^2]; None: 2 u_ma
+        """
+    @disturbance_bound.setter
+    def disturbance_bound(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
+        ...
+    @property
+    def k_sn_position(self) -> float:
+        """
+        k1 [1/s^2]
+        """
+    @k_sn_position.setter
+    def k_sn_position(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def k_sn_velocity(self) -> float:
+        """
+        k2 [1/s]
+        """
+    @k_sn_velocity.setter
+    def k_sn_velocity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class HerdingParams:
+    """
+    The herding virtual agent of eq. (def_des_control3).
+    """
+    fields: typing.ClassVar[tuple] = ('k_herd_position', 'max_accel_herd', 'herd_fraction', 'k_route_position', 'k_route_velocity', 'route_input', 'route_braking', 'obstacle', 'protected_area')
+    def __copy__(self) -> HerdingParams:
+        ...
+    def __deepcopy__(self, memo: dict) -> HerdingParams:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Keyword construction: every field has a documented default; unknown names are a TypeError and the result is validated (ValueError naming the field and the rule).
+        """
+    def __repr__(self) -> str:
+        ...
+    def accel(self, attacker_max_accel: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        The u_md^h in use.
+        """
+    def as_dict(self) -> dict:
+        """
+        The fields as a (nested) dict of plain Python values.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field that breaks its rule.
+        """
+    @property
+    def herd_fraction(self) -> float:
+        """
+        u_md^h over u_ma when max_accel_herd is None
+        """
+    @herd_fraction.setter
+    def herd_fraction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def k_herd_position(self) -> float:
+        """
+        k1 [1/s^2]
+        """
+    @k_herd_position.setter
+    def k_herd_position(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def k_route_position(self) -> float:
+        """
+        route tracker's position gain [1/s^2]
+        """
+    @k_route_position.setter
+    def k_route_position(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def k_route_velocity(self) -> float:
+        """
+        route tracker's velocity gain [1/s]
+        """
+    @k_route_velocity.setter
+    def k_route_velocity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_accel_herd(self) -> float | None:
+        """
+        u_md^h < u_ma [m/s^2]; None: herd_fraction u_ma
+        """
+    @max_accel_herd.setter
+    def max_accel_herd(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
+        ...
+    @property
+    def obstacle(self) -> ObstacleAvoidance:
+        """
+        obstacle avoidance of the virtual agent (clearance: margin beyond the footprint)
+        """
+    @obstacle.setter
+    def obstacle(self, arg0: ObstacleAvoidance) -> None:
+        ...
+    @property
+    def protected_area(self) -> PairAvoidance:
+        """
+        keeping the formation off the protected area
+        """
+    @protected_area.setter
+    def protected_area(self, arg0: PairAvoidance) -> None:
+        ...
+    @property
+    def route_braking(self) -> float:
+        """
+        the route's largest deceleration [m/s^2]
+        """
+    @route_braking.setter
+    def route_braking(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def route_input(self) -> float:
+        """
+        the share of u_md^h the route's reference asks [-]
+        """
+    @route_input.setter
+    def route_input(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class StringNetParams:
+    """
+    All controllers' parameters, with the rules that tie them.
+    """
+    fields: typing.ClassVar[tuple] = ('environment', 'attackers', 'defenders', 'finite_time', 'formation', 'herding')
+    def __copy__(self) -> StringNetParams:
+        ...
+    def __deepcopy__(self, memo: dict) -> StringNetParams:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Keyword construction: every field has a documented default; unknown names are a TypeError and the result is validated (ValueError naming the field and the rule).
+        """
+    def __repr__(self) -> str:
+        ...
+    def as_dict(self) -> dict:
+        """
+        The fields as a (nested) dict of plain Python values.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field that breaks its rule.
+        """
+    @property
+    def attackers(self) -> FlockingParams:
+        """
+        FlockingParams
+        """
+    @attackers.setter
+    def attackers(self, arg0: FlockingParams) -> None:
+        ...
+    @property
+    def defenders(self) -> DefenderParams:
+        """
+        DefenderParams
+        """
+    @defenders.setter
+    def defenders(self, arg0: DefenderParams) -> None:
+        ...
+    @property
+    def environment(self) -> EnvironmentParams:
+        """
+        EnvironmentParams
+        """
+    @environment.setter
+    def environment(self, arg0: EnvironmentParams) -> None:
+        ...
+    @property
+    def finite_time(self) -> FiniteTimeParams:
+        """
+        FiniteTimeParams
+        """
+    @finite_time.setter
+    def finite_time(self, arg0: FiniteTimeParams) -> None:
+        ...
+    @property
+    def formation(self) -> FormationParams:
+        """
+        FormationParams
+        """
+    @formation.setter
+    def formation(self, arg0: FormationParams) -> None:
+        ...
+    @property
+    def herding(self) -> HerdingParams:
+        """
+        HerdingParams
+        """
+    @herding.setter
+    def herding(self, arg0: HerdingParams) -> None:
+        ...
 class Rectangle:
-    center: FloatArray
-    width: float
-    height: float
-    def __init__(self, center: npt.ArrayLike, width: float, height: float) -> None: ...
-    def validate(self) -> None: ...
-
+    """
+    Axis-aligned rectangle {|x - x_o| <= w/2, |y - y_o| <= h/2}.
+    """
+    def __init__(self, center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], width: typing.SupportsFloat | typing.SupportsIndex, height: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def center(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        ...
+    @center.setter
+    def center(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
+    @property
+    def height(self) -> float:
+        ...
+    @height.setter
+    def height(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def width(self) -> float:
+        ...
+    @width.setter
+    def width(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class Superellipse:
-    center: FloatArray
-    a: float
-    b: float
-    n: float
-    level: float
-    def __init__(self, center: npt.ArrayLike, a: float, b: float, n: float, level: float) -> None: ...
+    """
+    Superelliptic distance E and its contour E = level (eq. superEllipticDist).
+    """
     @staticmethod
-    def around(rectangle: Rectangle, clearance: float) -> Superellipse: ...
-    def validate(self) -> None: ...
-    def distance(self, points: Points) -> FloatArray: ...
-    def gradient(self, points: Points) -> FloatArray: ...
-    def project(self, points: Points) -> tuple[FloatArray, FloatArray, FloatArray, npt.NDArray[np.bool_]]: ...
-
+    def around(rectangle: Rectangle, clearance: typing.SupportsFloat | typing.SupportsIndex) -> Superellipse:
+        """
+        The contour rule: E = 0 through the corners, level through the inflated corners.
+        """
+    def __init__(self, center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], a: typing.SupportsFloat | typing.SupportsIndex, b: typing.SupportsFloat | typing.SupportsIndex, n: typing.SupportsFloat | typing.SupportsIndex, level: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def distance(self, points: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        E per row.
+        """
+    def gradient(self, points: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+        """
+        grad E per row.
+        """
+    def project(self, points: typing.Any) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"], typing.Annotated[numpy.typing.NDArray[numpy.bool], "[m, 1]"]]:
+        """
+        Nearest contour points: (points, outward normals, tangents, inside).
+        """
+    def validate(self) -> None:
+        ...
+    @property
+    def a(self) -> float:
+        ...
+    @a.setter
+    def a(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def b(self) -> float:
+        ...
+    @b.setter
+    def b(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def center(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        ...
+    @center.setter
+    def center(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
+    @property
+    def level(self) -> float:
+        ...
+    @level.setter
+    def level(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def n(self) -> float:
+        ...
+    @n.setter
+    def n(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class Circle:
-    center: FloatArray
-    radius: float
-    center_velocity: FloatArray
-    def __init__(self, center: npt.ArrayLike, radius: float, center_velocity: npt.ArrayLike = ...) -> None: ...
-
+    """
+    A circle that may move, e.g. the attackers' connectivity region.
+    """
+    def __init__(self, center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], radius: typing.SupportsFloat | typing.SupportsIndex, center_velocity: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"] = ...) -> None:
+        ...
+    @property
+    def center(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        ...
+    @center.setter
+    def center(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
+    @property
+    def center_velocity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        ...
+    @center_velocity.setter
+    def center_velocity(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
+    @property
+    def radius(self) -> float:
+        ...
+    @radius.setter
+    def radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class TrackingBound:
+    """
+    Theorem 1's constants and the bound b_d.
+    """
+    def __repr__(self) -> str:
+        ...
     @property
-    def P(self) -> FloatArray: ...
+    def P(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 2]"]:
+        ...
     @property
-    def c1(self) -> float: ...
+    def bound(self) -> float:
+        ...
     @property
-    def c2(self) -> float: ...
+    def c1(self) -> float:
+        ...
     @property
-    def c3(self) -> float: ...
+    def c2(self) -> float:
+        ...
     @property
-    def c4(self) -> float: ...
+    def c3(self) -> float:
+        ...
     @property
-    def bound(self) -> float: ...
-
-def blend(doublet: Doublet, delta: npt.ArrayLike) -> Any: ...
-def blend_derivative(doublet: Doublet, delta: npt.ArrayLike) -> Any: ...
-def blend_coefficients(doublet: Doublet) -> list[float]: ...
-def sig(x: Points, alpha: float) -> FloatArray: ...
-def saturate(u: Points, u_max: float) -> FloatArray: ...
-def potential_value(potential: Potential, R: npt.ArrayLike) -> Any: ...
-def potential_derivative(potential: Potential, R: npt.ArrayLike) -> Any: ...
-def potential_gradient(potential: Potential, r_i: Points, r_j: Points) -> FloatArray: ...
-def potential_control(potential: Potential, r_i: Points, v_i: Points, r_j: Points, v_j: Points) -> FloatArray: ...
-def contour_agents(superellipse: Superellipse, positions: Points, velocities: Points) -> tuple[FloatArray, FloatArray]: ...
-def circle_agents(circle: Circle, positions: Points, velocities: Points) -> tuple[FloatArray, FloatArray]: ...
-def string_agents(
-    end0_positions: Points, end0_velocities: Points, end1_positions: Points, end1_velocities: Points, points: Points
-) -> tuple[FloatArray, FloatArray, FloatArray]: ...
-def blended_avoidance(
-    potential: Potential, blend: Doublet, delta: npt.ArrayLike, r_i: Points, v_i: Points, r_j: Points, v_j: Points
-) -> FloatArray: ...
-def minimum_defenders(rho_ac: float, b_d: float, rho_sn_max: float) -> int: ...
-def solve_lyapunov(A: npt.ArrayLike, Q: npt.ArrayLike) -> FloatArray: ...
-def tracking_error_bound(
-    k_position: float, k_velocity: float, disturbance: float, c0: float, Q: npt.ArrayLike = ...
-) -> TrackingBound: ...
-def peak_tracking_error(k_position: float, k_velocity: float, disturbance: float) -> float: ...
-def herding_overshoot(max_accel_herd: float, drag: float) -> float: ...
-def _buffer_address(points: Points) -> int: ...
-
-class RecordOverflow:
-    decimate: ClassVar[RecordOverflow]
-    refuse: ClassVar[RecordOverflow]
-
+    def c4(self) -> float:
+        ...
 class Integrator:
-    rk4: ClassVar[Integrator]
-    euler: ClassVar[Integrator]
-    exact: ClassVar[Integrator]
-
+    """
+    Time integration of r' = v, v' = u - C_d v with u held over a step.
+    
+    Members:
+    
+      rk4
+    
+      euler
+    
+      exact
+    """
+    __members__: typing.ClassVar[dict[str, Integrator]]
+    euler: typing.ClassVar[Integrator]
+    exact: typing.ClassVar[Integrator]
+    rk4: typing.ClassVar[Integrator]
+    @typing.overload
+    def __eq__(self, other: Integrator) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: Integrator) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class RecordOverflow:
+    """
+    What a recording does beyond simulation.record_budget.
+    
+    Members:
+    
+      decimate
+    
+      refuse
+    """
+    __members__: typing.ClassVar[dict[str, RecordOverflow]]
+    decimate: typing.ClassVar[RecordOverflow]
+    refuse: typing.ClassVar[RecordOverflow]
+    @typing.overload
+    def __eq__(self, other: RecordOverflow) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: RecordOverflow) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
 class Phase:
-    idle: ClassVar[Phase]
-    gathering: ClassVar[Phase]
-    formation: ClassVar[Phase]
-    herding: ClassVar[Phase]
-
-class SimulationParams(_Struct):
-    dt: float
-    duration: float
-    integrator: Integrator
-    record_every: int
-    record_budget: float
-    record_overflow: RecordOverflow
-    def __init__(self, **fields: Any) -> None: ...
-
+    """
+    The defenders' phase.
+    
+    Members:
+    
+      idle
+    
+      gathering
+    
+      formation
+    
+      herding
+    """
+    __members__: typing.ClassVar[dict[str, Phase]]
+    formation: typing.ClassVar[Phase]
+    gathering: typing.ClassVar[Phase]
+    herding: typing.ClassVar[Phase]
+    idle: typing.ClassVar[Phase]
+    @typing.overload
+    def __eq__(self, other: Phase) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: Phase) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class SimulationParams:
+    """
+    Fixed-step time stepping.
+    """
+    fields: typing.ClassVar[tuple] = ('dt', 'duration', 'integrator', 'record_every', 'record_budget', 'record_overflow')
+    def __copy__(self) -> SimulationParams:
+        ...
+    def __deepcopy__(self, memo: dict) -> SimulationParams:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Keyword construction: every field has a documented default; unknown names are a TypeError and the result is validated (ValueError naming the field and the rule).
+        """
+    def __repr__(self) -> str:
+        ...
+    def as_dict(self) -> dict:
+        """
+        The fields as a (nested) dict of plain Python values.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field that breaks its rule.
+        """
+    @property
+    def dt(self) -> float:
+        """
+        step [s]
+        """
+    @dt.setter
+    def dt(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def duration(self) -> float:
+        """
+        [s]
+        """
+    @duration.setter
+    def duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def integrator(self) -> Integrator:
+        """
+        rk4 (default), euler or exact
+        """
+    @integrator.setter
+    def integrator(self, arg0: Integrator) -> None:
+        ...
+    @property
+    def record_budget(self) -> float:
+        """
+        the most a recording may hold [MiB]
+        """
+    @record_budget.setter
+    def record_budget(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def record_every(self) -> int:
+        """
+        keep every k-th step
+        """
+    @record_every.setter
+    def record_every(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def record_overflow(self) -> RecordOverflow:
+        """
+        decimate (default) or refuse beyond the budget
+        """
+    @record_overflow.setter
+    def record_overflow(self, arg0: RecordOverflow) -> None:
+        ...
 class TrackingRule:
-    peak: ClassVar[TrackingRule]
-    theorem: ClassVar[TrackingRule]
-
+    """
+    Which b_d sizes the net when tracking_bound is not given.
+    
+    Members:
+    
+      peak
+    
+      theorem
+    """
+    __members__: typing.ClassVar[dict[str, TrackingRule]]
+    peak: typing.ClassVar[TrackingRule]
+    theorem: typing.ClassVar[TrackingRule]
+    @typing.overload
+    def __eq__(self, other: TrackingRule) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: TrackingRule) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
 class GatheringRoute:
-    planned: ClassVar[GatheringRoute]
-    direct: ClassVar[GatheringRoute]
-
+    """
+    How a defender goes to its gathering slot.
+    
+    Members:
+    
+      planned
+    
+      direct
+    """
+    __members__: typing.ClassVar[dict[str, GatheringRoute]]
+    direct: typing.ClassVar[GatheringRoute]
+    planned: typing.ClassVar[GatheringRoute]
+    @typing.overload
+    def __eq__(self, other: GatheringRoute) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: GatheringRoute) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
 class FormationRoute:
-    arcs: ClassVar[FormationRoute]
-    direct: ClassVar[FormationRoute]
-
+    """
+    How the defenders go from the semicircle to the StringNet.
+    
+    Members:
+    
+      arcs
+    
+      direct
+    """
+    __members__: typing.ClassVar[dict[str, FormationRoute]]
+    arcs: typing.ClassVar[FormationRoute]
+    direct: typing.ClassVar[FormationRoute]
+    @typing.overload
+    def __eq__(self, other: FormationRoute) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: FormationRoute) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
 class FormationSplit:
-    paper: ClassVar[FormationSplit]
-    both_ends: ClassVar[FormationSplit]
-
+    """
+    Which way the semicircle closes into the polygon.
+    
+    Members:
+    
+      paper
+    
+      both_ends
+    """
+    __members__: typing.ClassVar[dict[str, FormationSplit]]
+    both_ends: typing.ClassVar[FormationSplit]
+    paper: typing.ClassVar[FormationSplit]
+    @typing.overload
+    def __eq__(self, other: FormationSplit) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: FormationSplit) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
 class HerdingRoute:
-    planned: ClassVar[HerdingRoute]
-    direct: ClassVar[HerdingRoute]
-
-class StrategyParams(_Struct):
-    rho_ac: float | None
-    tracking_bound: float | None
-    tracking_rule: TrackingRule
-    rho_sn: float | None
-    rho_sn_max: float | None
-    rho_df_s: float | None
-    rho_df_g: float | None
-    d_ac_max: float | None
-    epsilon: float | None
-    b_close: float
-    replan_period: float
-    gathering_route: GatheringRoute
-    path_clearance: float
-    path_input: float
-    path_fillet: float
-    path_corner_cut: float
-    gathering_lead: float
-    gathering_step: float
-    formation_route: FormationRoute
-    formation_split: FormationSplit
-    herding_route: HerdingRoute
-    def __init__(self, **fields: Any) -> None: ...
-
+    """
+    How the virtual agent takes the net to S.
+    
+    Members:
+    
+      planned
+    
+      direct
+    """
+    __members__: typing.ClassVar[dict[str, HerdingRoute]]
+    direct: typing.ClassVar[HerdingRoute]
+    planned: typing.ClassVar[HerdingRoute]
+    @typing.overload
+    def __eq__(self, other: HerdingRoute) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: HerdingRoute) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class StrategyParams:
+    """
+    The defenders' plan; None: derived.
+    """
+    fields: typing.ClassVar[tuple] = ('rho_ac', 'tracking_bound', 'tracking_rule', 'rho_sn', 'rho_sn_max', 'rho_df_s', 'rho_df_g', 'd_ac_max', 'epsilon', 'b_close', 'replan_period', 'gathering_route', 'path_clearance', 'path_input', 'path_fillet', 'path_corner_cut', 'gathering_lead', 'gathering_step', 'formation_route', 'formation_split', 'herding_route')
+    def __copy__(self) -> StrategyParams:
+        ...
+    def __deepcopy__(self, memo: dict) -> StrategyParams:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Keyword construction: every field has a documented default; unknown names are a TypeError and the result is validated (ValueError naming the field and the rule).
+        """
+    def __repr__(self) -> str:
+        ...
+    def as_dict(self) -> dict:
+        """
+        The fields as a (nested) dict of plain Python values.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field that breaks its rule.
+        """
+    @property
+    def b_close(self) -> float:
+        """
+        in-place tolerance for strings and phases [m]
+        """
+    @b_close.setter
+    def b_close(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def d_ac_max(self) -> float | None:
+        """
+        ACoM travel during formation [m]
+        """
+    @d_ac_max.setter
+    def d_ac_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
+        ...
+    @property
+    def epsilon(self) -> float | None:
+        """
+        formation starts when ||r_df^g - r_ac|| < epsilon [m]
+        """
+    @epsilon.setter
+    def epsilon(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
+        ...
+    @property
+    def formation_route(self) -> FormationRoute:
+        """
+        arcs (round the ACoM) or direct (straight at the places)
+        """
+    @formation_route.setter
+    def formation_route(self, arg0: FormationRoute) -> None:
+        ...
+    @property
+    def formation_split(self) -> FormationSplit:
+        """
+        paper (D_N goes round one side) or both_ends (D_1 and D_N meet behind)
+        """
+    @formation_split.setter
+    def formation_split(self, arg0: FormationSplit) -> None:
+        ...
+    @property
+    def gathering_lead(self) -> float:
+        """
+        the defenders in place this long before the attackers [s]
+        """
+    @gathering_lead.setter
+    def gathering_lead(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gathering_route(self) -> GatheringRoute:
+        """
+        planned (paths around the obstacles) or direct
+        """
+    @gathering_route.setter
+    def gathering_route(self, arg0: GatheringRoute) -> None:
+        ...
+    @property
+    def gathering_step(self) -> float:
+        """
+        between candidate gathering formations along the path [m]
+        """
+    @gathering_step.setter
+    def gathering_step(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def herding_route(self) -> HerdingRoute:
+        """
+        planned (a route around the obstacles) or direct (the paper's law)
+        """
+    @herding_route.setter
+    def herding_route(self, arg0: HerdingRoute) -> None:
+        ...
+    @property
+    def path_clearance(self) -> float:
+        """
+        planned paths' margin beyond the obstacle's R_hat [m]
+        """
+    @path_clearance.setter
+    def path_clearance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def path_corner_cut(self) -> float:
+        """
+        largest distance of a corner arc from its corner [m]
+        """
+    @path_corner_cut.setter
+    def path_corner_cut(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def path_fillet(self) -> float:
+        """
+        largest corner arc of a planned path [m]
+        """
+    @path_fillet.setter
+    def path_fillet(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def path_input(self) -> float:
+        """
+        the share of u_md a planned path's reference asks [-]
+        """
+    @path_input.setter
+    def path_input(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def replan_period(self) -> float:
+        """
+        re-planning period of the expected path while gathering [s]
+        """
+    @replan_period.setter
+    def replan_period(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rho_ac(self) -> float | None:
+        """
+        attackers' connectivity radius [m]
+        """
+    @rho_ac.setter
+    def rho_ac(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
+        ...
+    @property
+    def rho_df_g(self) -> float | None:
+        """
+        gathering center's distance from r_p [m]
+        """
+    @rho_df_g.setter
+    def rho_df_g(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
+        ...
+    @property
+    def rho_df_s(self) -> float | None:
+        """
+        gathering semicircle radius [m]
+        """
+    @rho_df_s.setter
+    def rho_df_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
+        ...
+    @property
+    def rho_sn(self) -> float | None:
+        """
+        StringNet radius [m]
+        """
+    @rho_sn.setter
+    def rho_sn(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
+        ...
+    @property
+    def rho_sn_max(self) -> float | None:
+        """
+        largest formation footprint that passes [m]
+        """
+    @rho_sn_max.setter
+    def rho_sn_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
+        ...
+    @property
+    def tracking_bound(self) -> float | None:
+        """
+        b_d [m]; None: by tracking_rule
+        """
+    @tracking_bound.setter
+    def tracking_bound(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
+        ...
+    @property
+    def tracking_rule(self) -> TrackingRule:
+        """
+        peak (default: the error dynamics' worst case) or theorem
+        """
+    @tracking_rule.setter
+    def tracking_rule(self, arg0: TrackingRule) -> None:
+        ...
 class StringModel:
-    barrier: ClassVar[StringModel]
-    sensed: ClassVar[StringModel]
-
-class StringsParams(_Struct):
-    model: StringModel
-    def __init__(self, **fields: Any) -> None: ...
-
-class SensingParams(_Struct):
-    position_noise: float
-    velocity_noise: float
-    seed: int
-    def __init__(self, **fields: Any) -> None: ...
-
+    """
+    What a closed string is to the attackers.
+    
+    Members:
+    
+      barrier
+    
+      sensed
+    """
+    __members__: typing.ClassVar[dict[str, StringModel]]
+    barrier: typing.ClassVar[StringModel]
+    sensed: typing.ClassVar[StringModel]
+    @typing.overload
+    def __eq__(self, other: StringModel) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: StringModel) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class StringsParams:
+    """
+    The strings: physical barriers (default) or sensed boundaries.
+    """
+    fields: typing.ClassVar[tuple] = ('model')
+    def __copy__(self) -> StringsParams:
+        ...
+    def __deepcopy__(self, memo: dict) -> StringsParams:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Keyword construction: every field has a documented default; unknown names are a TypeError and the result is validated (ValueError naming the field and the rule).
+        """
+    def __repr__(self) -> str:
+        ...
+    def as_dict(self) -> dict:
+        """
+        The fields as a (nested) dict of plain Python values.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field that breaks its rule.
+        """
+    @property
+    def model(self) -> StringModel:
+        """
+        barrier (an attacker stops at a string) or sensed (crossing is an escape)
+        """
+    @model.setter
+    def model(self, arg0: StringModel) -> None:
+        ...
+class SensingParams:
+    """
+    Gaussian errors on the attacker states the defenders sense.
+    """
+    fields: typing.ClassVar[tuple] = ('position_noise', 'velocity_noise', 'seed')
+    def __copy__(self) -> SensingParams:
+        ...
+    def __deepcopy__(self, memo: dict) -> SensingParams:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Keyword construction: every field has a documented default; unknown names are a TypeError and the result is validated (ValueError naming the field and the rule).
+        """
+    def __repr__(self) -> str:
+        ...
+    def as_dict(self) -> dict:
+        """
+        The fields as a (nested) dict of plain Python values.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field that breaks its rule.
+        """
+    @property
+    def position_noise(self) -> float:
+        """
+        standard deviation [m]
+        """
+    @position_noise.setter
+    def position_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def seed(self) -> int:
+        """
+        the noise generator's seed
+        """
+    @seed.setter
+    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def velocity_noise(self) -> float:
+        """
+        standard deviation [m/s]
+        """
+    @velocity_noise.setter
+    def velocity_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class Disc:
-    center: FloatArray
-    radius: float
-    def __init__(self, center: npt.ArrayLike, radius: float) -> None: ...
-
+    """
+    A disc: the protected or the safe area.
+    """
+    def __init__(self, center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], radius: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def center(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        ...
+    @center.setter
+    def center(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
+    @property
+    def radius(self) -> float:
+        ...
+    @radius.setter
+    def radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class Scenario:
-    simulation: SimulationParams
+    """
+    A defence scenario (built by stringnet.load_scenario).
+    """
     params: StringNetParams
     protected_area: Disc
     safe_area: Disc
-    obstacles: list[Rectangle]
-    attacker_positions: FloatArray
-    attacker_velocities: FloatArray
-    defender_positions: FloatArray
-    defender_velocities: FloatArray
-    sensing_radius: float
     sensing: SensingParams
+    simulation: SimulationParams
     strategy: StrategyParams
     strings: StringsParams
-    def validate(self) -> None: ...
-    def __copy__(self) -> Scenario: ...
-    def __deepcopy__(self, memo: dict) -> Scenario: ...
-
+    def __copy__(self) -> Scenario:
+        ...
+    def __deepcopy__(self, memo: dict) -> Scenario:
+        ...
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        ValueError naming the scenario key and the rule.
+        """
+    @property
+    def attacker_positions(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+        ...
+    @attacker_positions.setter
+    def attacker_positions(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 2]"]) -> None:
+        ...
+    @property
+    def attacker_velocities(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+        ...
+    @attacker_velocities.setter
+    def attacker_velocities(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 2]"]) -> None:
+        ...
+    @property
+    def defender_positions(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+        ...
+    @defender_positions.setter
+    def defender_positions(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 2]"]) -> None:
+        ...
+    @property
+    def defender_velocities(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+        ...
+    @defender_velocities.setter
+    def defender_velocities(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 2]"]) -> None:
+        ...
+    @property
+    def obstacles(self) -> list[Rectangle]:
+        ...
+    @obstacles.setter
+    def obstacles(self, arg0: collections.abc.Sequence[Rectangle]) -> None:
+        ...
+    @property
+    def sensing_radius(self) -> float:
+        ...
+    @sensing_radius.setter
+    def sensing_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class Derived:
-    v_ma: float
-    v_md: float
-    rho_ac: float
-    b_d_theorem: float
-    b_d_peak: float
-    b_d: float
-    rho_sn: float
-    rho_sn_max: float
-    rho_df_s: float
-    rho_df_g: float
-    d_ac_max: float
-    epsilon: float
-    b_close: float
-    u_md_h: float
-    rho_bar: float
-    herd_clearance: float
-    n_d_min: int
-    def as_dict(self) -> dict[str, float]: ...
-
+    """
+    The plan's quantities in use, given or derived.
+    """
+    def as_dict(self) -> dict:
+        ...
+    @property
+    def b_close(self) -> float:
+        ...
+    @property
+    def b_d(self) -> float:
+        ...
+    @property
+    def b_d_peak(self) -> float:
+        ...
+    @property
+    def b_d_theorem(self) -> float:
+        ...
+    @property
+    def d_ac_max(self) -> float:
+        ...
+    @property
+    def epsilon(self) -> float:
+        ...
+    @property
+    def herd_clearance(self) -> float:
+        ...
+    @property
+    def n_d_min(self) -> int:
+        ...
+    @property
+    def rho_ac(self) -> float:
+        ...
+    @property
+    def rho_bar(self) -> float:
+        ...
+    @property
+    def rho_df_g(self) -> float:
+        ...
+    @property
+    def rho_df_s(self) -> float:
+        ...
+    @property
+    def rho_sn(self) -> float:
+        ...
+    @property
+    def rho_sn_max(self) -> float:
+        ...
+    @property
+    def u_md_h(self) -> float:
+        ...
+    @property
+    def v_ma(self) -> float:
+        ...
+    @property
+    def v_md(self) -> float:
+        ...
 class Simulator:
-    def __init__(self, scenario: Scenario) -> None: ...
-    def step(self) -> bool: ...
-    time: float
-    phase: Phase
-    outcome: str
-    attacker_positions: FloatArray
-    attacker_velocities: FloatArray
-    defender_positions: FloatArray
-    defender_velocities: FloatArray
-    derived: Derived
-
-def derive(scenario: Scenario) -> Derived: ...
-def broken_assumptions(scenario: Scenario, derived: Derived) -> list[str]: ...
-def run(scenario: Scenario, record: bool = True) -> tuple[dict[str, Any], dict[str, np.ndarray] | None]: ...
-def run_batch(scenarios: list[Scenario], threads: int = 1) -> list[dict[str, Any]]: ...
-def integrate(method: Integrator, drag: float, dt: float, r: Points, v: Points, u: Points) -> tuple[FloatArray, FloatArray]: ...
-def crosses_string(attacker_start: npt.ArrayLike, attacker_end: npt.ArrayLike, end0_start: npt.ArrayLike,
-                   end0_end: npt.ArrayLike, end1_start: npt.ArrayLike, end1_end: npt.ArrayLike) -> bool: ...
-def min_cost_assignment(cost: npt.ArrayLike) -> list[int]: ...
-def shortest_path(start: npt.ArrayLike, goal: npt.ArrayLike, obstacles: list[Rectangle], margin: float) -> FloatArray: ...
+    """
+    Step-by-step access to the closed loop.
+    """
+    def __init__(self, scenario: Scenario) -> None:
+        ...
+    def set_attackers(self, r: typing.Any, v: typing.Any) -> None:
+        """
+        Replace the attackers' states (measured ones) before the next step.
+        """
+    def set_defenders(self, r: typing.Any, v: typing.Any) -> None:
+        """
+        Replace the defenders' states (measured ones) before the next step.
+        """
+    def step(self) -> bool:
+        """
+        One step; False once the run has ended.
+        """
+    def summary(self) -> dict:
+        """
+        The run so far, as stringnet run reports it.
+        """
+    @property
+    def acom(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        ...
+    @property
+    def attacker_controls(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+        ...
+    @property
+    def attacker_positions(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+        ...
+    @property
+    def attacker_velocities(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+        ...
+    @property
+    def defender_controls(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+        ...
+    @property
+    def defender_positions(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+        ...
+    @property
+    def defender_velocities(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+        ...
+    @property
+    def derived(self) -> Derived:
+        ...
+    @property
+    def outcome(self) -> str:
+        ...
+    @property
+    def phase(self) -> Phase:
+        ...
+    @property
+    def ratios(self) -> typing.Annotated[list[float], "FixedSize(6)"]:
+        ...
+    @property
+    def reason(self) -> str:
+        ...
+    @property
+    def roles(self) -> list[int]:
+        ...
+    @property
+    def strings(self) -> list[bool]:
+        ...
+    @property
+    def time(self) -> float:
+        ...
+def _buffer_address(points: typing.Any) -> int:
+    """
+    Address of the data the core sees for an (N, 2) argument (tests that no copy was made).
+    """
+def blend(doublet: Doublet, delta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    sigma(delta) of eq. (1), elementwise.
+    """
+def blend_coefficients(doublet: Doublet) -> typing.Annotated[list[float], "FixedSize(4)"]:
+    """
+    (A, B, C, D) of eq. (1).
+    """
+def blend_derivative(doublet: Doublet, delta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    d sigma / d delta, elementwise.
+    """
+def blended_avoidance(potential: Potential, blend: Doublet, delta: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], r_i: typing.Any, v_i: typing.Any, r_j: typing.Any, v_j: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+    """
+    sigma(delta) u_p(x_i^j) per row; the potential is not evaluated where sigma = 0.
+    """
+def broken_assumptions(scenario: Scenario, derived: Derived) -> list[str]:
+    """
+    Every assumption of the paper that the scenario breaks, one sentence each.
+    """
+def circle_agents(circle: Circle, positions: typing.Any, velocities: typing.Any) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]]:
+    """
+    delta-agents on a circle: (positions, velocities).
+    """
+def contour_agents(superellipse: Superellipse, positions: typing.Any, velocities: typing.Any) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]]:
+    """
+    beta/delta-agents on the contour: (positions, velocities (v . t) t).
+    """
+def crosses_string(attacker_start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], attacker_end: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], end0_start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], end0_end: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], end1_start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], end1_end: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> bool:
+    """
+    Does the attacker's center cross the string while all three points move linearly over the step?
+    """
+def derive(scenario: Scenario) -> Derived:
+    """
+    The plan's quantities (given or by the documented rules).
+    """
+def herding_overshoot(max_accel_herd: typing.SupportsFloat | typing.SupportsIndex, drag: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    rho_bar = u_md^h (1 - ln 2) / C_d^2.
+    """
+def integrate(method: Integrator, drag: typing.SupportsFloat | typing.SupportsIndex, dt: typing.SupportsFloat | typing.SupportsIndex, r: typing.Any, v: typing.Any, u: typing.Any) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]]:
+    """
+    One step of r' = v, v' = u - C_d v with u held: (r, v) after dt.
+    """
+def min_cost_assignment(cost: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> list[int]:
+    """
+    Column for each row of a square cost matrix, least total.
+    """
+def minimum_defenders(rho_ac: typing.SupportsFloat | typing.SupportsIndex, b_d: typing.SupportsFloat | typing.SupportsIndex, rho_sn_max: typing.SupportsFloat | typing.SupportsIndex) -> int:
+    """
+    N_d^min of the StringNet formation section.
+    """
+def peak_tracking_error(k_position: typing.SupportsFloat | typing.SupportsIndex, k_velocity: typing.SupportsFloat | typing.SupportsIndex, disturbance: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    The practical b_d: disturbance times the integral of |h|, h the error's impulse response.
+    """
+def potential_control(potential: Potential, r_i: typing.Any, v_i: typing.Any, r_j: typing.Any, v_j: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+    """
+    u_p = -zeta (v_i - v_j) - mu grad V per row.
+    """
+def potential_derivative(potential: Potential, R: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    dV/dR, elementwise.
+    """
+def potential_gradient(potential: Potential, r_i: typing.Any, r_j: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+    """
+    grad_{r_i} V(||r_i - r_j||) per row.
+    """
+def potential_value(potential: Potential, R: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+    """
+    V(R), elementwise; ValueError at or inside R_hat.
+    """
+def run(scenario: Scenario, record: bool = True) -> tuple[dict, typing.Any]:
+    """
+    Run the closed loop: (summary dict, dict of arrays or None). The GIL is released while it runs.
+    """
+def run_batch(scenarios: collections.abc.Sequence[Scenario], threads: typing.SupportsInt | typing.SupportsIndex = 1) -> list:
+    """
+    Run many scenarios in one call on `threads` threads with the GIL released; a run that raises gives {'outcome': None, 'error': message}.
+    """
+def saturate(u: typing.Any, u_max: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+    """
+    min(u_max, ||u||) u / ||u|| per row; 0 at u = 0.
+    """
+def shortest_path(start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], goal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], obstacles: collections.abc.Sequence[Rectangle], margin: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+    """
+    Shortest path around the rectangles grown by margin, (K, 2).
+    """
+def sig(x: typing.Any, alpha: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+    """
+    sig^alpha(x) = x ||x||^(alpha-1) per row; 0 at x = 0.
+    """
+def solve_lyapunov(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], Q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+    """
+    P with A^T P + P A = -Q.
+    """
+def string_agents(end0_positions: typing.Any, end0_velocities: typing.Any, end1_positions: typing.Any, end1_velocities: typing.Any, points: typing.Any) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
+    """
+    Projection of each point on its string: (positions, velocities, t).
+    """
+def tracking_error_bound(k_position: typing.SupportsFloat | typing.SupportsIndex, k_velocity: typing.SupportsFloat | typing.SupportsIndex, disturbance: typing.SupportsFloat | typing.SupportsIndex, c0: typing.SupportsFloat | typing.SupportsIndex, Q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 2]"] = ...) -> TrackingBound:
+    """
+    Theorem 1: b_d = (c4/c3) sqrt(c2/c1) disturbance / c0.
+    """
