@@ -1,6 +1,9 @@
 """``stringnet bridge``: fly a scenario's defenders on MAVLink vehicles.
 
-Pre-flight (per vehicle): HEARTBEAT, distinct system ids, GLOBAL_POSITION_INT at 20 Hz
+Pre-flight (per vehicle): HEARTBEAT from the system id the link is bound to (--sysids; with
+--sim the emulators' own; otherwise the first autopilot HEARTBEAT's, and a link on which
+another autopilot also sends HEARTBEATs before arming is refused), distinct system ids,
+GLOBAL_POSITION_INT at 20 Hz
 through MAV_CMD_SET_MESSAGE_INTERVAL (ACK and measured rate checked), then, read with
 PARAM_REQUEST_READ (repeated every second, within PARAM_DEADLINE), the GUIDED limits and
 what the response model needs: WPNAV_SPEED, WPNAV_ACCEL, PSC_JERK_XY. Each value must be
@@ -28,7 +31,9 @@ works unchanged; a vehicle whose time goes back by more than 1 s has rebooted, a
 older than the newest one received (reordered on the way) is dropped.
 
 Failsafes: telemetry older than the timeout, a vehicle leaving GUIDED (a pilot took
-over) or an invalid PARAM_VALUE of a used parameter ends the mission: that vehicle is never commanded again, every other defender gets
+over), an invalid PARAM_VALUE of a used parameter or a lost link (a tcp: connection closed
+or reset, any socket error; stringnet.bridge.link never reconnects, so a dead vehicle cannot
+block the loop) ends the mission: that vehicle is never commanded again, every other defender gets
 a zero-velocity setpoint at once, then the final action; the outcome is `aborted`, exit
 status 3. Ctrl-C (130), SIGTERM (143) and any exception (after the traceback) stop the
 same way. Staleness must last STALE_CONFIRM_WALL of wall time in which the bridge was
@@ -58,7 +63,7 @@ from stringnet.outdir import prepare_output_dir
 
 from . import frames, setpoints
 from .clock import MissionClock
-from .link import BridgeInputError, Link, TLog, check_url, read_signing_key, unsigned_warning
+from .link import BridgeInputError, Link, LinkLost, TLog, check_url, read_signing_key, unsigned_warning
 from .response import BRIDGE_PARAMETERS, PARAMETERS, RESPONSES, ResponseParams
 from .vehicle import BRAKE, GUIDED, LAND, LOITER, RTL
 
@@ -78,6 +83,10 @@ class Abort(Exception):
     def __init__(self, reason: str, status: int = 3, lost: "Vehicle | None" = None):
         super().__init__(reason)
         self.reason, self.status, self.lost = reason, status, lost
+
+
+class Deadline(Abort):
+    """A wait that ran out of time (a command is resent on it; a lost link is not one)."""
 
 
 @dataclass
@@ -101,6 +110,7 @@ class BridgeConfig:
     speedup: float = 1.0
     sim_faults: list[str] = field(default_factory=list)  # extra `stringnet vehicle` arguments per vehicle
     sim_response: str = "arducopter"  # the emulators' response model with --sim
+    sysids: list[int | None] | None = None  # per connection, defenders then attackers; None: adopt the first HEARTBEAT's
 
 
 @dataclass
@@ -123,6 +133,7 @@ class Vehicle:
     fixes: list = field(default_factory=list)  # (vehicle time) of recent GLOBAL_POSITION_INT
     bad_param: str | None = None       # the first invalid PARAM_VALUE of a used parameter, in words
     lead: setpoints.ResponseLead | None = None
+    expected_sysid: int | None = None  # given (--sysids, --sim); None: adopted from its first HEARTBEAT
 
     @property
     def name(self) -> str:
@@ -141,6 +152,10 @@ class Bridge:
             raise BridgeInputError(f"--attackers: {len(cfg.attackers)} connection string(s) for the scenario's {n_att} attackers")
         for url in [*cfg.defenders, *cfg.attackers]:
             check_url(url)
+        n_links = len(cfg.defenders) + len(cfg.attackers)
+        if cfg.sysids is not None and len(cfg.sysids) != n_links:
+            raise BridgeInputError(f"--sysids: {len(cfg.sysids)} system id(s) for {n_links} connection(s) "
+                                   f"({len(cfg.defenders)} defender(s), then {len(cfg.attackers)} attacker(s))")
         if cfg.out is not None:  # before anything arms: a mission must not end unable to write its summary
             prepare_output_dir(cfg.out, "--out", BridgeInputError)
         if not (cfg.altitude > 0 and math.isfinite(cfg.altitude)):
@@ -174,9 +189,16 @@ class Bridge:
 
     # -- plumbing
     def open(self) -> None:
+        expected = self.cfg.sysids or [None] * (len(self.cfg.defenders) + len(self.cfg.attackers))
         for kind, urls in (("defender", self.cfg.defenders), ("attacker", self.cfg.attackers)):
             for k, url in enumerate(urls):
-                self.vehicles.append(Vehicle(k, Link(url, signing_key=self.key, tlog=self.tlog), kind))
+                sysid = expected[len(self.vehicles)]
+                try:
+                    link = Link(url, signing_key=self.key, tlog=self.tlog, sysid=sysid,
+                                connect_timeout=self.cfg.heartbeat_timeout)
+                except LinkLost as exc:  # never connected: like a missing HEARTBEAT, before anything arms
+                    raise BridgeInputError(f"{kind} {k} ({url}): {exc}") from None
+                self.vehicles.append(Vehicle(k, link, kind, expected_sysid=sysid))
         self.reference = self.vehicles[0]  # the first defender's clock is the mission clock
         self.defenders = [v for v in self.vehicles if v.kind == "defender"]
         self.attackers = [v for v in self.vehicles if v.kind == "attacker"]
@@ -216,6 +238,8 @@ class Bridge:
                     name = msg.param_id if isinstance(msg.param_id, str) else msg.param_id.decode()
                     self.take_param(v, name.rstrip("\x00"), msg.param_value)
                 got.append((v, msg))
+            if v.link.lost:
+                raise Abort(f"{v.name}: link lost: {v.link.lost}", lost=v)
         return got
 
     def take_param(self, v: Vehicle, name: str, value: float) -> None:
@@ -250,6 +274,19 @@ class Bridge:
                     self.say(f"warning: {v.name}: {name} gives {gives:g} {unit}, within {THIN_MARGIN:.0%} of the "
                              f"scenario's {key} = {need:g} {unit}: a thin margin")
 
+    def check_one_system_per_link(self) -> None:
+        """Another autopilot's HEARTBEATs on a link, since it was bound: with an adopted id the
+        first HEARTBEAT may have been the wrong system's, so refuse before anything arms; with
+        a given id they are only dropped."""
+        for v in self.vehicles:
+            if not v.link.others:
+                continue
+            others = ", ".join(map(str, sorted(v.link.others)))
+            if v.expected_sysid is None:
+                raise BridgeInputError(f"{v.name}: system {v.sysid} answered first, but system {others} also sends "
+                                       f"HEARTBEATs on this link; name the vehicles' ids with --sysids")
+            self.say(f"warning: {v.name}: ignoring system {others} on this link")
+
     def wait_for(self, predicate, vehicle_seconds: float | None = None, wall_seconds: float | None = None, what=""):
         """Pump until predicate() is true; raise Abort when the deadline passes."""
         start_v, start_w = self.clock.now(), time.monotonic()
@@ -261,9 +298,9 @@ class Bridge:
             if not counting and self.clock.started:
                 start_v, counting = self.clock.now(), True
             if vehicle_seconds is not None and self.clock.started and self.clock.now() - start_v > vehicle_seconds:
-                raise Abort(what)
+                raise Deadline(what)
             if wall_seconds is not None and time.monotonic() - start_w > wall_seconds:
-                raise Abort(what, status=2)
+                raise Deadline(what, status=2)
             time.sleep(0.002)
 
     def command(self, v: Vehicle, cmd: int, *params, timeout: float = 1.5) -> int:
@@ -275,7 +312,7 @@ class Bridge:
                                        vehicle_seconds=timeout, wall_seconds=30.0,
                                        what=f"{v.kind} {v.index} ({v.link.url}): no COMMAND_ACK for command {cmd}")
                 return ack.result
-            except Abort:
+            except Deadline:
                 continue
         raise Abort(f"{v.kind} {v.index} ({v.link.url}): no COMMAND_ACK for command {cmd}")
 
@@ -286,14 +323,16 @@ class Bridge:
             try:
                 _, hb = self.wait_for(lambda w, m: w is v and m.get_type() == "HEARTBEAT" and m.type != mavlink.MAV_TYPE_GCS,
                                       wall_seconds=cfg.heartbeat_timeout, what="")
-            except Abort:
-                raise BridgeInputError(f"{v.link.url}: no HEARTBEAT within {cfg.heartbeat_timeout:g} s") from None
+            except Deadline:
+                whose = "" if v.expected_sysid is None else f" from system {v.expected_sysid}"
+                heard = f" (heard system {', '.join(map(str, sorted(v.link.others)))})" if v.link.others else ""
+                raise BridgeInputError(f"{v.link.url}: no HEARTBEAT{whose} within {cfg.heartbeat_timeout:g} s{heard}") from None
             v.sysid = hb.get_srcSystem()
             v.link.sysid = v.sysid
-        ids = [v.sysid for v in self.vehicles]
-        if len(set(ids)) != len(ids):
-            dup = sorted({i for i in ids if ids.count(i) > 1})
-            raise BridgeInputError(f"--defenders: system id {dup[0]} answers on more than one connection")
+        for k, v in enumerate(self.vehicles):
+            for w in self.vehicles[k + 1:]:
+                if w.sysid == v.sysid:
+                    raise BridgeInputError(f"system id {v.sysid} answers on more than one connection: {v.name} and {w.name}")
         if cfg.setup_signing and self.key is not None:
             for v in self.vehicles:
                 v.link.send(v.link.mav.setup_signing_encode(v.sysid, 1, self.key, int((time.time() - 1420070400) * 1e5)))
@@ -321,6 +360,7 @@ class Bridge:
             if v.bad_param:
                 raise BridgeInputError(v.bad_param)
         self.check_against_scenario()
+        self.check_one_system_per_link()
         for v in self.vehicles:
             span = v.fixes[-1] - v.fixes[0]
             rate = (len(v.fixes) - 1) / span if span > 0 else 0.0
@@ -470,24 +510,18 @@ class Bridge:
 
     # -- the safe stop
     def safe_stop(self, lost: Vehicle | None) -> None:
-        """Zero velocity to every vehicle still ours, at once, then the final action."""
+        """Zero velocity to every vehicle still ours, at once, then the final action; a dead
+        link is skipped (its sends would be dropped anyway: Link.send never blocks or raises)."""
         mode = FINAL_ACTIONS[self.cfg.final_action]
-        for v in self.vehicles:
-            if v is lost or not v.sysid:
-                continue
-            try:
-                v.link.send(setpoints.set_position_target(v.link.mav, int(self.clock.now() * 1000), v.sysid, np.zeros(3)))
-            except OSError:
-                pass
-        for v in self.vehicles:
-            if v is lost or not v.sysid:
-                continue
-            try:
-                v.link.send(v.link.mav.command_long_encode(v.sysid, 1, mavlink.MAV_CMD_DO_SET_MODE, 0,
-                                                           mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, mode, 0, 0, 0, 0, 0))
-            except OSError:
-                pass
-        self.say(f"safe stop: zero velocity sent, final action {self.cfg.final_action.upper()}")
+        ours = [v for v in self.vehicles if v is not lost and v.sysid and not v.link.lost]
+        for v in ours:
+            v.link.send(setpoints.set_position_target(v.link.mav, int(self.clock.now() * 1000), v.sysid, np.zeros(3)))
+        for v in ours:
+            v.link.send(v.link.mav.command_long_encode(v.sysid, 1, mavlink.MAV_CMD_DO_SET_MODE, 0,
+                                                       mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, mode, 0, 0, 0, 0, 0))
+        dead = [v.name for v in self.vehicles if v.link.lost and v.sysid]
+        self.say(f"safe stop: zero velocity sent, final action {self.cfg.final_action.upper()}"
+                 + (f"; nothing sent to {', '.join(dead)} (link lost)" if dead else ""))
 
     def aborted(self, reason: str) -> dict:
         """The summary of a mission that stopped early: the loop's so far, if it started."""
@@ -517,10 +551,14 @@ class Bridge:
             plot_metrics(result, scenario, out / "metrics.png")
 
     def close(self) -> None:
+        """Never raises: it runs after whatever ended the mission, whatever state the links are in."""
         for v in self.vehicles:
             v.link.close()
         if self.tlog is not None:
-            self.tlog.close()
+            try:
+                self.tlog.close()
+            except OSError:
+                pass
 
 
 def _term(signum, frame):
@@ -588,7 +626,8 @@ def run_bridge(cfg: BridgeConfig) -> int:
 
 
 def start_emulators(cfg: BridgeConfig) -> tuple[BridgeConfig, list[subprocess.Popen]]:
-    """One emulator per defender on loopback, homes at the scenario's defender starts."""
+    """One emulator per defender on loopback, homes at the scenario's defender starts, system
+    ids from --sysids or 1, 2, ...: the links are bound to them."""
     import socket
 
     scenario = sn.load_scenario(cfg.scenario)
@@ -600,7 +639,8 @@ def start_emulators(cfg: BridgeConfig) -> tuple[BridgeConfig, list[subprocess.Po
             probe.bind(("127.0.0.1", 0))
             port = probe.getsockname()[1]
         lat, lon, _ = frames.enu_to_geodetic(np.array([x, y, 0.0]), origin)
-        cmd = [sys.executable, "-m", "stringnet", "vehicle", "--listen", f"udpin:127.0.0.1:{port}", "--sysid", str(k + 1),
+        sysid = cfg.sysids[k] if cfg.sysids and k < len(cfg.sysids) else k + 1
+        cmd = [sys.executable, "-m", "stringnet", "vehicle", "--listen", f"udpin:127.0.0.1:{port}", "--sysid", str(sysid),
                "--home", f"{lat:.9f},{lon:.9f},0", "--speedup", f"{cfg.speedup:g}", "--response", cfg.sim_response]
         if cfg.signing_key:
             cmd += ["--signing-key", str(cfg.signing_key)]
@@ -608,5 +648,6 @@ def start_emulators(cfg: BridgeConfig) -> tuple[BridgeConfig, list[subprocess.Po
             cmd += cfg.sim_faults[k].split()
         procs.append(subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
         urls.append(f"udpout:127.0.0.1:{port}")
-    cfg = BridgeConfig(**{**cfg.__dict__, "defenders": urls, "origin": (lat0, lon0), "sim": False})
+    sysids = cfg.sysids or [*range(1, len(urls) + 1), *[None] * len(cfg.attackers)]
+    cfg = BridgeConfig(**{**cfg.__dict__, "defenders": urls, "origin": (lat0, lon0), "sim": False, "sysids": sysids})
     return cfg, procs
