@@ -145,3 +145,21 @@ def test_a_key_with_a_line_break_or_a_deep_table_is_one_line_and_status_2(tmp_pa
         res = cli(command, str(path), *(["--out", str(tmp_path / "o")] if command == "sweep" else []))
         assert res.returncode == 2 and res.stderr.count("\n") == 1 and "Traceback" not in res.stderr, res.stderr
         assert res.stderr.startswith(f"stringnet {command}: {path}: "), res.stderr
+
+
+@pytest.mark.parametrize(
+    "field, message",
+    [
+        # [5, 2^31 - 1] defenders drew 1.4e9 ring angles: a 10 GiB allocation, a traceback.
+        ("n_defenders = [5, 2147483647]", "field.n_defenders: must be at most 100, got [5, 2147483647]"),
+        # An integer beyond any double made math.isfinite raise OverflowError: a traceback.
+        ("attacker_speed = 1" + "0" * 400, "field.attacker_speed: must be a number or a range [lo, hi] with lo <= hi, got 1" + "0" * 400),
+    ],
+)
+def test_a_field_key_past_what_can_be_drawn_is_refused_before_anything_is_drawn(tmp_path, field, message):
+    path = tmp_path / "c.toml"
+    path.write_text('[campaign]\nname = "c"\nbase = "cdc2019"\nruns_per_cell = 1\nmaster_seed = 1\n'
+                    f'[field]\n{field}\n[grid]\n"field.defender_start" = ["near_p"]\n')
+    res = cli("sweep", str(path), "--out", str(tmp_path / "o"), timeout=30)
+    assert res.returncode == 2, res.stderr
+    assert res.stderr == f"stringnet sweep: {path}: {message}\n"

@@ -31,7 +31,8 @@ parsed scenario file) and draws the world from `seed`:
   ``swarm_holds = false`` keeps it.
 
 Every numeric key is a value or an inclusive range ``[lo, hi]`` drawn uniformly
-(integers for the counts). A draw that cannot place its obstacles, or (``net_fits``,
+(integers for the counts, at most ``COUNT_LIMITS``: 1,000 attackers, 100 defenders, 100
+obstacles). A draw that cannot place its obstacles, or (``net_fits``,
 ``swarm_holds``) leaves no room for the net or splits the swarm, is drawn again from
 the same generator; after ``MAX_DRAWS`` the field is refused with a FieldError.
 """
@@ -68,6 +69,9 @@ FIELD_DEFAULTS: dict[str, Any] = {
 }
 SWITCH_KEYS = ("net_fits", "swarm_holds")
 COUNT_KEYS = ("n_attackers", "n_defenders", "n_obstacles")
+# The most a field draws of each, far past the defence's scale (the core runs 1,024
+# attackers at about 3,000 steps/s; each obstacle is placed by trial against the others).
+COUNT_LIMITS = {"n_attackers": 1000, "n_defenders": 100, "n_obstacles": 100}
 DEFENDER_STARTS = ("near_p", "spread", "mixed")
 MAX_DRAWS = 200
 
@@ -77,7 +81,10 @@ class FieldError(ValueError):
 
 
 def _is_number(v: Any) -> bool:
-    return _is_scenario_number(v) and math.isfinite(v)
+    try:
+        return _is_scenario_number(v) and math.isfinite(v)
+    except OverflowError:  # an integer beyond any double
+        return False
 
 
 def check_field_keys(keys: dict, where: str = "field") -> dict:
@@ -99,6 +106,8 @@ def check_field_keys(keys: dict, where: str = "field") -> dict:
                 raise FieldError(f"{name}: must be a number or a range [lo, hi] with lo <= hi, got {value!r}")
             if key in COUNT_KEYS and not all(isinstance(v, int) for v in pair):
                 raise FieldError(f"{name}: must be whole numbers, got {value!r}")
+            if key in COUNT_KEYS and pair[1] > COUNT_LIMITS[key]:
+                raise FieldError(f"{name}: must be at most {COUNT_LIMITS[key]}, got {value!r}")
             low = {"n_attackers": 1, "n_defenders": 2, "n_obstacles": 0}.get(key, 0.0)
             if pair[0] < low or (key not in COUNT_KEYS and key not in ("on_route", "clearance") and pair[0] <= 0):
                 raise FieldError(f"{name}: must be {'at least ' + str(low) if key in COUNT_KEYS else 'positive'}, got {value!r}")
