@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import re
+import socket
 import struct
 import time
 from pathlib import Path
@@ -86,7 +87,18 @@ class TLog:
 class TcpClient(mavutil.mavtcp):
     """pymavlink's tcp: client without its reconnect. Reconnecting blocks for seconds, and
     in the bridge's one control loop that starves every other vehicle: here an end of
-    stream or a reset raises LinkLost instead, and close() works in any state."""
+    stream or a reset raises LinkLost instead, and close() works in any state. Connecting
+    is one attempt of at most `connect_timeout` (pymavlink's has no limit on a host that
+    does not answer)."""
+
+    def __init__(self, address: str, connect_timeout: float, source_system: int, source_component: int):
+        self.connect_timeout = connect_timeout
+        super().__init__(address, source_system=source_system, source_component=source_component)
+
+    def do_connect(self):
+        self.port = socket.create_connection(self.destination_addr, timeout=self.connect_timeout)
+        self.port.setblocking(False)
+        self.port.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
 
     def handle_eof(self):
         raise LinkLost("connection closed by the vehicle")
@@ -140,8 +152,8 @@ class Link:
         mavutil.set_dialect("ardupilotmega")
         deadline = time.monotonic() + connect_timeout
         while True:
-            try:  # retries=0: one attempt, no sleep inside pymavlink
-                return TcpClient(self.url[4:], source_system=source_system, source_component=190, retries=0)
+            try:
+                return TcpClient(self.url[4:], max(deadline - time.monotonic(), CONNECT_RETRY), source_system, 190)
             except OSError as exc:
                 if time.monotonic() >= deadline:
                     raise LinkLost(f"{reason(exc)} (for {connect_timeout:g} s)") from None

@@ -87,6 +87,27 @@ def test_a_refused_tcp_link_is_tried_until_the_timeout_then_lost():
     assert 0.3 <= time.monotonic() - start < 1.0
 
 
+def test_a_tcp_connection_that_is_never_answered_gives_up_at_the_timeout():
+    server, url = tcp_vehicle()
+    with server:
+        server.listen(0)
+        queued = []  # the accept queue full: the kernel drops the next SYNs, so a connect hangs
+        for _ in range(3):
+            c = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+            c.setblocking(False)
+            c.connect_ex(server.getsockname())
+            queued.append(c)
+        time.sleep(0.05)
+        start = time.monotonic()
+        try:
+            with pytest.raises(LinkLost, match=r"^timed out \(for 0.3 s\)$"):
+                Link(url, connect_timeout=0.3)
+        finally:
+            for c in queued:
+                c.close()
+        assert time.monotonic() - start < 1.0
+
+
 def test_a_tcp_link_waits_for_a_vehicle_that_starts_listening_late():
     server, url = tcp_vehicle()
     port = server.getsockname()[1]
