@@ -288,7 +288,8 @@ class Bridge:
             self.say(f"warning: {v.name}: ignoring system {others} on this link")
 
     def wait_for(self, predicate, vehicle_seconds: float | None = None, wall_seconds: float | None = None, what=""):
-        """Pump until predicate() is true; raise Abort when the deadline passes."""
+        """Pump until predicate() is true; raise Deadline when the deadline passes (and Abort
+        when a link is lost meanwhile)."""
         start_v, start_w = self.clock.now(), time.monotonic()
         counting = self.clock.started  # vehicle time counts from the reference's first fix
         while True:
