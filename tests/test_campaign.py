@@ -224,7 +224,7 @@ def test_bundled_campaign_shows_where_the_method_breaks(frontier):
         assert sum(c["outcomes"].values()) == c["runs"] == 12
         if c["herded"]:
             assert c["herding_time_median"] <= c["herding_time_p90"]
-    for name in ("results.csv", "cells.csv", "summary.json", "success_rate.png", "herding_times.png"):
+    for name in ("results.csv", "cells.csv", "summary.json", "success_rate.png", "outcomes.png", "herding_times.png"):
         assert frontier["results"].with_name(name).exists()
 
 

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import _core
+from .figures import plot_campaign
 from .journal import OUTCOME_COLUMNS, OUTCOMES, read_journal
 from .spec import Campaign, build_scenario
 
@@ -88,49 +89,6 @@ def write_results(campaign: Campaign, out: Path) -> dict:
     (out / "summary.json").write_text(json.dumps({"campaign": campaign.name, "runs": len(table),
                                                   "expected_runs": len(campaign.cells) * campaign.runs_per_cell,
                                                   "cells": cells}, indent=2) + "\n")
-    plot_campaign(campaign, table, cells, out)
+    figures = plot_campaign(campaign, table, cells, out)
     return {"results": out / "results.csv", "cells": out / "cells.csv", "summary": out / "summary.json",
-            "table": table, "cell_summaries": cells}
-
-
-def plot_campaign(campaign: Campaign, table: list[dict], cells: list[dict], out: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    params = list(campaign.grid)
-    fig, axes = plt.subplots(1, len(params), figsize=(5 * len(params), 4), dpi=110, squeeze=False)
-    for ax, p in zip(axes[0], params):
-        others = [q for q in params if q != p]
-        groups: dict[tuple, list[dict]] = {}
-        for c in cells:
-            groups.setdefault(tuple(c[q] for q in others), []).append(c)
-        for key, group in groups.items():
-            group = sorted(group, key=lambda c: c[p] if isinstance(c[p], (int, float)) else str(c[p]))
-            xs = list(range(len(group))) if not all(isinstance(c[p], (int, float)) for c in group) else [c[p] for c in group]
-            ys = [c["success_rate"] or 0.0 for c in group]
-            err = [[max(0.0, y - c["wilson_low"]) for y, c in zip(ys, group)],
-                   [max(0.0, c["wilson_high"] - y) for y, c in zip(ys, group)]]
-            label = ", ".join(f"{q} = {v}" for q, v in zip(others, key)) or None
-            ax.errorbar(xs, ys, yerr=err, marker="o", capsize=3, label=label)
-        ax.set_xlabel(p)
-        ax.set_ylabel("success rate (herded)")
-        ax.set_ylim(-0.05, 1.05)
-        ax.grid(alpha=0.3)
-        if len(groups) > 1 and len(groups) <= 8:
-            ax.legend(fontsize=7)
-    fig.suptitle(f"{campaign.name}: success rate with 95 % Wilson intervals")
-    fig.tight_layout()
-    fig.savefig(out / "success_rate.png")
-    plt.close(fig)
-    times = [r["herding_time"] for r in table if r["outcome"] == "herded" and r["herding_time"] is not None]
-    fig, ax = plt.subplots(figsize=(6, 4), dpi=110)
-    if times:
-        ax.hist(times, bins=min(30, max(5, len(times) // 5)), color="#5cb85c", edgecolor="k", lw=0.5)
-    ax.set_xlabel("herding time: detection to every attacker in S [s]")
-    ax.set_ylabel("runs")
-    ax.set_title(f"{campaign.name}: {len(times)} herded runs")
-    fig.tight_layout()
-    fig.savefig(out / "herding_times.png")
-    plt.close(fig)
+            "figures": figures, "table": table, "cell_summaries": cells}
