@@ -123,9 +123,12 @@ def test_the_bridge_checks_its_output_before_any_vehicle_arms(tmp_path):
         # every recursive walk: a campaign's copy of its base, its overrides, its grid.
         ("[overrides" + ".n" * 900 + "]\nx = 1\n", "overrides.n.n.n...(33 levels): nested more than 32 tables or arrays deep"),
         ("x = " + "[" * 40 + "]" * 40 + "\n", "x[0][0][0]...(33 levels): nested more than 32 tables or arrays deep"),
+        # tomllib's int() of a literal past Python's 4300 digits is a ValueError of its own,
+        # which the CLI printed without the file.
+        ("x = 1" + "0" * 5000 + "\n", "not valid TOML: an integer of more than 4300 digits"),
     ],
 )
-def test_keys_that_cannot_be_named_in_one_line_and_nesting_past_any_scenario_are_refused(tmp_path, text, message):
+def test_what_the_readers_after_tomllib_could_not_name_or_walk_is_refused_naming_the_file(tmp_path, text, message):
     path = tmp_path / "odd.toml"
     path.write_text(text)
     with pytest.raises(ValueError) as err:

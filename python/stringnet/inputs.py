@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import os
 import stat
+import sys
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -60,8 +61,9 @@ def read_input(path: str | Path, error: type[Exception] = ValueError, limit: int
 
 
 def read_toml(path: str | Path, error: type[Exception] = ValueError) -> dict[str, Any]:
-    """A TOML file read by `read_input`; not UTF-8, not TOML or nested beyond Python's
-    recursion limit raises `error` naming the file."""
+    """A TOML file read by `read_input`; not UTF-8, not TOML, an integer past Python's
+    digit limit, nested beyond Python's recursion limit or MAX_DEPTH, or a key that is not
+    printable raises `error` naming the file."""
     data = read_input(path, error)
     try:
         text = data.decode("utf-8")
@@ -73,6 +75,8 @@ def read_toml(path: str | Path, error: type[Exception] = ValueError) -> dict[str
         raise error(f"{path}: not valid TOML: {exc}") from None
     except RecursionError:
         raise error(f"{path}: not valid TOML: arrays or tables nested too deeply") from None
+    except ValueError:  # int() of a literal past Python's digit limit (not a TOMLDecodeError)
+        raise error(f"{path}: not valid TOML: an integer of more than {sys.get_int_max_str_digits()} digits") from None
     _check_tree(data, path, error)
     return data
 
