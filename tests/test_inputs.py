@@ -126,6 +126,9 @@ def test_the_bridge_checks_its_output_before_any_vehicle_arms(tmp_path):
         # tomllib's int() of a literal past Python's 4300 digits is a ValueError of its own,
         # which the CLI printed without the file.
         ("x = 1" + "0" * 5000 + "\n", "not valid TOML: an integer of more than 4300 digits"),
+        # Integers no double holds: math.isfinite raised OverflowError in the campaign's checks.
+        ("[perturb]\nobstacle_jitter = 1" + "0" * 400 + "\n", "perturb.obstacle_jitter: an integer of 401 digits, beyond any double (at most 1.798e+308)"),
+        ("[grid]\nn_defenders = [2, -1" + "0" * 309 + "]\n", "grid.n_defenders[1]: an integer of 310 digits, beyond any double (at most 1.798e+308)"),
     ],
 )
 def test_what_the_readers_after_tomllib_could_not_name_or_walk_is_refused_naming_the_file(tmp_path, text, message):
@@ -150,19 +153,41 @@ def test_a_key_with_a_line_break_or_a_deep_table_is_one_line_and_status_2(tmp_pa
         assert res.stderr.startswith(f"stringnet {command}: {path}: "), res.stderr
 
 
-@pytest.mark.parametrize(
-    "field, message",
-    [
-        # [5, 2^31 - 1] defenders drew 1.4e9 ring angles: a 10 GiB allocation, a traceback.
-        ("n_defenders = [5, 2147483647]", "field.n_defenders: must be at most 100, got [5, 2147483647]"),
-        # An integer beyond any double made math.isfinite raise OverflowError: a traceback.
-        ("attacker_speed = 1" + "0" * 400, "field.attacker_speed: must be a number or a range [lo, hi] with lo <= hi, got 1" + "0" * 400),
-    ],
-)
-def test_a_field_key_past_what_can_be_drawn_is_refused_before_anything_is_drawn(tmp_path, field, message):
+def test_a_field_count_past_what_can_be_drawn_is_refused_before_anything_is_drawn(tmp_path):
+    # [5, 2^31 - 1] defenders drew 1.4e9 ring angles: a 10 GiB allocation, a traceback.
     path = tmp_path / "c.toml"
     path.write_text('[campaign]\nname = "c"\nbase = "cdc2019"\nruns_per_cell = 1\nmaster_seed = 1\n'
-                    f'[field]\n{field}\n[grid]\n"field.defender_start" = ["near_p"]\n')
+                    '[field]\nn_defenders = [5, 2147483647]\n[grid]\n"field.defender_start" = ["near_p"]\n')
     res = cli("sweep", str(path), "--out", str(tmp_path / "o"), timeout=30)
     assert res.returncode == 2, res.stderr
-    assert res.stderr == f"stringnet sweep: {path}: {message}\n"
+    assert res.stderr == f"stringnet sweep: {path}: field.n_defenders: must be at most 100, got [5, 2147483647]\n"
+
+
+def test_a_field_key_beyond_any_double_is_a_field_error_not_an_overflow():
+    # A file's 10^400 is refused by read_toml now; a dict given to the API reached
+    # math.isfinite, which raised OverflowError.
+    from stringnet.fields import FieldError, check_field_keys
+
+    with pytest.raises(FieldError, match=r"^field\.attacker_speed: must be a number or a range \[lo, hi\]"):
+        check_field_keys({"attacker_speed": 10**400})
+
+
+@pytest.mark.parametrize(
+    "key, value, shown",
+    [
+        # math.isfinite(10^400) raised OverflowError in load_campaign: a traceback.
+        ("perturb.obstacle_jitter", "1" + "0" * 400, "an integer of 401 digits"),
+        # A 4300-digit runs_per_cell (tomllib's most) times the cells was printed with str():
+        # \"Exceeds the limit (4300 digits)\" without the file.
+        ("campaign.runs_per_cell", "1" + "0" * 4299, "an integer of 4300 digits"),
+    ],
+)
+def test_an_integer_beyond_any_double_in_a_campaign_is_one_line_naming_the_file_and_key(tmp_path, key, value, shown):
+    head = {"campaign.runs_per_cell": "1", "perturb.obstacle_jitter": "10.0"}
+    head[key] = value
+    path = tmp_path / "c.toml"
+    path.write_text(f'[campaign]\nname = "c"\nbase = "cdc2019"\nruns_per_cell = {head["campaign.runs_per_cell"]}\n'
+                    f'master_seed = 1\n[perturb]\nobstacle_jitter = {head["perturb.obstacle_jitter"]}\n[grid]\nnoise = [0.0]\n')
+    res = cli("sweep", str(path), "--out", str(tmp_path / "o"))
+    assert res.returncode == 2, res.stderr
+    assert res.stderr == f"stringnet sweep: {path}: {key}: {shown}, beyond any double (at most 1.798e+308)\n"

@@ -7,9 +7,12 @@ keys) goes through `read_input`, which refuses those with one line naming the fi
 
 `read_toml` also refuses what no scenario or campaign holds and what the readers after
 it cannot report or walk: a key with a control character (a newline in a key would
-split the one-line error that names it) and tables or arrays nested more than
-MAX_DEPTH deep (TOML's dotted keys nest without limit: ``[a.b.c....]`` of thousands of
-parts parses, and every recursive walk of it then overflows Python's stack).
+split the one-line error that names it), tables or arrays nested more than MAX_DEPTH
+deep (TOML's dotted keys nest without limit: ``[a.b.c....]`` of thousands of parts
+parses, and every recursive walk of it then overflows Python's stack) and an integer
+beyond any double (tomllib reads integers of any size up to 4300 digits; every reader
+takes a number as a double or a 64-bit integer, and ``math.isfinite`` of 10^400 raises
+OverflowError).
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ MAX_INPUT_BYTES = 16 * 1024 * 1024
 # Tables and arrays inside one another: the deepest key of a scenario is 4 levels down
 # (herding.protected_area.potential.R_hat), a position 3 (attackers.positions[0][1]).
 MAX_DEPTH = 32
+_LARGEST_DOUBLE = sys.float_info.max
 
 _KINDS = ((stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a FIFO"), (stat.S_ISCHR, "a character device"),
           (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket"))
@@ -97,8 +101,8 @@ def _show(parts: tuple) -> str:
 
 
 def _check_tree(data: dict, path: str | Path, error: type[Exception]) -> None:
-    """Every key printable, nothing nested more than MAX_DEPTH deep (without recursion:
-    the tree may be deeper than the stack)."""
+    """Every key printable, nothing nested more than MAX_DEPTH deep, every integer within
+    a double's range (without recursion: the tree may be deeper than the stack)."""
     stack: list[tuple[Any, tuple]] = [(data, ())]
     while stack:
         node, parts = stack.pop()
@@ -110,3 +114,6 @@ def _check_tree(data: dict, path: str | Path, error: type[Exception]) -> None:
                 raise error(f"{path}: {_show((*parts, key))}: a key must be printable text (no control characters or line breaks)")
             if isinstance(value, (dict, list)):
                 stack.append((value, (*parts, key)))
+            elif isinstance(value, int) and not isinstance(value, bool) and abs(value) > _LARGEST_DOUBLE:
+                raise error(f"{path}: {_show((*parts, key))}: an integer of {len(str(abs(value)))} digits, "
+                            f"beyond any double (at most {_LARGEST_DOUBLE:.4g})")
