@@ -128,13 +128,17 @@ def _run(args: argparse.Namespace) -> int:
         summary = dict(s, scenario=str(path))
         (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
         result.save_npz(out / "trajectory.npz")
-        from .plot import animate, plot_metrics, plot_paths
+        from .plot import RunAnimation, mp4_available, plot_metrics, plot_paths
 
-        plot_paths(result, scenario, out / "paths.png")
+        plot_paths(result, scenario, out / "paths.png")  # written and closed
         plot_metrics(result, scenario, out / "metrics.png")
         written = ["summary.json", "trajectory.npz", "paths.png", "metrics.png"]
         if args.animate:
-            written.append(animate(result, scenario, out / "animation.gif").name)
+            movie = RunAnimation(result, scenario)
+            # The GIF always; an MP4 too where ffmpeg is, from the same frames.
+            for name in ["animation.gif"] + (["animation.mp4"] if mp4_available() else []):
+                written.append(movie.save(out / name).name)
+            movie.close()
         print(f"wrote {', '.join(written)} to {out}")
     return 0
 
