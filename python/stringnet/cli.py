@@ -337,7 +337,7 @@ def _parser() -> argparse.ArgumentParser:
     run = sub.add_parser("run", help="simulate a scenario (default: the bundled paper scenario)")
     run.add_argument("scenario", nargs="?", help="scenario TOML file")
     run.add_argument("--out", help="write summary.json, trajectory.npz, paths.png and metrics.png here")
-    run.add_argument("--animate", action="store_true", help="also write animation.gif (needs --out)")
+    run.add_argument("--animate", action="store_true", help="also write animation.gif, and animation.mp4 where ffmpeg is found (needs --out)")
     run.add_argument("--force", action="store_true", help="start a run past the size limit (stringnet.limits)")
     run.set_defaults(run=_run)
     params = sub.add_parser("params", help="print the derived parameters and the paper's assumptions a scenario breaks")
