@@ -163,3 +163,57 @@ def test_a_bad_string_model_names_the_key_and_the_choices():
         modified(lambda d: d.update(strings={"model": "rope"}))
     with pytest.raises(sn.ScenarioError, match=r"strings\.tension: unknown key"):
         modified(lambda d: d.update(strings={"tension": 3.0}))
+
+
+def net_facing_up(sim, center, radius):
+    """Defenders at rest on a ring in role order, turned so that the string joining roles 0
+    and 1 is horizontal above the centre; returns that string's height above the centre."""
+    n = len(sim.roles)
+    angles = np.pi / 2 - np.pi / n + 2 * np.pi * np.arange(n) / n
+    r = np.empty((n, 2))
+    r[sim.roles] = np.asarray(center) + radius * np.column_stack([np.cos(angles), np.sin(angles)])
+    sim.set_defenders(r, np.zeros_like(r))
+    return radius * np.cos(np.pi / n)
+
+
+def sensed_herding():
+    sim = stepped_to(sn.Phase.herding, modified(lambda d: d.update(strings={"model": "sensed"})))
+    assert sim.step() and sim.outcome == "running"
+    return sim
+
+
+def test_an_attacker_crossing_a_resting_string_from_2_cm_at_5_m_s_has_escaped_through_it():
+    """One step of 0.01 s moves the attacker 5 cm across a string whose ends barely move: the
+    crossing test must allow for the attacker's own motion, not only the string's."""
+    sim = sensed_herding()
+    center = np.array([0.0, 600.0])  # open ground, clear of P, S and the obstacles
+    apothem = net_facing_up(sim, center, 110.0)
+    edge = (sim.roles[0], sim.roles[1])
+    string = np.linalg.norm(sim.defender_positions[edge[0]] - sim.defender_positions[edge[1]])
+    assert string == pytest.approx(2 * 110.0 * np.sin(np.pi / len(sim.roles)))  # 129 m with 5 defenders
+    others = ring(center, 15.0, 3)
+    attackers = np.vstack([center + [0.0, apothem - 0.02], others])
+    velocities = np.vstack([[0.0, 5.0], np.zeros((3, 2))])
+    sim.set_attackers(attackers, velocities)
+    assert not sim.step()
+    assert sim.outcome == "escaped"
+    assert sim.reason.startswith("attacker 0 crossed the string between defenders ")
+    assert {int(w) for w in sim.reason.split()[-3::2]} == set(edge)
+
+
+def test_a_crossing_and_a_breach_in_the_same_step_read_escaped():
+    """The README's order on a tie: escaped before breached. The string lies 1 cm outside P's
+    edge; the attacker crosses it from 2 cm inside the net and lands 2 cm inside P."""
+    sim = sensed_herding()
+    P = sn.load_scenario(sn.bundled_scenario()).protected_area
+    radius = 110.0
+    apothem = radius * np.cos(np.pi / len(sim.roles))
+    center = np.asarray(P.center) - [0.0, P.radius + 0.01 + apothem]  # the string's middle 1 cm below P
+    net_facing_up(sim, center, radius)
+    attacker = center + [0.0, apothem - 0.02]
+    attackers = np.vstack([attacker, ring(center, 15.0, 3)])
+    sim.set_attackers(attackers, np.vstack([[0.0, 5.0], np.zeros((3, 2))]))
+    assert not sim.step()
+    after = sim.attacker_positions[0]
+    assert np.linalg.norm(after - P.center) < P.radius  # it is in P: a breach too
+    assert sim.outcome == "escaped" and "crossed the string" in sim.reason
