@@ -69,6 +69,23 @@ def test_wilson_interval_by_hand():
     assert wilson_interval(0, 12) == pytest.approx((0.0, 0.2425), abs=1e-4)
     assert wilson_interval(12, 12) == pytest.approx((0.7575, 1.0), abs=1e-4)
     assert wilson_interval(0, 12)[0] == 0.0 and wilson_interval(12, 12)[1] == 1.0  # exactly, for the tables
+    # No judged run says nothing: the whole interval, not a division by zero.
+    assert wilson_interval(0, 0) == (0.0, 1.0)
+
+
+def test_herding_time_runs_from_detection_to_herded():
+    from stringnet.campaign.execute import _row
+
+    times = {"detected": 42.5, "gathered": 130.0, "net_closed": 171.0, "herded": 600.25}
+    summary = {"outcome": "herded", "reason": "r", "phase_times": times, "t_final": 600.25, "steps": 60025,
+               "max_ratios": dict.fromkeys(("dd", "ad", "aa", "ao", "do", "as"), 0.5),
+               "tracking_error": {"formation": 3.0, "herding": 4.0}, "contacts": {"count": 0}}
+    row = _row({"run_id": "c000-r000", "seed": 1, "cell": 0}, summary, None, 0.2)
+    assert row["herding_time"] == 600.25 - 42.5 and row["t_herded"] == 600.25
+    # Not herded: no herding time.
+    row = _row({"run_id": "c000-r000", "seed": 1, "cell": 0},
+               {**summary, "outcome": "breached", "phase_times": {**times, "herded": None}}, None, 0.2)
+    assert row["herding_time"] is None
 
 
 def test_runs_have_stable_ids_and_seeds(tmp_path):
