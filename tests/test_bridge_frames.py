@@ -92,3 +92,24 @@ def test_the_setpoint_message_is_velocity_only_in_local_ned():
     assert decoded.coordinate_frame == mavlink.MAV_FRAME_LOCAL_NED and decoded.type_mask == 3527
     assert (decoded.vx, decoded.vy, decoded.vz, decoded.target_system) == (1.0, -2.0, 0.5, 3)
 
+
+
+@pytest.mark.parametrize("lat0, lon0", [(45.0, 10.0), (-35.363262, 149.165237), (0.0, -120.0)])
+def test_displacements_match_the_ellipsoids_radii_of_curvature(lat0, lon0):
+    """Checked against independent formulas, not the module's own inverse: straight up is +up
+    (the ellipsoid's normal); a small step north at height h is dlat = d / (M + h) and east
+    dlon = d / ((N + h) cos lat), with the meridian radius M = a (1 - e^2) / W^3 and the
+    prime-vertical N = a / W, W = sqrt(1 - e^2 sin^2 lat)."""
+    a, f = 6378137.0, 1 / 298.257223563
+    e2 = f * (2 - f)
+    w = math.sqrt(1 - e2 * math.sin(math.radians(lat0)) ** 2)
+    h = 12.0
+    M, N = a * (1 - e2) / w**3 + h, a / w + h
+    origin = (lat0, lon0, h)
+    up = frames.geodetic_to_enu(lat0, lon0, 112.0, origin)
+    np.testing.assert_allclose(up, [0.0, 0.0, 100.0], atol=1e-6)
+    d = 1.0  # m: the curvature's drop over 1 m is 1 / (2 R), under 0.1 um
+    north = frames.geodetic_to_enu(lat0 + math.degrees(d / M), lon0, 12.0, origin)
+    np.testing.assert_allclose(north, [0.0, d, 0.0], atol=1e-6)
+    east = frames.geodetic_to_enu(lat0, lon0 + math.degrees(d / (N * math.cos(math.radians(lat0)))), 12.0, origin)
+    np.testing.assert_allclose(east, [d, 0.0, 0.0], atol=1e-6)
