@@ -54,6 +54,18 @@ TEST(CrossesString, SweepsAndPassesAreCrossingsTouchesAreNot) {
   EXPECT_TRUE(crosses_string({0.8, 0.05}, {0.8, 0.05}, {-1, -0.2}, {-1, 0.2}, {1, 0.2}, {1, -0.2}));
 }
 
+TEST(CrossesString, EitherRootOfTheQuadraticCanBeTheCrossing) {
+  // Everything moving at once makes the side test c(t) quadratic with two roots, of which
+  // only one is a crossing within the string. Each case was found crossing by sampling
+  // c(t) and the projection on 20,001 times of the step (an independent method); the
+  // first two cross at the root -(c1 + sign(c1) sqrt(disc)) / (2 c2), the last two at the
+  // other, c0 / q, so dropping either root fails two of them.
+  EXPECT_TRUE(crosses_string({0.5, -1.0}, {0.2, 0.7}, {-1.2, 2.0}, {1.0, 1.8}, {-0.8, -0.2}, {-1.0, -1.8}));
+  EXPECT_TRUE(crosses_string({1.6, -1.6}, {-0.8, -0.1}, {-0.3, -1.1}, {0.9, 1.4}, {-1.1, -1.3}, {0.1, -1.4}));
+  EXPECT_TRUE(crosses_string({1.2, -0.7}, {-1.4, 0.8}, {-0.2, 1.2}, {-1.1, -0.7}, {1.2, 0.0}, {0.0, -1.1}));
+  EXPECT_TRUE(crosses_string({-0.1, 1.8}, {-0.7, -0.4}, {-2.0, -0.3}, {0.5, 1.7}, {1.7, -0.7}, {2.0, -1.2}));
+}
+
 
 // A resting string along the x axis from (-10, 0) to (10, 0); attackers of radius 0.5.
 constexpr double kRadius = 0.5;
