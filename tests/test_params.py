@@ -69,6 +69,15 @@ def test_nested_fields_are_live_and_validated_on_use():
         p.validate()
 
 
-def test_a_boolean_or_string_is_not_a_number():
-    with pytest.raises(TypeError):
-        sn.Potential(R_hat="6")
+@pytest.mark.parametrize("value, got", [("6", "got '6'"), (True, "got a boolean"), (None, "got None")])
+def test_a_boolean_or_string_is_not_a_number(value, got):
+    with pytest.raises(TypeError, match=rf"^Potential\.R_hat: must be a number, {got}$"):
+        sn.Potential(R_hat=value)
+    p = sn.FormationParams()
+    with pytest.raises(TypeError, match=r"^FormationParams\.disturbance_bound: must be a number, got a boolean$"):
+        p.disturbance_bound = False
+    p.disturbance_bound = None  # an optional field takes None (derived)
+    assert p.disturbance_bound is None
+    s = sn.SimulationParams()
+    with pytest.raises(TypeError, match=r"^SimulationParams\.record_every: must be an integer, got 2\.5$"):
+        s.record_every = 2.5

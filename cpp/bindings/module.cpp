@@ -10,7 +10,9 @@
 #include <atomic>
 #include <cmath>
 #include <thread>
+#include <type_traits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -92,6 +94,26 @@ Points map_rows(Eigen::Index n, F&& f) {
   return out;
 }
 
+template <class M>
+struct IsOptional : std::false_type {};
+template <class M>
+struct IsOptional<std::optional<M>> : std::true_type {
+  using value_type = M;
+};
+template <class M>
+constexpr bool is_plain_number() {
+  return std::is_arithmetic_v<M> && !std::is_same_v<M, bool>;
+}
+template <class M>
+constexpr bool is_number() {
+  if constexpr (IsOptional<M>::value) return is_plain_number<typename IsOptional<M>::value_type>();
+  else return is_plain_number<M>();
+}
+template <class M>
+constexpr bool kIsNumber = is_number<M>();
+template <class M>
+constexpr bool kIsInteger = std::is_integral_v<M>;
+
 // Binds a parameter struct: fields (def_readwrite), keyword construction that
 // rejects unknown names and validates, repr, as_dict and validate().
 template <class T>
@@ -102,7 +124,24 @@ class StructBinder {
 
   template <class M>
   StructBinder& field(const char* name, M T::*member, const char* doc) {
-    cls_.def_readwrite(name, member, doc);
+    if constexpr (kIsNumber<M>) {
+      // pybind11 would take True as 1.0: a boolean is not a number, as in scenario files.
+      const std::string label = std::string(py::str(cls_.attr("__name__"))) + "." + name;
+      const std::string rule = kIsInteger<M> ? "an integer" : "a number";
+      cls_.def_property(
+          name, [member](const T& self) { return self.*member; },
+          [member, label, rule](T& self, const py::object& value) {
+            if (py::isinstance<py::bool_>(value)) throw py::type_error(label + ": must be " + rule + ", got a boolean");
+            try {
+              self.*member = value.cast<M>();
+            } catch (const py::cast_error&) {
+              throw py::type_error(label + ": must be " + rule + ", got " + std::string(py::repr(value)));
+            }
+          },
+          doc);
+    } else {
+      cls_.def_readwrite(name, member, doc);
+    }
     names_->push_back(name);
     return *this;
   }

@@ -38,7 +38,7 @@ class Doublet:
         upper end (sigma = 0)
         """
     @hi.setter
-    def hi(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def hi(self, arg1: typing.Any) -> None:
         ...
     @property
     def lo(self) -> float:
@@ -46,7 +46,7 @@ class Doublet:
         lower end (sigma = 1)
         """
     @lo.setter
-    def lo(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def lo(self, arg1: typing.Any) -> None:
         ...
 class Potential:
     """
@@ -77,7 +77,7 @@ class Potential:
         safety distance [m]
         """
     @R_hat.setter
-    def R_hat(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def R_hat(self, arg1: typing.Any) -> None:
         ...
     @property
     def R_tilde(self) -> float:
@@ -85,7 +85,7 @@ class Potential:
         desired gap beyond R_hat [m]; V's minimum ln 2 is at R_hat + R_tilde
         """
     @R_tilde.setter
-    def R_tilde(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def R_tilde(self, arg1: typing.Any) -> None:
         ...
     @property
     def mu(self) -> float:
@@ -93,7 +93,7 @@ class Potential:
         gain on -grad V [m^2/s^2]
         """
     @mu.setter
-    def mu(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def mu(self, arg1: typing.Any) -> None:
         ...
     @property
     def zeta(self) -> float:
@@ -101,7 +101,7 @@ class Potential:
         gain on the relative velocity [1/s]
         """
     @zeta.setter
-    def zeta(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def zeta(self, arg1: typing.Any) -> None:
         ...
 class EnvironmentParams:
     """
@@ -132,7 +132,7 @@ class EnvironmentParams:
         C_d [1/s]
         """
     @drag.setter
-    def drag(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def drag(self, arg1: typing.Any) -> None:
         ...
 class PairAvoidance:
     """
@@ -257,7 +257,7 @@ class ObstacleAvoidance:
         contour's clearance around the rectangle [m]
         """
     @clearance.setter
-    def clearance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def clearance(self, arg1: typing.Any) -> None:
         ...
     @property
     def distance_blend(self) -> Doublet:
@@ -320,7 +320,7 @@ class FlockingParams:
         rho_a^s for defenders [m]
         """
     @defender_sensing_radius.setter
-    def defender_sensing_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def defender_sensing_radius(self, arg1: typing.Any) -> None:
         ...
     @property
     def k_goal(self) -> float:
@@ -328,7 +328,7 @@ class FlockingParams:
         k_a^r toward r_p [1/s^2]
         """
     @k_goal.setter
-    def k_goal(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def k_goal(self, arg1: typing.Any) -> None:
         ...
     @property
     def k_goal_velocity(self) -> float:
@@ -336,7 +336,7 @@ class FlockingParams:
         the goal term's velocity feedback [1/s]
         """
     @k_goal_velocity.setter
-    def k_goal_velocity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def k_goal_velocity(self, arg1: typing.Any) -> None:
         ...
     @property
     def max_accel(self) -> float:
@@ -344,7 +344,7 @@ class FlockingParams:
         u_ma [m/s^2]
         """
     @max_accel.setter
-    def max_accel(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_accel(self, arg1: typing.Any) -> None:
         ...
     @property
     def neighbor(self) -> PairAvoidance:
@@ -360,7 +360,7 @@ class FlockingParams:
         G_a: neighbours closer than this [m]
         """
     @neighbor_radius.setter
-    def neighbor_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def neighbor_radius(self, arg1: typing.Any) -> None:
         ...
     @property
     def obstacle(self) -> ObstacleAvoidance:
@@ -376,7 +376,7 @@ class FlockingParams:
         rho_a [m]
         """
     @radius.setter
-    def radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def radius(self, arg1: typing.Any) -> None:
         ...
     @property
     def string(self) -> PairAvoidance:
@@ -392,7 +392,7 @@ class FlockingParams:
         sensing radius for strings [m]
         """
     @string_sensing_radius.setter
-    def string_sensing_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def string_sensing_radius(self, arg1: typing.Any) -> None:
         ...
 class DefenderParams:
     """
@@ -431,7 +431,7 @@ class DefenderParams:
         u_md [m/s^2]
         """
     @max_accel.setter
-    def max_accel(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_accel(self, arg1: typing.Any) -> None:
         ...
     @property
     def obstacle(self) -> ObstacleAvoidance:
@@ -447,7 +447,7 @@ class DefenderParams:
         rho_d [m]
         """
     @radius.setter
-    def radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def radius(self, arg1: typing.Any) -> None:
         ...
 class FiniteTimeParams:
     """
@@ -483,7 +483,7 @@ class FiniteTimeParams:
         alpha2 in (0, 1)
         """
     @alpha_velocity.setter
-    def alpha_velocity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def alpha_velocity(self, arg1: typing.Any) -> None:
         ...
     @property
     def k_ft_position(self) -> float:
@@ -491,7 +491,7 @@ class FiniteTimeParams:
         k1
         """
     @k_ft_position.setter
-    def k_ft_position(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def k_ft_position(self, arg1: typing.Any) -> None:
         ...
     @property
     def k_ft_velocity(self) -> float:
@@ -499,7 +499,7 @@ class FiniteTimeParams:
         k2
         """
     @k_ft_velocity.setter
-    def k_ft_velocity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def k_ft_velocity(self, arg1: typing.Any) -> None:
         ...
 class FormationParams:
     """
@@ -534,7 +534,7 @@ class FormationParams:
         Theorem 1's c0 in (0, 1)
         """
     @c0.setter
-    def c0(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def c0(self, arg1: typing.Any) -> None:
         ...
     @property
     def connectivity(self) -> PairAvoidance:
@@ -550,7 +550,7 @@ class FormationParams:
         bound on ||v_ac'|| [m/s^2]; None: 2 u_ma
         """
     @disturbance_bound.setter
-    def disturbance_bound(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
+    def disturbance_bound(self, arg1: typing.Any) -> None:
         ...
     @property
     def k_sn_position(self) -> float:
@@ -558,7 +558,7 @@ class FormationParams:
         k1 [1/s^2]
         """
     @k_sn_position.setter
-    def k_sn_position(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def k_sn_position(self, arg1: typing.Any) -> None:
         ...
     @property
     def k_sn_velocity(self) -> float:
@@ -566,7 +566,7 @@ class FormationParams:
         k2 [1/s]
         """
     @k_sn_velocity.setter
-    def k_sn_velocity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def k_sn_velocity(self, arg1: typing.Any) -> None:
         ...
 class HerdingParams:
     """
@@ -601,7 +601,7 @@ class HerdingParams:
         u_md^h over u_ma when max_accel_herd is None
         """
     @herd_fraction.setter
-    def herd_fraction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def herd_fraction(self, arg1: typing.Any) -> None:
         ...
     @property
     def k_herd_position(self) -> float:
@@ -609,7 +609,7 @@ class HerdingParams:
         k1 [1/s^2]
         """
     @k_herd_position.setter
-    def k_herd_position(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def k_herd_position(self, arg1: typing.Any) -> None:
         ...
     @property
     def k_route_position(self) -> float:
@@ -617,7 +617,7 @@ class HerdingParams:
         route tracker's position gain [1/s^2]
         """
     @k_route_position.setter
-    def k_route_position(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def k_route_position(self, arg1: typing.Any) -> None:
         ...
     @property
     def k_route_velocity(self) -> float:
@@ -625,7 +625,7 @@ class HerdingParams:
         route tracker's velocity gain [1/s]
         """
     @k_route_velocity.setter
-    def k_route_velocity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def k_route_velocity(self, arg1: typing.Any) -> None:
         ...
     @property
     def max_accel_herd(self) -> float | None:
@@ -633,7 +633,7 @@ class HerdingParams:
         u_md^h < u_ma [m/s^2]; None: herd_fraction u_ma
         """
     @max_accel_herd.setter
-    def max_accel_herd(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
+    def max_accel_herd(self, arg1: typing.Any) -> None:
         ...
     @property
     def obstacle(self) -> ObstacleAvoidance:
@@ -657,7 +657,7 @@ class HerdingParams:
         the route's largest deceleration [m/s^2]
         """
     @route_braking.setter
-    def route_braking(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def route_braking(self, arg1: typing.Any) -> None:
         ...
     @property
     def route_input(self) -> float:
@@ -665,7 +665,7 @@ class HerdingParams:
         the share of u_md^h the route's reference asks [-]
         """
     @route_input.setter
-    def route_input(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def route_input(self, arg1: typing.Any) -> None:
         ...
 class StringNetParams:
     """
@@ -1050,7 +1050,7 @@ class SimulationParams:
         step [s]
         """
     @dt.setter
-    def dt(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def dt(self, arg1: typing.Any) -> None:
         ...
     @property
     def duration(self) -> float:
@@ -1058,7 +1058,7 @@ class SimulationParams:
         [s]
         """
     @duration.setter
-    def duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def duration(self, arg1: typing.Any) -> None:
         ...
     @property
     def integrator(self) -> Integrator:
@@ -1074,7 +1074,7 @@ class SimulationParams:
         the most a recording may hold [MiB]
         """
     @record_budget.setter
-    def record_budget(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def record_budget(self, arg1: typing.Any) -> None:
         ...
     @property
     def record_every(self) -> int:
@@ -1082,7 +1082,7 @@ class SimulationParams:
         keep every k-th step
         """
     @record_every.setter
-    def record_every(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def record_every(self, arg1: typing.Any) -> None:
         ...
     @property
     def record_overflow(self) -> RecordOverflow:
@@ -1356,7 +1356,7 @@ class StrategyParams:
         in-place tolerance for strings and phases [m]
         """
     @b_close.setter
-    def b_close(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def b_close(self, arg1: typing.Any) -> None:
         ...
     @property
     def d_ac_max(self) -> float | None:
@@ -1364,7 +1364,7 @@ class StrategyParams:
         ACoM travel during formation [m]
         """
     @d_ac_max.setter
-    def d_ac_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
+    def d_ac_max(self, arg1: typing.Any) -> None:
         ...
     @property
     def epsilon(self) -> float | None:
@@ -1372,7 +1372,7 @@ class StrategyParams:
         formation starts when ||r_df^g - r_ac|| < epsilon [m]
         """
     @epsilon.setter
-    def epsilon(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
+    def epsilon(self, arg1: typing.Any) -> None:
         ...
     @property
     def formation_route(self) -> FormationRoute:
@@ -1396,7 +1396,7 @@ class StrategyParams:
         the defenders in place this long before the attackers [s]
         """
     @gathering_lead.setter
-    def gathering_lead(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def gathering_lead(self, arg1: typing.Any) -> None:
         ...
     @property
     def gathering_route(self) -> GatheringRoute:
@@ -1412,7 +1412,7 @@ class StrategyParams:
         between candidate gathering formations along the path [m]
         """
     @gathering_step.setter
-    def gathering_step(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def gathering_step(self, arg1: typing.Any) -> None:
         ...
     @property
     def herding_route(self) -> HerdingRoute:
@@ -1428,7 +1428,7 @@ class StrategyParams:
         planned paths' margin beyond the obstacle's R_hat [m]
         """
     @path_clearance.setter
-    def path_clearance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def path_clearance(self, arg1: typing.Any) -> None:
         ...
     @property
     def path_corner_cut(self) -> float:
@@ -1436,7 +1436,7 @@ class StrategyParams:
         largest distance of a corner arc from its corner [m]
         """
     @path_corner_cut.setter
-    def path_corner_cut(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def path_corner_cut(self, arg1: typing.Any) -> None:
         ...
     @property
     def path_fillet(self) -> float:
@@ -1444,7 +1444,7 @@ class StrategyParams:
         largest corner arc of a planned path [m]
         """
     @path_fillet.setter
-    def path_fillet(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def path_fillet(self, arg1: typing.Any) -> None:
         ...
     @property
     def path_input(self) -> float:
@@ -1452,7 +1452,7 @@ class StrategyParams:
         the share of u_md a planned path's reference asks [-]
         """
     @path_input.setter
-    def path_input(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def path_input(self, arg1: typing.Any) -> None:
         ...
     @property
     def replan_period(self) -> float:
@@ -1460,7 +1460,7 @@ class StrategyParams:
         re-planning period of the expected path while gathering [s]
         """
     @replan_period.setter
-    def replan_period(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def replan_period(self, arg1: typing.Any) -> None:
         ...
     @property
     def rho_ac(self) -> float | None:
@@ -1468,7 +1468,7 @@ class StrategyParams:
         attackers' connectivity radius [m]
         """
     @rho_ac.setter
-    def rho_ac(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
+    def rho_ac(self, arg1: typing.Any) -> None:
         ...
     @property
     def rho_df_g(self) -> float | None:
@@ -1476,7 +1476,7 @@ class StrategyParams:
         gathering center's distance from r_p [m]
         """
     @rho_df_g.setter
-    def rho_df_g(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
+    def rho_df_g(self, arg1: typing.Any) -> None:
         ...
     @property
     def rho_df_s(self) -> float | None:
@@ -1484,7 +1484,7 @@ class StrategyParams:
         gathering semicircle radius [m]
         """
     @rho_df_s.setter
-    def rho_df_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
+    def rho_df_s(self, arg1: typing.Any) -> None:
         ...
     @property
     def rho_sn(self) -> float | None:
@@ -1492,7 +1492,7 @@ class StrategyParams:
         StringNet radius [m]
         """
     @rho_sn.setter
-    def rho_sn(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
+    def rho_sn(self, arg1: typing.Any) -> None:
         ...
     @property
     def rho_sn_max(self) -> float | None:
@@ -1500,7 +1500,7 @@ class StrategyParams:
         largest formation footprint that passes [m]
         """
     @rho_sn_max.setter
-    def rho_sn_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
+    def rho_sn_max(self, arg1: typing.Any) -> None:
         ...
     @property
     def tracking_bound(self) -> float | None:
@@ -1508,7 +1508,7 @@ class StrategyParams:
         b_d [m]; None: by tracking_rule
         """
     @tracking_bound.setter
-    def tracking_bound(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
+    def tracking_bound(self, arg1: typing.Any) -> None:
         ...
     @property
     def tracking_rule(self) -> TrackingRule:
@@ -1625,7 +1625,7 @@ class SensingParams:
         standard deviation [m]
         """
     @position_noise.setter
-    def position_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def position_noise(self, arg1: typing.Any) -> None:
         ...
     @property
     def seed(self) -> int:
@@ -1633,7 +1633,7 @@ class SensingParams:
         the noise generator's seed
         """
     @seed.setter
-    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def seed(self, arg1: typing.Any) -> None:
         ...
     @property
     def velocity_noise(self) -> float:
@@ -1641,7 +1641,7 @@ class SensingParams:
         standard deviation [m/s]
         """
     @velocity_noise.setter
-    def velocity_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def velocity_noise(self, arg1: typing.Any) -> None:
         ...
 class Disc:
     """
