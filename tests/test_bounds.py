@@ -24,7 +24,7 @@ def test_tracking_error_bound_by_hand(k1, k2, g, c0, expected):
     assert (tb.c1, tb.c2, tb.c3, tb.c4) == pytest.approx((lmin, lmax, 1.0, 2 * lmax), rel=1e-12)
     assert tb.bound == pytest.approx(2 * lmax * math.sqrt(lmax / lmin) * g / c0, rel=1e-12)
     assert tb.bound == pytest.approx(expected, abs=1e-4)
-    assert "TrackingBound(" in repr(tb)
+    assert isinstance(tb, sn.TrackingBound) and "TrackingBound(" in repr(tb)
 
 
 def test_solve_lyapunov_and_rho_bar():
