@@ -113,7 +113,12 @@ def test_the_same_campaign_gives_identical_tables_on_the_pool_and_on_dask(tmp_pa
     assert len(reference) == 8 and [r["run_id"] for r in reference] == sorted(r["run_id"] for r in reference)
     for other in ("pool2", "serial", "dask"):
         assert table(tmp_path / other) == reference, other
-    assert {r["outcome"] for r in reference} <= {"herded", "timeout", "breached", "escaped", "collision"}
+    # 150 s ends every run before its net closes (the paper scenario's closes at 170 s): all
+    # timeouts, each detected at its own time, most gathered, so the tables compared above
+    # hold eight different runs, not eight copies of one outcome.
+    assert [r["outcome"] for r in reference] == ["timeout"] * 8 and {r["t_final"] for r in reference} == {"150.0"}
+    assert len({r["t_detected"] for r in reference}) == 8 and all(r["t_net_closed"] == "" for r in reference)
+    assert sum(r["t_gathered"] != "" for r in reference) >= 6
 
 
 def test_a_killed_campaign_resumes_without_rerunning_finished_runs(tmp_path):

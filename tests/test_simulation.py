@@ -125,7 +125,10 @@ def _outcome(mod):
 
 def test_too_few_defenders_lose_the_swarm():
     s = _outcome(lambda d: d["defenders"].update(positions=d["defenders"]["positions"][:2]))
-    assert s["outcome"] in {"breached", "escaped"}, s
+    # Two defenders' "net" is two strings between the same two defenders: it encloses nothing,
+    # so when it closes every attacker is outside it, attacker 0 first in the order judged.
+    assert (s["outcome"], s["reason"]) == ("escaped", "attacker 0 was outside the net when it closed"), s
+    assert s["t_final"] == pytest.approx(s["phase_times"]["net_closed"] + 0.01)  # judged the step after it closed
     assert any("fewer defenders (2) than N_d^min" in w for w in s["warnings"])
 
 
