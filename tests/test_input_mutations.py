@@ -69,6 +69,7 @@ CASES = 300            # per seed: 1,200 a run
 CASE_TIMEOUT = 10.0    # seconds; a case that takes longer is a hang
 RUN_SHARE = 0.5        # accepted scenarios that are also simulated (`stringnet run`)
 RUN_MAX_WORK = 3e6     # agent-steps (the bundled scenarios: 0.4e6-1.9e6, about a second at most)
+RUN_MAX_OBSTACLES = 20   # (the bundled scenarios: 1-6)
 WORKER_MEMORY = 4 << 30  # bytes of address space: runaway allocation is a MemoryError, not a dead machine
 
 
@@ -589,7 +590,8 @@ class Case:
         data = tomllib.loads(self.path.read_text())
         steps = data["simulation"]["duration"] / data["simulation"]["dt"]
         agents = len(data["attackers"]["positions"]) + len(data["defenders"]["positions"])
-        if not 0 < steps * agents <= RUN_MAX_WORK:
+        # Every step looks at every obstacle: hundreds of them are valid, and a long run.
+        if not 0 < steps * agents <= RUN_MAX_WORK or len(data.get("obstacles", [])) > RUN_MAX_OBSTACLES:
             return False
         self.command, self.argv = "run", ["run", str(self.path)]
         return True
@@ -605,7 +607,7 @@ class Case:
 # --- the judge ---------------------------------------------------------------------------
 
 FILE_RULES = re.compile(r"^: (not valid TOML: |not UTF-8 text |no such file|not a regular file |cannot read it |\d+ bytes, more than )")
-KEY_RULE = re.compile(r"^: [^\n]*?\S(: | = )\S")  # "KEY: RULE" or "KEY = VALUE...: RULE"
+KEY_RULE = re.compile(r"^: .*?(: | = )\S")  # "KEY: RULE" or "KEY = VALUE...: RULE" (a key may end in a space)
 
 
 def _key_forms(path: tuple) -> set[str]:
@@ -820,6 +822,7 @@ def test_the_judge_refuses_what_the_issue_forbids(tmp_path):
     assert "names no file" in judge(case, dict(ok, stderr=f"stringnet {case.command}: embedded null byte\n"))
     assert "not FILE: KEY: RULE" in judge(case, dict(ok, stderr=f"stringnet {case.command}: {case.path}: oops\n"))
     assert judge(case, dict(ok, stderr=f"stringnet {case.command}: {case.path}: a.b = 3 x 4, past the limit of 1\n")) is None
+    assert judge(case, dict(ok, stderr=f"stringnet {case.command}: {case.path}: grid.center : unknown parameter\n")) is None
     assert "exit status 1" in judge(case, dict(ok, code=1, stderr=""))
     assert "traceback" in judge(case, dict(ok, code=None, stderr="", traceback="Traceback ...\nKeyError: 'x'\n"))
     case.known_key = ("attackers", "radius")
