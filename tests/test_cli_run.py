@@ -31,8 +31,16 @@ def test_run_writes_the_summary_arrays_and_figures(tmp_path, capsys):
     data = np.load(tmp_path / "trajectory.npz")
     assert set(sn.SimulationResult.ARRAYS) <= set(data.files)
     assert data["attacker_positions"].shape[1:] == (4, 2)
-    for name in ("paths.png", "metrics.png", "animation.gif"):
-        assert (tmp_path / name).stat().st_size > 10_000
+    # The files decode to real images (what is drawn is checked on the figures' data in
+    # test_plot.py): a PNG of some hundreds of pixels a side with ink on it, a GIF of frames.
+    import matplotlib.image
+    from PIL import Image
+
+    for name in ("paths.png", "metrics.png"):
+        image = matplotlib.image.imread(tmp_path / name)
+        assert min(image.shape[:2]) >= 400 and image[..., :3].std() > 0.05, name
+    with Image.open(tmp_path / "animation.gif") as gif:
+        assert gif.n_frames >= 100 and min(gif.size) >= 400
 
 
 def test_params_prints_the_plan(capsys):
