@@ -23,7 +23,10 @@ def test_float64_c_contiguous_is_not_copied():
 def test_other_real_array_likes_are_converted(array_like):
     expected = np.asarray(array_like, dtype=float)
     np.testing.assert_array_equal(sn.saturate(array_like, 1e9), expected)
-    assert _core._buffer_address(array_like) != 0
+    address = _core._buffer_address(array_like)
+    assert address != 0
+    if isinstance(array_like, np.ndarray):  # read through a converted copy, never the original's buffer
+        assert address != array_like.ctypes.data
 
 
 @pytest.mark.parametrize(
