@@ -258,7 +258,14 @@ def test_bundled_campaign_shows_where_the_method_breaks(frontier):
         (lambda t: t[: t.index("[grid]")], "grid: is empty"),
         (lambda t: t.replace("n_defenders = [3, 5]", "n_defenders = []"), "grid.n_defenders: must be a non-empty list"),
         (lambda t: t.replace("runs_per_cell = 2", "runs_per_cell = -1"), "campaign.runs_per_cell: must be at least 1, got -1"),
-        (lambda t: t.replace("n_defenders = [3, 5]", "n_defenders = [3, -5]"), "grid.n_defenders: must list integers of at least 2"),
+        (lambda t: t.replace("n_defenders = [3, 5]", "n_defenders = [3, -5]"), "grid.n_defenders: must list integers from 2 to 1000, got -5"),
+        # Found by tests/test_input_mutations.py: each once a traceback, a message naming no
+        # file, two lines, or silently accepted.
+        (lambda t: t.replace("n_defenders = [3, 5]", "n_defenders = [3, 18446744073709551615]"),
+         "grid.n_defenders: must list integers from 2 to 1000, got 18446744073709551615"),
+        (lambda t: t.replace("[overrides]", "[overrides]\nbogus = {}"), "bogus: unknown section (known:"),
+        (lambda t: t.replace('base = "cdc2019"', 'base = "' + "x" * 300 + '"'), "campaign.base: cannot be a file name (File name too long)"),
+        (lambda t: t.replace('base = "cdc2019"', 'base = "line\\nbreak.toml"'), "campaign.base: no scenario file"),
         (lambda t: t.replace("acom_radius = 150.0", "acom_radius = -1.0"), "perturb.acom_radius: must be a non-negative number"),
         (lambda t: t.replace("[perturb]", "[perturb]\nwobble = 1"), "perturb.wobble: unknown key"),
         (lambda t: t.replace('"simulation.duration"', '"simulation.durration"'), "overrides (on cdc2019.toml)"),

@@ -1,6 +1,8 @@
 """Scenario files: required keys, defaults by name, and clear errors."""
 
 import math
+import tomllib
+from pathlib import Path
 import subprocess
 import sys
 
@@ -272,3 +274,14 @@ def test_the_herding_input_bound_follows_slower_attackers():
     # Given, it is checked against the attackers' bound.
     with pytest.raises(ValueError, match=r"herding\.max_accel_herd = 6\.3: must be less than .*attackers\.max_accel \(5\)"):
         modified(lambda data: (slow(data), data.update(herding={"max_accel_herd": 6.3})))
+
+
+def test_a_huge_epsilon_or_a_tiny_gathering_step_never_exhausts_the_planner():
+    """Found by tests/test_input_mutations.py: strategy.epsilon = 1e308 sampled the path every
+    gathering_step up to epsilon (std::bad_alloc); a gathering step of 1e-9 m would never end."""
+    clutter = tomllib.loads((Path(__file__).parents[1] / "scenarios" / "clutter.toml").read_text())
+    clutter.setdefault("strategy", {})["epsilon"] = 1e308
+    s = sn.scenario_from_dict(clutter, "clutter.toml")
+    assert list(sn._core.broken_assumptions(s, sn.derive(s))) is not None
+    with pytest.raises(ValueError, match=r"strategy\.gathering_step = 1e-09: must be at least 0\.1 m"):
+        modified(lambda d: d.setdefault("strategy", {}).update(gathering_step=1e-9))

@@ -43,10 +43,12 @@ GatheringChoice choose_gathering(const std::vector<Vec2>& path, const std::vecto
     const std::vector<Vec2> slots = gathering_slots(center, direction, rules.rho_df_s, rules.defenders);
     bool fits = true;
     // (c) round the centre and the path's points every `step` up to epsilon before it.
+    // No farther than the path goes: a huge epsilon adds nothing past its start.
     std::vector<Vec2> net_centers{center};
-    for (double back = rules.step; back < rules.epsilon + rules.step; back += rules.step) {
+    const double reach = std::min(rules.epsilon, total - from_p);
+    for (double back = rules.step; back < reach + rules.step; back += rules.step) {
       Vec2 point, unused;
-      point_at(std::min(from_p + std::min(back, rules.epsilon), total), &point, &unused);
+      point_at(std::min(from_p + std::min(back, reach), total), &point, &unused);
       net_centers.push_back(point);
     }
     for (const Rectangle& r : obstacles) {

@@ -74,6 +74,9 @@ void StrategyParams::validate(std::string_view name) const {
   check::positive(check::join(name, "path_corner_cut"), path_corner_cut);
   check::non_negative(check::join(name, "gathering_lead"), gathering_lead);
   check::positive(check::join(name, "gathering_step"), gathering_step);
+  // Each step is a candidate formation checked against every obstacle: finer than 0.1 m
+  // changes nothing but the time it takes (1e-9 m would never finish).
+  check::greater_equal(check::join(name, "gathering_step"), gathering_step, "0.1 m", 0.1);
 }
 
 void SensingParams::validate(std::string_view name) const {

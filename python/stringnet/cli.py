@@ -428,11 +428,9 @@ def main(argv: list[str] | None = None) -> int:
         parser.error("--animate needs --out DIR")
     try:
         return args.run(args)
-    except ValueError as exc:  # ScenarioError and ParameterError: one line, exit status 2
-        print(f"stringnet {args.command}: {exc}", file=sys.stderr)
-        return 2
-    except OSError as exc:
-        print(f"stringnet {args.command}: {exc}", file=sys.stderr)
+    except (ValueError, OSError) as exc:  # ScenarioError, ParameterError, a file: one line, exit status 2
+        # One line whatever the message quotes (a key or a file name may hold a newline).
+        print(f"stringnet {args.command}: {str(exc).replace(chr(10), chr(92) + 'n')}", file=sys.stderr)
         return 2
 
 

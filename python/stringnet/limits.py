@@ -18,6 +18,10 @@ CAMPAIGN_CELLS = 10_000    # each cell's scenario is built and checked before an
 CAMPAIGN_RUNS = 100_000
 CAMPAIGN_RUNS_HARD = 1_000_000
 
+# The most agents a campaign's grid may ask for (the swarm lattice and the defenders' ring
+# are built for every cell before any run).
+AGENT_COUNTS = {"n_attackers": 100_000, "n_defenders": 1_000}
+
 FORCE = "--force starts it anyway"
 
 

@@ -135,11 +135,15 @@ def load_campaign(path: str | Path, force: bool = False) -> Campaign:
     if not isinstance(base_name, str):
         fail("campaign.base", "must be a bundled scenario name or a path")
     base_path = path.parent / base_name
-    if not base_path.exists():  # a bundled name (anything else there is read, or refused, below)
+    try:
+        exists = base_path.exists()
+    except OSError as exc:  # a name too long for the file system, say
+        fail("campaign.base", f"cannot be a file name ({exc.strerror}): {base_name[:60]!r}...")
+    if not exists:  # a bundled name (anything else there is read, or refused, below)
         try:
             base_path = bundled_scenario(base_name)
         except ScenarioError:
-            fail("campaign.base", f"no scenario file {base_path} and no bundled scenario {base_name!r}")
+            fail("campaign.base", f"no scenario file {str(base_path)!r} and no bundled scenario {base_name!r}")
     base = read_toml(base_path, CampaignError)
 
     overrides = data.get("overrides", {})
@@ -186,10 +190,10 @@ def load_campaign(path: str | Path, force: bool = False) -> Campaign:
         if not isinstance(values, list) or not values:
             fail(k, "must be a non-empty list of values")
         if key in ("n_attackers", "n_defenders"):
-            low = 1 if key == "n_attackers" else 2
+            low, high = (1 if key == "n_attackers" else 2), limits.AGENT_COUNTS[key]
             for v in values:
-                if not isinstance(v, int) or isinstance(v, bool) or v < low:
-                    fail(k, f"must list integers of at least {low}, got {v!r}")
+                if not isinstance(v, int) or isinstance(v, bool) or not low <= v <= high:
+                    fail(k, f"must list integers from {low} to {high}, got {v!r}")
         elif key in ("speed_ratio", "noise"):
             for v in values:
                 if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v) or v < 0 or (key == "speed_ratio" and v == 0):
@@ -241,7 +245,7 @@ def load_campaign(path: str | Path, force: bool = False) -> Campaign:
 def _flatten(table: dict, prefix: str = "") -> Iterable[tuple[str, Any]]:
     for key, value in table.items():
         name = f"{prefix}{key}"
-        if isinstance(value, dict):
+        if isinstance(value, dict) and value:
             yield from _flatten(value, name + ".")
         else:
             yield name, value
