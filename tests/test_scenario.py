@@ -1,6 +1,7 @@
 """Scenario files: required keys, defaults by name, and clear errors."""
 
 import math
+import re
 import tomllib
 from pathlib import Path
 import subprocess
@@ -285,3 +286,12 @@ def test_a_huge_epsilon_or_a_tiny_gathering_step_never_exhausts_the_planner():
     assert list(sn._core.broken_assumptions(s, sn.derive(s))) is not None
     with pytest.raises(ValueError, match=r"strategy\.gathering_step = 1e-09: must be at least 0\.1 m"):
         modified(lambda d: d.setdefault("strategy", {}).update(gathering_step=1e-9))
+
+
+@pytest.mark.parametrize("drag, shown", [(1e-300, "9e+300"), (5e-324, "inf"), (0.005, "1800")])
+def test_a_drag_that_makes_the_top_speed_unbounded_is_refused(drag, shown):
+    """Found by tests/test_input_mutations.py: drag = 1e-300 hung the planner, 5e-324 gave an
+    error naming no key (top speeds u / C_d past any drone's)."""
+    with pytest.raises(ValueError, match=rf"test\.toml: attackers\.max_accel / environment\.drag \(the top speed\) = "
+                                         rf"{re.escape(shown)}: must be "):
+        modified(lambda d: d["environment"].update(drag=drag))

@@ -101,6 +101,11 @@ void StringNetParams::validate(std::string_view name) const {
   finite_time.validate(check::join(name, "finite_time"));
   formation.validate(check::join(name, "formation"));
   herding.validate(check::join(name, "herding"));
+  // Linear drag makes u / C_d the top speed: beyond 1,000 m/s the plan's distances (and
+  // the loops that sample them) grow without bound, and no drone flies so.
+  for (const auto& [who, accel] : {std::pair{"attackers", attackers.max_accel}, {"defenders", defenders.max_accel}})
+    check::less_equal(check::join(name, who) + ".max_accel / environment.drag (the top speed)", accel / environment.drag,
+                      "1000 m/s", 1000.0);
   check::less_equal(check::join(name, "defenders.radius"), defenders.radius,
                     check::join(name, "attackers.radius"), attackers.radius);
   if (herding.max_accel_herd)

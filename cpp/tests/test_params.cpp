@@ -83,3 +83,10 @@ TEST(Params, HerdingInputBoundFollowsTheAttackers) {
   p.attackers.max_accel = 5.0;  // slower attackers: the derived u_md^h = 3.5 stays below u_ma
   EXPECT_NO_THROW(p.validate());
 }
+
+TEST(Params, TopSpeedsAreBounded) {
+  EXPECT_TRUE(contains(error_after([](auto& p) { p.environment.drag = 1e-3; }),
+                       "attackers.max_accel / environment.drag (the top speed) = 9000: must be at most 1000 m/s"));
+  EXPECT_TRUE(contains(error_after([](auto& p) { p.environment.drag = 0.0125; }),
+                       "defenders.max_accel / environment.drag (the top speed) = 1472: must be at most 1000 m/s"));
+}
