@@ -258,6 +258,7 @@ def test_bundled_campaign_shows_where_the_method_breaks(frontier):
         (lambda t: t[: t.index("[grid]")], "grid: is empty"),
         (lambda t: t.replace("n_defenders = [3, 5]", "n_defenders = []"), "grid.n_defenders: must be a non-empty list"),
         (lambda t: t.replace("runs_per_cell = 2", "runs_per_cell = -1"), "campaign.runs_per_cell: must be at least 1, got -1"),
+        (lambda t: "campaign = 5\n" + t[t.index("[overrides]"):], "campaign: must be a table ([campaign]), got 5"),
         (lambda t: t.replace("n_defenders = [3, 5]", "n_defenders = [3, -5]"), "grid.n_defenders: must list integers from 2 to 1000, got -5"),
         # Found by tests/test_input_mutations.py: each once a traceback, a message naming no
         # file, two lines, or silently accepted.

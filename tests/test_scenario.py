@@ -295,3 +295,23 @@ def test_a_drag_that_makes_the_top_speed_unbounded_is_refused(drag, shown):
     with pytest.raises(ValueError, match=rf"test\.toml: attackers\.max_accel / environment\.drag \(the top speed\) = "
                                          rf"{re.escape(shown)}: must be "):
         modified(lambda d: d["environment"].update(drag=drag))
+
+
+@pytest.mark.parametrize("accel, shown", [(1e-300, "6.666666667e-301"), (1e-9, "6.666666667e-10")])
+def test_defenders_that_cannot_move_are_refused(accel, shown):
+    """Found by tests/test_input_mutations.py: max_accel = 1e-9 hung the run, 1e-300 failed in
+    the assignment naming no key (travel times past any double)."""
+    with pytest.raises(ValueError, match=rf"defenders\.max_accel / environment\.drag \(the top speed\) = {re.escape(shown)}: "
+                                         rf"must be at least 0\.001 m/s"):
+        modified(lambda d: d["defenders"].update(max_accel=accel))
+
+
+@pytest.mark.parametrize("bound", [1e7, 2147483648.0])
+def test_a_huge_tracking_bound_runs_in_bounded_time_and_memory(bound):
+    """Found by tests/test_input_mutations.py: a net trillions of metres across made the
+    route checks sample without bound (a hang, or std::bad_alloc after 2 GB). It is a broken
+    assumption, not an error, and the run ends."""
+    s = modified(lambda d: d["strategy"].update(tracking_bound=bound))
+    result = sn.simulate(s, record=False)
+    assert result.summary["outcome"] in ("collision", "breached", "escaped", "timeout")
+    assert result.summary["warnings"][0].startswith("no StringNet fits: rho_sn_max = 94.5 m is not above rho_ac + 2 b_d")

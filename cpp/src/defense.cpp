@@ -83,11 +83,14 @@ void Defense::plan_routes(const SwarmState& s, double t) {
   constexpr double kDelayStep = 2.0, kMaxDelay = 60.0, kSampleStep = 0.25;  // [s]: two defenders close 5 m in it
   const double keep = scenario_.params.defenders.defender.blend.hi;
   // Routes whose boxes stay apart by `keep` cannot meet: most pairs need no sampling.
-  // (Sampled every keep / 2, a route lies within keep / 4 of its samples' box.)
+  // (Sampled every s of arc length, a route lies within s / 2 of its samples: each box
+  // is grown by that.)
   std::vector<Eigen::AlignedBox2d> boxes;
   for (const PathReference& r : routes_) {
     Eigen::AlignedBox2d box;
     for (const Vec2& p : r.sampled(keep / 2)) box.extend(p);
+    const double grow = r.sample_spacing(keep / 2) / 2;
+    box.extend(box.min() - Vec2(grow, grow)).extend(box.max() + Vec2(grow, grow));
     boxes.push_back(box);
   }
   std::vector<int> order(static_cast<std::size_t>(nd_));
@@ -105,11 +108,13 @@ void Defense::plan_routes(const SwarmState& s, double t) {
       const double end = mine.start_time() + mine.duration();
       bool clear = true;
       for (int other : fixed) {
-        if (boxes[static_cast<std::size_t>(k)].exteriorDistance(boxes[static_cast<std::size_t>(other)]) > 1.5 * keep) continue;
-        // Until both have arrived: one in place must not be passed too close either.
+        if (boxes[static_cast<std::size_t>(k)].exteriorDistance(boxes[static_cast<std::size_t>(other)]) > keep) continue;
+        // Until both have arrived: one in place must not be passed too close either
+        // (on routes of hours, coarser than kSampleStep: a bounded count of samples).
         const PathReference& theirs = routes_[static_cast<std::size_t>(other)];
         const double until = std::max(end, theirs.start_time() + theirs.duration());
-        for (double tau = t; tau <= until && clear; tau += kSampleStep)
+        const double step = std::max(kSampleStep, (until - t) / PathReference::kMaxSamples);
+        for (double tau = t; tau <= until && clear; tau += step)
           clear = (mine.at(tau).position - routes_[static_cast<std::size_t>(other)].at(tau).position).norm() >= keep;
         if (!clear) break;
       }

@@ -102,10 +102,13 @@ void StringNetParams::validate(std::string_view name) const {
   formation.validate(check::join(name, "formation"));
   herding.validate(check::join(name, "herding"));
   // Linear drag makes u / C_d the top speed: beyond 1,000 m/s the plan's distances (and
-  // the loops that sample them) grow without bound, and no drone flies so.
-  for (const auto& [who, accel] : {std::pair{"attackers", attackers.max_accel}, {"defenders", defenders.max_accel}})
-    check::less_equal(check::join(name, who) + ".max_accel / environment.drag (the top speed)", accel / environment.drag,
-                      "1000 m/s", 1000.0);
+  // the loops that sample them) grow without bound, below 1 mm/s its travel times do; no
+  // drone flies at either.
+  for (const auto& [who, accel] : {std::pair{"attackers", attackers.max_accel}, {"defenders", defenders.max_accel}}) {
+    const std::string key = check::join(name, who) + ".max_accel / environment.drag (the top speed)";
+    check::less_equal(key, accel / environment.drag, "1000 m/s", 1000.0);
+    check::greater_equal(key, accel / environment.drag, "0.001 m/s", 0.001);
+  }
   check::less_equal(check::join(name, "defenders.radius"), defenders.radius,
                     check::join(name, "attackers.radius"), attackers.radius);
   if (herding.max_accel_herd)

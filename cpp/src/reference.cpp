@@ -186,10 +186,16 @@ PathReference::Sample PathReference::at(double t) const {
   return out;
 }
 
+double PathReference::sample_spacing(double spacing) const {
+  const double L = length();
+  const double n = std::clamp(std::ceil(L / std::max(spacing, 1e-6)), 1.0, static_cast<double>(kMaxSamples));
+  return L / n;
+}
+
 std::vector<Vec2> PathReference::sampled(double spacing) const {
   std::vector<Vec2> out;
   const double L = length();
-  const int n = std::max(1, static_cast<int>(std::ceil(L / std::max(spacing, 1e-6))));
+  const int n = std::max(1, static_cast<int>(std::lround(L / std::max(sample_spacing(spacing), 1e-300))));
   for (int k = 0; k <= n; ++k) {
     Vec2 p, t;
     double kappa;

@@ -48,7 +48,11 @@ class PathReference {
   PathReference delayed(double by) const { return by > 0.0 ? PathReference(path_, profile_, t0_ + by, 0.0) : *this; }
   double duration() const { return times_.empty() ? 0.0 : times_.back(); }
   double length() const { return s_.empty() ? 0.0 : s_.back(); }
-  // The rounded path, sampled (for drawing and for checks against obstacles).
+  // The rounded path, sampled (for drawing and for checks against obstacles) every
+  // `spacing` of arc length, or coarser on a path so long that it would take more than
+  // kMaxSamples + 1 points: sample_spacing(spacing) is the spacing used.
+  static constexpr int kMaxSamples = 20000;
+  double sample_spacing(double spacing) const;
   std::vector<Vec2> sampled(double spacing) const;
 
  private:

@@ -109,8 +109,10 @@ def load_campaign(path: str | Path, force: bool = False) -> Campaign:
         if key not in ("campaign", "overrides", "perturb", "grid", "field"):
             fail(key, "unknown section (known: campaign, field, grid, overrides, perturb)")
     head = data.get("campaign")
-    if not isinstance(head, dict):
+    if head is None:
         fail("campaign", "missing (required)")
+    if not isinstance(head, dict):
+        fail("campaign", f"must be a table ([campaign]), got {head!r}")
     for key in head:
         if key not in ("name", "base", "runs_per_cell", "master_seed"):
             fail(f"campaign.{key}", "unknown key (known: base, master_seed, name, runs_per_cell)")
@@ -236,7 +238,7 @@ def load_campaign(path: str | Path, force: bool = False) -> Campaign:
             cell_work = limits.run_work(build_scenario(spec, values, seed=None))
         except (ScenarioError, ValueError) as exc:
             desc = ", ".join(f"{k} = {v!r}" for k, v in values.items())
-            raise CampaignError(f"grid cell {c} ({desc}): {exc}") from None
+            raise CampaignError(f"{src}: grid cell {c} ({desc}): {exc}") from None
         work, largest = work + cell_work * campaign.runs_per_cell, max(largest, cell_work)
     limits.check_campaign_work(src, work, largest, force)
     return campaign
