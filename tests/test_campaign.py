@@ -2,6 +2,7 @@
 
 import csv
 import json
+import math
 import os
 import signal
 import subprocess
@@ -237,7 +238,13 @@ def _cell(cells, **values):
 def test_bundled_campaign_shows_where_the_method_breaks(frontier):
     cells = frontier["cell_summaries"]
     n_min = _cell(cells, n_defenders=5, speed_ratio=1.5)["n_d_min"]
-    assert n_min == 3
+    # N_d^min = ceil(pi / acos((rho_ac + b_d) / (rho_sn_max - b_d))): rho_ac = 42 m (the paper
+    # swarm), b_d = 15 m (given), and the 300 m safe area lets the widest net that passes to it
+    # be rho_sn_max = 257.6 m (the obstacles on the way limit it): pi / acos(57 / 242.6) = 2.36.
+    campaign = load_campaign(bundled_campaign("frontier"))
+    d = sn.derive(build_scenario(campaign.spec(), {"n_defenders": 5, "speed_ratio": 1.5}, seed=None))
+    assert (d.rho_ac, d.b_d) == (42.0, 15.0) and d.rho_sn_max == pytest.approx(257.585, abs=1e-3)
+    assert n_min == math.ceil(math.pi / math.acos((d.rho_ac + d.b_d) / (d.rho_sn_max - d.b_d))) == 3
     enough, short = _cell(cells, n_defenders=n_min, speed_ratio=1.5), _cell(cells, n_defenders=n_min - 1, speed_ratio=1.5)
     assert enough["success_rate"] > short["success_rate"] and enough["wilson_low"] > short["wilson_high"]
     fast, slow = _cell(cells, n_defenders=5, speed_ratio=1.5), _cell(cells, n_defenders=5, speed_ratio=0.4)
