@@ -16,6 +16,13 @@ time: at ``speedup`` K it runs K times faster than the wall clock.
 ``Copter`` is the vehicle itself (no I/O, stepped by the caller); ``serve`` puts one on a
 pymavlink connection (UDP either way, a TCP client, or ``tcpin:`` listening for one as
 SITL's SERIAL0 does), with fault knobs for tests and a record of the commands it received.
+``stringnet vehicle`` says what it listens on when it starts, then one line per state
+change (``Narrator``), stamped with its vehicle time.
+
+Packet loss (``--loss``) is seeded (``--loss-seed``, default the system id), one random
+stream for each direction, so the n-th packet either way is dropped or not whatever the
+timing; an outgoing packet is lost after it has its sequence number, as on a radio, so
+the other end can count the gaps.
 """
 
 from __future__ import annotations
@@ -29,6 +36,7 @@ from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
+from pymavlink import mavutil
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from .frames import enu_to_geodetic, ned_to_enu
@@ -61,6 +69,10 @@ class CopterParams:
 
 VELOCITY_LAG = 0.4  # s, the first-order model's velocity time constant (--response first-order)
 VERTICAL_LAG = 0.4  # s, the vertical velocity's time constant (climbs and descents)
+TAKEOFF_REACHED = 0.95  # of the takeoff altitude: the climb is said to have reached it
+LINK_QUIET_WALL = 3.0  # wall seconds without a message before the link is said to be quiet
+                       # (a ground station sends HEARTBEAT every wall second)
+MODE_NAMES = {number: name for name, number in MODES.items()}
 
 
 class Copter:
@@ -204,10 +216,72 @@ class Copter:
                 self.armed = False  # ArduCopter disarms an armed copter that did not take off
 
 
+class Narrator:
+    """One line through `say` per state change of a served copter, stamped with its vehicle
+    time: mode, armed or disarmed, the takeoff altitude reached, landed; the link's first
+    message, a quiet link (nothing for LINK_QUIET_WALL) and its return, a TCP client
+    accepted; and what the fault knobs do (`fault`)."""
+
+    def __init__(self, say):
+        self.say = say
+        self.state = None
+        self.heard_at: float | None = None  # wall time of the last message received
+        self.quiet = False
+        self.client = False
+
+    def line(self, copter: Copter, text: str) -> None:
+        self.say(f"t = {copter.t:7.2f} s: {text}")
+
+    def reset(self, copter: Copter) -> None:
+        self.state = self._state(copter)
+
+    @staticmethod
+    def _state(c: Copter):
+        return (c.mode, c.armed, c.on_ground, c.takeoff_alt is not None and c.altitude >= TAKEOFF_REACHED * c.takeoff_alt)
+
+    def copter(self, c: Copter, cause: str = "") -> None:
+        state = self._state(c)
+        if state == self.state:
+            return
+        if self.state is None:
+            self.state = state
+            return
+        (mode, armed, ground, reached), self.state = self.state, state
+        why = f" ({cause})" if cause else ""
+        if c.mode != mode:
+            self.line(c, f"mode {MODE_NAMES.get(c.mode, c.mode)}{why}")
+        if c.armed and not armed:
+            self.line(c, "armed")
+        if state[3] and not reached:
+            self.line(c, f"reached the takeoff altitude: {c.altitude:.1f} m of {c.takeoff_alt:g} m")
+        if c.on_ground and not ground:
+            self.line(c, "landed")
+        if armed and not c.armed:
+            self.line(c, "disarmed")
+
+    def fault(self, copter: Copter, text: str) -> None:
+        self.line(copter, text)
+
+    def heard(self, copter: Copter, msg, wall: float) -> None:
+        if self.heard_at is None:
+            self.line(copter, f"link: first message, from system {msg.get_srcSystem()}")
+        elif self.quiet:
+            self.line(copter, f"link: receiving again, from system {msg.get_srcSystem()}")
+        self.heard_at, self.quiet = wall, False
+
+    def link(self, copter: Copter, conn, wall: float) -> None:
+        if not self.quiet and self.heard_at is not None and wall - self.heard_at > LINK_QUIET_WALL:
+            self.quiet = True
+            self.line(copter, f"link: nothing received for {LINK_QUIET_WALL:g} s of wall time")
+        if isinstance(conn, mavutil.mavtcpin) and not self.client and conn.port is not None:
+            self.client = True
+            self.line(copter, f"link: client connected from {conn.port.getpeername()[0]}")
+
+
 def serve(conn, copter: Copter, speedup: float = 1.0, rate: float = 200.0, loss: float = 0.0, latency: float = 0.0,
           silent_at: float | None = None, mode_change_at: tuple[float, int] | None = None, duration: float | None = None,
           seed: int = 0, stop=None, reboot_at: float | None = None,
-          param_at: tuple[float, str, float] | None = None, record=None) -> None:
+          param_at: tuple[float, str, float] | None = None, record=None, say=None) -> None:
     """Run `copter` on a pymavlink connection until `stop()` is true or `duration` of
     vehicle time has passed. Faults: `loss` drops that fraction of the packets each way,
     `latency` delays outgoing packets (vehicle seconds), `silent_at` stops all output from
@@ -216,8 +290,12 @@ def serve(conn, copter: Copter, speedup: float = 1.0, rate: float = 200.0, loss:
     `param_at` = (time, name, value) sets a parameter and announces it with PARAM_VALUE,
     as ArduCopter does when a ground station changes one. `record`, a text file, gets one
     JSON line per setpoint or command the vehicle took: the wall time it was read
-    (time.monotonic), the vehicle time, and what it was."""
-    rng = random.Random(seed)
+    (time.monotonic), the vehicle time, and what it was. `say`, if given, gets the
+    Narrator's lines. Loss is seeded with `seed`, one stream each way (the module docstring)."""
+    lose_in, lose_out = random.Random(f"{seed}:in"), random.Random(f"{seed}:out")
+    narrator = Narrator(say or (lambda line: None))
+    narrator.reset(copter)
+    silent = False
     mav = conn.mav
     mav.srcSystem, mav.srcComponent = copter.sysid, 1
     intervals = {mavlink.MAVLINK_MSG_ID_HEARTBEAT: 1.0, mavlink.MAVLINK_MSG_ID_GLOBAL_POSITION_INT: 0.25}
@@ -297,12 +375,13 @@ def serve(conn, copter: Copter, speedup: float = 1.0, rate: float = 200.0, loss:
             msg = conn.recv_match(blocking=False)
             if msg is None:
                 break
-            if loss and rng.random() < loss:
+            if loss and lose_in.random() < loss:
                 continue
             kind = msg.get_type()
             target = getattr(msg, "target_system", copter.sysid)
             if target not in (0, copter.sysid) or kind == "BAD_DATA":
                 continue
+            narrator.heard(copter, msg, time.monotonic())
             if record is not None and kind in ("COMMAND_LONG", "SET_POSITION_TARGET_LOCAL_NED"):
                 taken = {"wall": time.monotonic(), "t": copter.t, "type": kind}
                 if kind == "COMMAND_LONG":
@@ -312,6 +391,7 @@ def serve(conn, copter: Copter, speedup: float = 1.0, rate: float = 200.0, loss:
                 record.write(json.dumps(taken) + "\n")
             if kind == "COMMAND_LONG":
                 command_long(msg)
+                narrator.copter(copter)
             elif kind == "SET_POSITION_TARGET_LOCAL_NED":
                 copter.velocity_command(msg.coordinate_frame, msg.type_mask, np.array([msg.vx, msg.vy, msg.vz]))
             elif kind == "PARAM_REQUEST_READ":
@@ -321,30 +401,40 @@ def serve(conn, copter: Copter, speedup: float = 1.0, rate: float = 200.0, loss:
         # Advance vehicle time with the wall clock; telemetry at the requested intervals
         # of vehicle time, emitted step by step so a loaded host does not thin it out.
         now = time.monotonic()
+        narrator.link(copter, conn, now)
         while next_wall <= now:
             copter.step(dt * speedup)
             next_wall += dt
+            narrator.copter(copter)
             if mode_change_at and copter.t >= mode_change_at[0]:
                 copter.set_mode(mode_change_at[1])
+                narrator.copter(copter, "--mode-at: a pilot's change")
                 mode_change_at = None
             if reboot_at is not None and copter.t >= reboot_at:
+                narrator.fault(copter, "rebooting (--reboot-at): its clock starts again from 0, on the ground")
                 copter.__init__(copter.sysid, copter.home, copter.warmup, copter.lag, copter.param_set,
                                 copter.response_kind)
+                narrator.reset(copter)
                 last_sent.clear()
                 reboot_at = None
             if param_at is not None and copter.t >= param_at[0]:
                 copter.params[param_at[1]] = param_at[2]
+                narrator.fault(copter, f"{param_at[1]} = {param_at[2]:g} (--param-at), PARAM_VALUE sent")
                 param_value(param_at[1])
                 param_at = None
+            if silent_at is not None and copter.t >= silent_at and not silent:
+                silent = True
+                narrator.fault(copter, "silent from now (--silent-at): sends nothing")
             telemetry()
         while outbox and outbox[0][0] <= copter.t:
             _, msg = outbox.popleft()
-            if silent_at is not None and copter.t >= silent_at:
-                continue
-            if loss and rng.random() < loss:
+            if silent:
                 continue
             try:
-                conn.mav.send(msg)
+                packet = msg.pack(conn.mav)  # its sequence number is used even if the packet is lost
+                conn.mav.seq = (conn.mav.seq + 1) % 256
+                if not (loss and lose_out.random() < loss):
+                    conn.write(packet)
             except OSError:
                 pass  # nobody listening yet
         time.sleep(max(0.0, min(dt, next_wall - time.monotonic())))
@@ -386,12 +476,24 @@ def main(args) -> int:
         conn.setup_signing(key, sign_outgoing=True, allow_unsigned_callback=lambda mav, msg_id: False)
     stopping = []
     _signal.signal(_signal.SIGTERM, lambda *a: stopping.append(1))
+
+    def say(line: str) -> None:
+        try:
+            print(f"system {args.sysid}, {line}", flush=True)
+        except OSError:  # nobody reads the log any more: the vehicle flies on
+            pass
+
+    seed = args.sysid if args.loss_seed is None else args.loss_seed
+    faults = f", {args.loss:.0%} packet loss each way (seed {seed})" if args.loss else ""
+    print(f"stringnet vehicle: system {args.sysid} listening on {args.listen}, home {home[0]:.7f},{home[1]:.7f},"
+          f"{home[2]:g}, speedup {args.speedup:g}{faults}", flush=True)
     try:
         serve(conn, copter, speedup=args.speedup, loss=args.loss, latency=args.latency,
-              silent_at=args.silent_at, mode_change_at=mode_at, seed=args.sysid, stop=lambda: bool(stopping),
-              reboot_at=args.reboot_at, param_at=param_at, record=record)
+              silent_at=args.silent_at, mode_change_at=mode_at, seed=seed, stop=lambda: bool(stopping),
+              reboot_at=args.reboot_at, param_at=param_at, record=record, say=say)
+        say(f"t = {copter.t:7.2f} s: stopped (SIGTERM)")
     except KeyboardInterrupt:
-        pass
+        say(f"t = {copter.t:7.2f} s: stopped (Ctrl-C)")
     finally:
         conn.close()
         if record is not None:

@@ -259,3 +259,76 @@ def test_bad_command_parameters_are_denied_and_the_vehicle_flies_on():
         thread.join(5)
         gcs.close()
         vehicle.close()
+
+
+def test_the_narrator_says_each_state_change_once_with_the_vehicle_time():
+    from stringnet.bridge.vehicle import Narrator
+
+    lines = []
+    c = Copter(1, HOME, warmup=1.0)
+    narrator = Narrator(lines.append)
+    narrator.reset(c)
+
+    def fly(seconds, dt=0.05):
+        for _ in range(int(round(seconds / dt))):
+            c.step(dt)
+            narrator.copter(c)
+
+    fly(2.0)
+    assert lines == []  # nothing changed
+    c.set_mode(GUIDED)
+    c.arm(True)
+    narrator.copter(c)
+    c.takeoff(5.0)
+    fly(15.0)
+    c.set_mode(LAND)
+    narrator.copter(c)
+    fly(15.0)
+    assert [line.split(": ", 1)[1] for line in lines] == [
+        "mode GUIDED", "armed", "reached the takeoff altitude: 4.8 m of 5 m", "mode LAND", "landed", "disarmed"]
+    times = [float(line.split()[2]) for line in lines]
+    assert times[:2] == [2.0, 2.0] and times == sorted(times) and lines[0] == "t =    2.00 s: mode GUIDED"
+
+
+def read_lines(stream, into):
+    for line in stream:
+        into.put(line.rstrip("\n"))
+
+
+def test_stringnet_vehicle_says_what_it_listens_on_then_each_state_change():
+    import queue
+    import subprocess
+    import sys
+
+    port = free_port()
+    proc = subprocess.Popen([sys.executable, "-m", "stringnet", "vehicle", "--listen", f"udpin:127.0.0.1:{port}",
+                             "--sysid", "7", "--home", "42.2936,-83.7166,260", "--speedup", "20", "--warmup", "0"],
+                            stdout=subprocess.PIPE, text=True, start_new_session=True)
+    lines: queue.Queue = queue.Queue()
+    reader = threading.Thread(target=read_lines, args=(proc.stdout, lines), daemon=True)
+    reader.start()
+    gcs = mavutil.mavlink_connection(f"udpout:127.0.0.1:{port}", source_system=255, dialect="ardupilotmega")
+    try:
+        first = lines.get(timeout=30)  # said once it listens
+        assert first == (f"stringnet vehicle: system 7 listening on udpin:127.0.0.1:{port}, home 42.2936000,-83.7166000,"
+                         "260, speedup 20")
+        said = []
+        deadline = time.monotonic() + 20
+        while not any(line.endswith(": mode GUIDED") for line in said) and time.monotonic() < deadline:
+            gcs.mav.command_long_send(7, 1, mavlink.MAV_CMD_DO_SET_MODE, 0, 1, GUIDED, 0, 0, 0, 0, 0)
+            time.sleep(0.05)
+            while not lines.empty():
+                said.append(lines.get())
+        assert [line.split(": ", 1)[1] for line in said] == ["link: first message, from system 255", "mode GUIDED"]
+        t_heard, t_mode = (float(line.split("t = ")[1].split()[0]) for line in said)
+        assert said[0].startswith("system 7, t = ") and 0 < t_heard <= t_mode
+    finally:
+        gcs.close()
+        proc.terminate()
+        proc.wait(10)
+        reader.join(10)  # to the end of its output
+        proc.stdout.close()
+    rest = []
+    while not lines.empty():
+        rest.append(lines.get())
+    assert rest[-1].startswith("system 7, t = ") and rest[-1].endswith(": stopped (SIGTERM)")

@@ -397,6 +397,8 @@ def _parser() -> argparse.ArgumentParser:
     vehicle.add_argument("--speedup", type=SPEEDUP, default=1.0, help="vehicle seconds per wall second")
     vehicle.add_argument("--signing-key", help="accept only messages signed with this key, sign everything")
     vehicle.add_argument("--loss", type=FRACTION, default=0.0, help="fraction of packets dropped each way")
+    vehicle.add_argument("--loss-seed", type=int, default=None,
+                         help="seed of the dropped packets' pattern, one stream each way (default: the system id)")
     vehicle.add_argument("--latency", type=NON_NEGATIVE, default=0.0, help="outgoing delay [vehicle s]")
     vehicle.add_argument("--silent-at", type=NON_NEGATIVE, default=None, help="stop sending at this vehicle time [s]")
     vehicle.add_argument("--mode-at", default=None, help="T:MODE, e.g. 80:LOITER: a pilot's mode change")
