@@ -198,6 +198,12 @@ class Link:
             return msg
         return None
 
+    def loss(self) -> tuple[int, int]:
+        """(lost, received): packets from the other end, as the gaps in their MAVLink sequence
+        numbers count them (pymavlink's per-connection counters)."""
+        conn = self.conn
+        return (conn.mav_loss, conn.mav_count) if conn is not None else (0, 0)
+
     def close(self) -> None:
         """Never raises: the link may be lost, half-open, never connected or closed already."""
         conn, self.conn = self.conn, None

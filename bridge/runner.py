@@ -30,6 +30,15 @@ time. Periods, staleness and deadlines count in vehicle time, so a SITL at --spe
 works unchanged; a vehicle whose time goes back by more than 1 s has rebooted, and a fix
 older than the newest one received (reordered on the way) is dropped.
 
+Outputs: summary.json is `stringnet run`'s summary (stringnet.sim.simulate's keys, with
+the warnings, the bridge's among them, and the derived parameters) for the loop that was
+flown: its steps, its wall time, the defence's plan; and the link health: telemetry_max_age,
+per vehicle `links` (packets received and lost, fixes taken and dropped as reordered,
+setpoints sent) and `control` (when the loop started in vehicle time, how long it ran,
+the periods it skipped for falling behind, its latest step, the vehicles' speedup). A loop
+that skips more than LATE_SHARE of its periods is warned of: the core's time then ran
+behind the vehicles'. One line says what was written where.
+
 Failsafes: telemetry older than the timeout, a vehicle leaving GUIDED (a pilot took
 over), an invalid PARAM_VALUE of a used parameter or a lost link (a tcp: connection closed
 or reset, any socket error; stringnet.bridge.link never reconnects, so a dead vehicle cannot
@@ -75,6 +84,7 @@ STALE_HARD_WALL = 1.0      # wall seconds after which a staleness fires whatever
 DEFAULT_ORIGIN = (42.2936, -83.7166)  # where --sim places its vehicles when no --origin is given
 PARAM_DEADLINE = 20.0      # vehicle seconds for the telemetry rate and every parameter
 THIN_MARGIN = 0.1          # a vehicle limit within this fraction above the scenario's need: a warning
+LATE_SHARE = 0.01          # control periods skipped beyond this share of the steps: a warning
 
 
 class Abort(Exception):
@@ -131,6 +141,9 @@ class Vehicle:
     stale_since: float | None = None   # wall time its telemetry was first seen too old
     stale_reading: float = 0.0         # wall seconds of reading since then (pauses excluded)
     fixes: list = field(default_factory=list)  # (vehicle time) of recent GLOBAL_POSITION_INT
+    fixes_taken: int = 0               # GLOBAL_POSITION_INT taken (the reordered ones not counted)
+    reordered: int = 0                 # GLOBAL_POSITION_INT dropped: older than one already taken
+    setpoints: int = 0                 # velocity setpoints sent in the mission loop
     bad_param: str | None = None       # the first invalid PARAM_VALUE of a used parameter, in words
     lead: setpoints.ResponseLead | None = None
     expected_sysid: int | None = None  # given (--sysids, --sim); None: adopted from its first HEARTBEAT
@@ -178,6 +191,13 @@ class Bridge:
         self.last_gcs_heartbeat = -math.inf
         self.last_check_wall = -math.inf
         self.sim: sn.Simulator | None = None
+        self.mission_scenario: sn.Scenario | None = None  # the one the loop runs: measured starts, dt = 1 / rate
+        self.steps = 0            # mission loop steps (the core's, one per control period)
+        self.late_periods = 0     # control periods skipped because the loop fell behind
+        self.max_lateness = 0.0   # the latest a period's step came, in vehicle seconds
+        self.mission_start: tuple[float, float] | None = None  # (wall, mission time) the loop started at
+        self.mission_end: tuple[float, float] | None = None
+        self.late_warned = False
         self.records: dict[str, list] = {k: [] for k in ("time", "attacker_positions", "attacker_velocities",
                                                          "attacker_controls", "defender_positions", "defender_velocities",
                                                          "defender_controls", "acom", "virtual_agent", "ratios", "phase",
@@ -227,8 +247,10 @@ class Bridge:
                     if v.boot_ms is not None and msg.time_boot_ms < v.boot_ms - 1000:
                         raise Abort(f"{v.kind} {v.index} ({v.link.url}): its clock went backwards (a reboot)", lost=v)
                     if v.boot_ms is not None and msg.time_boot_ms < v.boot_ms:
+                        v.reordered += 1
                         continue  # overtaken on the way by a newer fix: its state is older
                     v.boot_ms = msg.time_boot_ms
+                    v.fixes_taken += 1
                     self.clock.observe((v.kind, v.index), t, time.monotonic(), reference=v is self.reference)
                     v.position = (msg.lat * 1e-7, msg.lon * 1e-7, msg.alt * 1e-3)
                     v.relative_alt = msg.relative_alt * 1e-3
@@ -446,9 +468,10 @@ class Bridge:
         simulation.dt = 1.0 / cfg.rate
         s.simulation = simulation
         sim = sn.Simulator(s)
-        self.sim = sim
+        self.sim, self.mission_scenario = sim, s
         period = 1.0 / cfg.rate
         next_tick = self.clock.now()
+        self.mission_start = (time.monotonic(), next_tick)
         phase = sim.phase
         lead = "first-order, --velocity-lag %g s" % self.velocity_lag if self.velocity_lag is not None else \
             "the ArduCopter response of each vehicle's parameters"
@@ -461,18 +484,22 @@ class Bridge:
             if now < next_tick:
                 time.sleep(min(0.002, (next_tick - now) / max(self.clock.rate, 1e-3)))
                 continue
+            self.max_lateness = max(self.max_lateness, now - next_tick)
             next_tick += period
             if next_tick < now:  # fell behind: do not burst
+                self.late_periods += int((now - next_tick) / period) + 1
                 next_tick = now + period
             r, vel = self.measured(origin, self.defenders)
             sim.set_defenders(r, vel)
             if self.attackers:
                 sim.set_attackers(*self.measured(origin, self.attackers))
             running = sim.step()
+            self.steps += 1
+            self.mission_end = (time.monotonic(), now)
             u = sim.defender_controls
             if not running:  # the run has ended (an event judged on the measured state): no more setpoints
                 self.record(sim, r, vel, u)
-                return {**sim.summary(), **self.link_health()}
+                return self.summary()
             commands = [(self.defenders, vel, u)]
             if self.attackers:  # attacker vehicles fly the attackers' flocking controller
                 commands.append((self.attackers, self.measured(origin, self.attackers)[1], sim.attacker_controls))
@@ -489,6 +516,7 @@ class Bridge:
                                                          s.params.environment.drag, period, limits, v.relative_alt,
                                                          cfg.altitude, lag=self.velocity_lag)
                     v.link.send(setpoints.set_position_target(v.link.mav, int(now * 1000), v.sysid, sp))
+                    v.setpoints += 1
             self.record(sim, r, vel, u)
             if sim.phase != phase:
                 phase = sim.phase
@@ -525,31 +553,94 @@ class Bridge:
                  + (f"; nothing sent to {', '.join(dead)} (link lost)" if dead else ""))
 
     def aborted(self, reason: str) -> dict:
-        """The summary of a mission that stopped early: the loop's so far, if it started."""
-        return {**(self.sim.summary() if self.sim is not None else {}), **self.link_health(), "outcome": "aborted",
-                "reason": reason}
+        """The summary of a mission that stopped early: the loop's so far (before it started,
+        a run of no steps on the scenario as given)."""
+        return {**self.summary(), "outcome": "aborted", "reason": reason}
+
+    def summary(self) -> dict:
+        """What `stringnet run` writes (stringnet.sim.simulate's summary: the core's, with the
+        warnings and the derived parameters), for the loop flown so far, and the link health."""
+        self.warn_if_late()
+        s, sim = self.mission_scenario, self.sim
+        if s is None:  # the loop never started: a run of no steps on the scenario as given
+            s = sn.load_scenario(self.cfg.scenario)
+            simulation = s.simulation
+            simulation.dt = 1.0 / self.cfg.rate
+            s.simulation = simulation
+            try:
+                sim = sn.Simulator(s)
+            except ValueError:  # a scenario the core refuses: only the link health to say
+                return self.link_health()
+        summary = sim.summary()
+        derived = sn.derive(s)
+        warnings = list(sn.broken_assumptions(s, derived))
+        warnings += [line.removeprefix("warning: ") for line in self.log if line.startswith("warning: ")]
+        wall = self.mission_end[0] - self.mission_start[0] if self.mission_end and self.mission_start else 0.0
+        summary.update(steps=self.steps, wall_seconds=wall, warnings=warnings, derived=derived.as_dict(),
+                       recording={"every": 1, "steps": len(self.records["time"]), "decimations": 0},
+                       scenario=str(self.cfg.scenario))
+        return {**summary, **self.link_health()}
+
+    def warn_if_late(self) -> None:
+        """Once, if the loop skipped more than LATE_SHARE of its periods: the core then stepped
+        less time than the vehicles flew (the attackers slowed against real defenders)."""
+        if self.late_warned or self.steps == 0 or self.late_periods <= LATE_SHARE * self.steps:
+            return
+        self.late_warned = True
+        behind = (self.mission_end[1] - self.mission_start[1]) - (self.steps - 1) / self.cfg.rate
+        self.say(f"warning: the loop fell behind: {self.late_periods} control periods skipped in {self.steps} "
+                 f"steps (one step {self.max_lateness:.2f} s of vehicle time late), the core's time "
+                 f"{behind:.1f} s behind the vehicles'; the host did not keep up (lower the speedup or the load)")
 
     def link_health(self) -> dict:
-        """The oldest each vehicle's telemetry was at a mission check, in vehicle seconds."""
+        """The oldest each vehicle's telemetry was at a mission check, in vehicle seconds; per
+        vehicle what its link carried (packets received from it and lost on the way, by their
+        sequence numbers; fixes taken and dropped as reordered; setpoints sent); and how
+        closely the loop kept to its control periods."""
+        links = {}
+        for v in self.vehicles:
+            lost, received = v.link.loss()
+            links[f"{v.kind} {v.index}"] = {"url": v.link.url, "system": v.sysid, "received": received, "lost": lost,
+                                            "fixes": v.fixes_taken, "reordered_fixes": v.reordered,
+                                            "setpoints": v.setpoints}
+        started = self.mission_start[1] if self.mission_start else None
+        elapsed = self.mission_end[1] - started if self.mission_end else 0.0
         return {"telemetry_max_age": {f"{v.kind} {v.index}": round(v.max_age, 3) if math.isfinite(v.max_age) else None
-                                      for v in self.vehicles}}
+                                      for v in self.vehicles},
+                "links": links,
+                "control": {"rate": self.cfg.rate, "started_at": None if started is None else round(started, 3),
+                            "vehicle_seconds": round(elapsed, 3), "late_periods": self.late_periods,
+                            "max_lateness": round(self.max_lateness, 3),
+                            "vehicle_seconds_per_wall_second": round(self.clock.rate, 3)}}
 
     def write_outputs(self, summary: dict) -> None:
+        """summary.json, and once the loop has run trajectory.npz and the figures, into --out;
+        then one line saying what was written where (the tlog too)."""
         out = self.cfg.out
-        if out is None:
-            return
+        written = []
+        if out is not None:
+            written = self._write(out, summary)
+        parts = [f"{', '.join(written)} to {out}"] if written else []
+        if self.cfg.tlog is not None:
+            parts.append(f"all MAVLink traffic to {self.cfg.tlog}")
+        if parts:
+            self.say("wrote " + "; ".join(parts))
+
+    def _write(self, out: Path, summary: dict) -> list[str]:
         out.mkdir(parents=True, exist_ok=True)
         (out / "summary.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
-        if self.records["time"]:
-            arrays = {k: np.asarray(v) for k, v in self.records.items()}
-            result = sn.SimulationResult(**arrays, summary={**summary, "roles": list(summary.get("roles", [])) or
-                                                              list(range(len(self.defenders)))})
-            result.save_npz(out / "trajectory.npz")
-            from stringnet.plot import plot_metrics, plot_paths
+        if not self.records["time"]:
+            return ["summary.json"]
+        arrays = {k: np.asarray(v) for k, v in self.records.items()}
+        result = sn.SimulationResult(**arrays, summary={**summary, "roles": list(summary.get("roles", [])) or
+                                                          list(range(len(self.defenders)))})
+        result.save_npz(out / "trajectory.npz")
+        from stringnet.plot import plot_metrics, plot_paths
 
-            scenario = sn.load_scenario(self.cfg.scenario)
-            plot_paths(result, scenario, out / "paths.png")
-            plot_metrics(result, scenario, out / "metrics.png")
+        scenario = sn.load_scenario(self.cfg.scenario)
+        plot_paths(result, scenario, out / "paths.png")
+        plot_metrics(result, scenario, out / "metrics.png")
+        return ["summary.json", "trajectory.npz", "paths.png", "metrics.png"]
 
     def close(self) -> None:
         """Never raises: it runs after whatever ended the mission, whatever state the links are in."""
@@ -578,6 +669,7 @@ def run_bridge(cfg: BridgeConfig) -> int:
         warning = unsigned_warning([*cfg.defenders, *cfg.attackers], cfg.signing_key is not None)
         if warning:
             print(warning, file=sys.stderr, flush=True)
+            bridge.log.append(warning)  # and in the summary's warnings
         previous = signal.signal(signal.SIGTERM, _term)
         status, summary = 0, {}
         try:
