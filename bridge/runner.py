@@ -14,7 +14,9 @@ naming the vehicle, the parameter and the scenario key; a margin under THIN_MARG
 warning. That takes about a second of vehicle time. Then GUIDED, arming retried until a
 deadline of vehicle time, a takeoff right after each accepted arm, every defender at
 altitude. There is no identification manoeuvre: the response is modelled from the
-parameters (bridge/response.py).
+parameters (bridge/response.py). Each command is resent until its COMMAND_ACK, as often as
+the loss counted on that vehicle's sequence numbers asks (command_attempts: 6 on a clean
+link, 14 at 20 % loss).
 
 Mission: the core steps the closed loop at the control rate on the vehicles' measured
 states (the attackers are simulated and react to them); each defender's acceleration
@@ -85,6 +87,8 @@ DEFAULT_ORIGIN = (42.2936, -83.7166)  # where --sim places its vehicles when no 
 PARAM_DEADLINE = 20.0      # vehicle seconds for the telemetry rate and every parameter
 THIN_MARGIN = 0.1          # a vehicle limit within this fraction above the scenario's need: a warning
 LATE_SHARE = 0.01          # control periods skipped beyond this share of the steps: a warning
+COMMAND_MISS = 1e-6        # the chance, at a link's measured loss, that no attempt of a command is answered
+MIN_ATTEMPTS, MAX_ATTEMPTS = 6, 30  # of each command (1.5 vehicle seconds each)
 
 
 class Abort(Exception):
@@ -327,8 +331,11 @@ class Bridge:
             time.sleep(0.002)
 
     def command(self, v: Vehicle, cmd: int, *params, timeout: float = 1.5) -> int:
-        """COMMAND_LONG and its ACK within `timeout` vehicle seconds, resent on silence."""
-        for _attempt in range(6):
+        """COMMAND_LONG and its ACK within `timeout` vehicle seconds, resent on silence, as
+        many times as the link's measured loss asks (command_attempts)."""
+        attempt = 0
+        while attempt < command_attempts(*v.link.loss()):
+            attempt += 1
             v.link.send(v.link.mav.command_long_encode(v.sysid, 1, cmd, 0, *params, *([0.0] * (7 - len(params)))))
             try:
                 _, ack = self.wait_for(lambda w, m: w is v and m.get_type() == "COMMAND_ACK" and m.command == cmd,
@@ -337,7 +344,9 @@ class Bridge:
                 return ack.result
             except Deadline:
                 continue
-        raise Abort(f"{v.kind} {v.index} ({v.link.url}): no COMMAND_ACK for command {cmd}")
+        lost, received = v.link.loss()
+        raise Abort(f"{v.kind} {v.index} ({v.link.url}): no COMMAND_ACK for command {cmd} in {attempt} attempts "
+                    f"({lost} of {lost + received} packets from it lost)")
 
     # -- pre-flight
     def preflight(self) -> None:
@@ -651,6 +660,20 @@ class Bridge:
                 self.tlog.close()
             except OSError:
                 pass
+
+
+def command_attempts(lost: int, received: int) -> int:
+    """How often to send a command: enough that, at the loss measured on the vehicle's packets
+    (sequence gaps; taken to be the same both ways, so a command and its ACK both get through
+    with (1 - p)^2), every attempt fails with a chance under COMMAND_MISS; at least
+    MIN_ATTEMPTS, at most MAX_ATTEMPTS. p is estimated high, (lost + 1) / (lost + received + 1),
+    while few packets have been counted."""
+    p = (lost + 1) / (lost + received + 1)
+    through = (1.0 - p) ** 2
+    if through <= 0.0:  # nothing heard at all
+        return MIN_ATTEMPTS
+    needed = math.ceil(math.log(COMMAND_MISS) / math.log(1.0 - through))
+    return max(MIN_ATTEMPTS, min(MAX_ATTEMPTS, needed))
 
 
 def _term(signum, frame):
