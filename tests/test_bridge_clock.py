@@ -115,3 +115,50 @@ def test_a_reordered_fix_does_not_make_a_vehicle_younger_or_older():
     before = clock.age(1, wall)
     clock.observe(1, clock.tracks[1].newest_t - 0.3, wall)  # an old fix, overtaken on the way
     assert clock.age(1, wall) == pytest.approx(before, abs=1e-9)
+
+
+class QueuedLink:
+    """A link that delivers the messages queued on it, in that order, and drops what is sent."""
+
+    def __init__(self, url, messages):
+        from pymavlink.dialects.v20 import ardupilotmega as mavlink
+
+        self.url, self.lost, self.queue = url, None, list(messages)
+        self.mav = mavlink.MAVLink(None)
+
+    def send(self, msg):
+        pass
+
+    def recv(self):
+        return self.queue.pop(0) if self.queue else None
+
+    def loss(self):
+        return 0, 0
+
+
+def test_a_reordered_fix_is_dropped_by_the_bridge_and_moves_no_state():
+    """A GLOBAL_POSITION_INT overtaken on the way by a newer one: its position, velocity and
+    stamp are older, so the vehicle keeps the newer fix's (and counts the drop)."""
+    from stringnet import bundled_scenario
+    from stringnet.bridge.runner import Bridge, BridgeConfig, Vehicle
+
+    from pymavlink.dialects.v20 import ardupilotmega as mavlink
+
+    enc = mavlink.MAVLink(None)
+
+    def fix(ms, north_cm_s, lat):
+        return enc.global_position_int_encode(ms, lat, -837166000, 270000, 10000, north_cm_s, 0, 0, 65535)
+
+    url = "udpout:127.0.0.1:9001"
+    bridge = Bridge(BridgeConfig(scenario=bundled_scenario("copter"), defenders=[url] * 4))
+    newer, older = fix(60_100, 300, 422936100), fix(60_050, 100, 422936050)
+    link = QueuedLink(url, [fix(60_000, 0, 422936000), newer, older])
+    bridge.vehicles = [Vehicle(0, link)]
+    bridge.reference = bridge.vehicles[0]
+    bridge.pump()
+    v = bridge.vehicles[0]
+    assert v.boot_ms == 60_100 and v.position[0] == pytest.approx(42.2936100, abs=1e-9)
+    assert v.velocity_ned[0] == pytest.approx(3.0) and v.fixes == [60.0, 60.1]
+    assert (v.fixes_taken, v.reordered) == (2, 1)
+    assert bridge.clock.tracks[("defender", 0)].newest_t == 60.1
+    assert bridge.link_health()["links"]["defender 0"]["reordered_fixes"] == 1

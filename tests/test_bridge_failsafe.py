@@ -146,19 +146,45 @@ def test_checks_that_all_look_like_pauses_fire_by_the_hard_limit(rig):
     assert STALE_HARD_WALL <= took - limit_wall <= STALE_HARD_WALL + 2 * step
 
 
-def test_a_pause_while_already_stale_starts_the_count_again(rig):
-    host, bridge, deliver = rig
+def stale_then_paused(host, bridge, deliver):
+    """Vehicle 2 falls silent and is stale for 30 ms of reading (under STALE_CONFIRM_WALL);
+    then the host pauses for 0.3 s and, on waking, its burst is not in yet. The wall time
+    the bridge woke at."""
     limit_wall = bridge.cfg.telemetry_timeout / SPEEDUP
     start = host.wall
-    while host.wall < start + limit_wall + 0.03:  # vehicle 2 silent: stale for 30 ms of reading
+    while host.wall < start + limit_wall + 0.03:
         host.wall += 0.005
         deliver(0, 1, 3)
         bridge.check_failsafes()
     assert bridge.vehicles[2].stale_since is not None
-    host.wall += 0.3  # the host pauses; on waking vehicle 2's burst is not in yet
+    assert STALE_CONFIRM_WALL - 0.03 > 0.005 and 0.3 >= PAUSE_WALL
+    host.wall += 0.3
     deliver(0, 1, 3)
     bridge.check_failsafes()  # would have fired had the pause counted
+    return host.wall
+
+
+def test_a_pause_while_already_stale_is_not_counted(rig):
+    host, bridge, deliver = rig
+    stale_then_paused(host, bridge, deliver)
     host.wall += 0.005
     deliver(0, 1, 2, 3)  # it arrives
     bridge.check_failsafes()
     assert bridge.vehicles[2].stale_since is None
+
+
+def test_a_pause_while_already_stale_starts_the_count_again(rig):
+    # The 30 ms read before the pause are forgotten: a vehicle still silent after it fires
+    # only once a whole STALE_CONFIRM_WALL has been read since the bridge woke (a count
+    # frozen over the pause would fire 20 ms after waking).
+    host, bridge, deliver = rig
+    woke = stale_then_paused(host, bridge, deliver)
+    assert bridge.vehicles[2].stale_reading == 0.0
+    step = 0.005
+    with pytest.raises(Abort) as exc:
+        while host.wall < woke + 1.0:
+            host.wall += step
+            deliver(0, 1, 3)
+            bridge.check_failsafes()
+    assert exc.value.lost is bridge.vehicles[2]
+    assert STALE_CONFIRM_WALL <= host.wall - woke <= STALE_CONFIRM_WALL + 2 * step

@@ -157,3 +157,17 @@ def test_a_udp_link_closes_twice_and_sends_after_without_raising():
     link.close()
     link.send(heartbeat(link))
     assert link.recv() is None
+
+
+@pytest.mark.parametrize("lost, received, attempts", [(0, 0, 6), (0, 5000, 6), (1000, 4000, 14), (10, 40, 15),
+                                                      (900, 100, 30)])
+def test_a_command_is_sent_as_often_as_the_measured_loss_asks(lost, received, attempts):
+    # Taken to be the same both ways, the loss lets a command and its ACK through with
+    # (1 - p)^2: enough attempts that all fail with a chance under 1e-6, 6 to 30.
+    from stringnet.bridge.runner import COMMAND_MISS, command_attempts
+
+    assert command_attempts(lost, received) == attempts
+    p = (lost + 1) / (lost + received + 1)
+    if 6 < attempts < 30:
+        miss = 1.0 - (1.0 - p) ** 2
+        assert miss ** attempts <= COMMAND_MISS < miss ** (attempts - 1)
