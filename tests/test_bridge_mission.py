@@ -1,6 +1,7 @@
 """The MAVLink bridge end to end, against emulated vehicles on loopback."""
 
 import json
+import math
 import os
 import signal
 import socket
@@ -21,15 +22,39 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink
 COPTER = str(sn.bundled_scenario("copter"))
 PERIOD_MS = 100  # --rate 10 Hz of vehicle time
 
-
-# At speedup 20 one vehicle second is 50 ms of wall time: a lone emulator starved that
-# long on this 2-core host would look stale under the default 1 s limit (the bridge
-# absorbs whole-host pauses itself), so these tests allow 3 s.
+# The emulated missions run at speedup 5: a control period is 20 ms of wall time. The
+# bridge's work per wall second grows with the speedup (per vehicle a lead setpoint every
+# 0.1 s and two fixes to decode every 0.1 s of vehicle time; about 1.2 % of a core per unit
+# of speedup, and each emulator 0.5 %), and a loaded host stalls it for 30-60 ms now and
+# then. With two busy loops besides this 2-core host's usual load (load 6-10), at 20 (a
+# 5 ms period) the loop skipped 60 % of its periods, the core's time ran 517 s behind the
+# vehicles' and the mission ended in a collision; at 10, 5-53 % skipped, a collision and
+# two telemetry failsafes in four missions; at 5, 1-9 % skipped, herded three times in four
+# (the fourth, at load 10, lost telemetry). Measured 2026-12-17; the summary's `control`
+# says how late the loop was.
+SPEEDUP = "5"
+# Arming is refused for this long after boot (SITL: about 43 s, the emulator's default):
+# the tests that are not about the warm-up keep it short.
+WARMUP = 2.0
+MISSION_START = 12.6  # vehicle time the mission loop starts at after that warm-up (measured 12.55 s)
+# At speedup 5 one vehicle second is 200 ms of wall time: an emulator starved that long on
+# this 2-core host would look stale under the default 1 s limit (the bridge absorbs
+# whole-host pauses itself), so these tests allow 3 s.
 TIMEOUT = ["--telemetry-timeout", "3"]
 
 
 def bridge_cmd(*extra):
     return [sys.executable, "-m", "stringnet", "bridge", COPTER, *TIMEOUT, *extra]
+
+
+def emulators(*faults, warmup=WARMUP):
+    """--sim --speedup SPEEDUP and one --sim-fault per defender's emulator: the warm-up, and
+    the k-th of `faults` (emulator options) for the k-th."""
+    args = ["--sim", "--speedup", SPEEDUP]
+    for k in range(4):
+        extra = faults[k] if k < len(faults) else ""
+        args += ["--sim-fault", f"--warmup {warmup:g} {extra}".strip()]
+    return args
 
 
 def run(cmd, timeout=120):
@@ -74,28 +99,158 @@ def check_safe_stop(tlog, lost_sysid=None, final_mode=5):
             continue
         last = mine[-1]
         assert last[2] == (0.0, 0.0, 0.0), (target, last)
-        # The zero came within one period (of vehicle time) of the setpoint before it, with
-        # the host's scheduling jitter at speedup 20 allowed for.
-        assert last[0] - mine[-2][0] <= 2 * PERIOD_MS, (target, last[0], mine[-2][0])
+        # The zero came within one period of the setpoint before it, on top of the lateness
+        # the loop had anyway on this host: the stamps are vehicle time, so a host stall
+        # delays a step by the stall times the speedup (the largest period between two
+        # regular setpoints, PERIOD_MS on a quiet host, says by how much it did).
+        regular = np.diff([s[0] for s in mine[:-1]])
+        slowest = max(PERIOD_MS, int(regular.max()))
+        assert last[0] - mine[-2][0] <= PERIOD_MS + slowest, (target, last[0], mine[-2][0], slowest)
         assert any(s[1] == target for s in sent[first_mode:])
 
 
+HERDED = "the net is closed and every attacker and defender is inside the safe area"
+THIN = ("defender {k} ({url}): WPNAV_ACCEL gives 2.5 m/s^2, within 10% of the scenario's defenders.max_accel "
+        "= 2.5 m/s^2: a thin margin")
+FELL_BEHIND = "the loop fell behind: "
+
+
+def run_summary_keys():
+    """The keys of `stringnet run`'s summary.json: stringnet.sim.simulate's summary and the scenario."""
+    from stringnet.sim import simulate
+
+    return set(simulate(sn.load_scenario(COPTER), record=False).summary) | {"scenario"}
+
+
+def check_summary(summary, out):
+    """Every key `stringnet run` writes, with the values of the loop that was flown."""
+    assert run_summary_keys() <= set(summary), run_summary_keys() - set(summary)
+    steps, control, links = summary["steps"], summary["control"], summary["links"]
+    assert steps > 1000 and summary["t_final"] == pytest.approx(steps / 10.0)
+    assert summary["recording"] == {"every": 1, "steps": steps, "decimations": 0}
+    assert len(np.load(out / "trajectory.npz")["time"]) == steps
+    assert sum(phase["steps"] for phase in summary["saturation"].values()) == steps
+    assert all(link["setpoints"] == steps - 1 for link in links.values())  # none at the final step
+    # The wall time is the loop's: its vehicle time at the emulators' speedup.
+    assert control["vehicle_seconds_per_wall_second"] == pytest.approx(float(SPEEDUP), rel=0.02)
+    assert summary["wall_seconds"] == pytest.approx(control["vehicle_seconds"] / float(SPEEDUP), rel=0.05)
+    assert control["vehicle_seconds"] >= summary["t_final"] - 0.1 and control["started_at"] > 0
+    times = summary["phase_times"]
+    assert 0 < times["detected"] < times["gathered"] < times["net_closed"] < times["herded"] == summary["t_final"]
+    # The defence's plan: a gathering center at the distance from P it was chosen for, the
+    # swarm's expected path ending at P, a route per defender.
+    center = summary["gathering_center"]
+    assert math.hypot(*center) == pytest.approx(summary["gathering"]["distance_from_p"])
+    assert summary["gathering"]["found"] and math.hypot(*center) > 100.0
+    assert len(summary["expected_path"]) >= 2 and summary["expected_path"][-1] == [0.0, 0.0]
+    assert len(summary["defender_routes"]) == 4 and sorted(summary["roles"]) == [0, 1, 2, 3]
+    scenario = sn.load_scenario(COPTER)
+    derived = sn.derive(scenario)
+    assert summary["derived"] == pytest.approx(derived.as_dict()) and summary["derived"]["n_d_min"] == 4
+    thin = [THIN.format(k=k, url=links[f"defender {k}"]["url"]) for k in range(4)]
+    assumptions = list(sn.broken_assumptions(scenario, derived))
+    assert summary["warnings"][:len(assumptions) + 4] == assumptions + thin
+    assert all(w.startswith(FELL_BEHIND) for w in summary["warnings"][len(assumptions) + 4:])
+    assert summary["scenario"] == COPTER
+    assert sorted(summary["telemetry_max_age"]) == sorted(links) == [f"defender {k}" for k in range(4)]
+
+
+def decode(tlog):
+    """Everything in a tlog: per (type, source system) the decoded messages, in order."""
+    log = mavutil.mavlink_connection(str(tlog), dialect="ardupilotmega")
+    found = {}
+    try:
+        while (msg := log.recv_match()) is not None:
+            found.setdefault((msg.get_type(), msg.get_srcSystem()), []).append(msg)
+    finally:
+        log.close()
+    return found
+
+
+def collapsed(items):
+    """Consecutive repeats as one (a command resent, or refused and asked again)."""
+    return [x for k, x in enumerate(items) if k == 0 or x != items[k - 1]]
+
+
+def check_traffic(found, summary):
+    """The tlog decodes to the messages of one mission, in the counts the summary implies."""
+    assert {src for _, src in found} == {1, 2, 3, 4, 255}
+    assert {kind for kind, src in found if src == 255} == {"HEARTBEAT", "COMMAND_LONG", "PARAM_REQUEST_READ",
+                                                             "SET_POSITION_TARGET_LOCAL_NED"}
+    control, steps = summary["control"], summary["steps"]
+    for sysid in (1, 2, 3, 4):
+        kinds = {kind for kind, src in found if src == sysid}
+        assert {"HEARTBEAT", "GLOBAL_POSITION_INT", "COMMAND_ACK", "PARAM_VALUE"} <= kinds <= \
+            {"HEARTBEAT", "GLOBAL_POSITION_INT", "COMMAND_ACK", "PARAM_VALUE", "STATUSTEXT"}  # (arming refused)
+        sent = [m for m in found[("SET_POSITION_TARGET_LOCAL_NED", 255)] if m.target_system == sysid]
+        assert len(sent) == steps and (sent[-1].vx, sent[-1].vy, sent[-1].vz) == (0.0, 0.0, 0.0)  # and the safe stop's
+        commands = [(m.command, m.param1 if m.command != mavlink.MAV_CMD_DO_SET_MODE else m.param2)
+                    for m in found[("COMMAND_LONG", 255)] if m.target_system == sysid]
+        assert collapsed(commands) == [(mavlink.MAV_CMD_SET_MESSAGE_INTERVAL, 33), (mavlink.MAV_CMD_DO_SET_MODE, 4),
+                                       (mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1), (mavlink.MAV_CMD_NAV_TAKEOFF, 0),
+                                       (mavlink.MAV_CMD_DO_SET_MODE, 5)]  # GUIDED, ..., LOITER
+        acks = collapsed([(m.command, m.result) for m in found[("COMMAND_ACK", sysid)]])
+        assert [a for a in acks if a[1] == 0] == [(511, 0), (176, 0), (400, 0), (22, 0)]
+        params = {m.param_id: m.param_value for m in found[("PARAM_VALUE", sysid)]}
+        assert params == {"WPNAV_SPEED": 1000.0, "WPNAV_ACCEL": 250.0, "PSC_JERK_XY": 5.0}
+        # GLOBAL_POSITION_INT at the 20 Hz asked, over the mission (in the vehicle's own time).
+        stamps = np.array([m.time_boot_ms for m in found[("GLOBAL_POSITION_INT", sysid)]]) / 1000.0
+        assert len(stamps) >= summary["links"][f"defender {sysid - 1}"]["fixes"]
+        window = stamps[stamps >= stamps[-1] - control["vehicle_seconds"]]
+        assert len(window) >= 0.95 * 20.0 * control["vehicle_seconds"]
+        heartbeats = found[("HEARTBEAT", sysid)]
+        assert len(heartbeats) >= 0.95 * (control["started_at"] + control["vehicle_seconds"])  # 1 Hz
+        assert heartbeats[-1].custom_mode == 4 and heartbeats[-1].base_mode & mavlink.MAV_MODE_FLAG_SAFETY_ARMED
+
+
+def check_tracks(found, records):
+    """Each vehicle took the setpoints the tlog says were sent to it, and flew them: its
+    reported velocity follows the one it was given half a second of its time before (the
+    GUIDED response's delay and rise) within 0.2 m/s RMS and 1 m/s at every fix (measured:
+    0.08-0.10 and 0.61-0.62 m/s); and it ended in the safe area."""
+    from stringnet.bridge import frames
+
+    s_area = sn.load_scenario(COPTER).safe_area
+    for k, record in enumerate(records):
+        taken = [r for r in map(json.loads, record.read_text().splitlines()) if r["type"] == "SET_POSITION_TARGET_LOCAL_NED"]
+        sent = [m for m in found[("SET_POSITION_TARGET_LOCAL_NED", 255)] if m.target_system == k + 1]
+        assert [r["v"] for r in taken] == [[m.vx, m.vy, m.vz] for m in sent]
+        t_set = np.array([r["t"] for r in taken])
+        v_set = np.array([r["v"][:2] for r in taken])
+        fixes = found[("GLOBAL_POSITION_INT", k + 1)]
+        t_fix = np.array([m.time_boot_ms for m in fixes]) / 1000.0
+        v_fix = np.array([(m.vx, m.vy) for m in fixes]) / 100.0
+        flying = (t_fix >= t_set[0] + 0.5) & (t_fix <= t_set[-1])
+        given = v_set[np.searchsorted(t_set, t_fix[flying] - 0.5, side="right") - 1]
+        error = np.linalg.norm(v_fix[flying] - given, axis=1)
+        assert flying.sum() > 1000 and np.sqrt(np.mean(error ** 2)) < 0.2 and error.max() < 1.0, (k, error.max())
+        assert np.linalg.norm(v_set, axis=1).max() > 3.0  # they flew (the defenders' top speed is 5 m/s)
+        last = fixes[-1]
+        east, north, _ = frames.geodetic_to_enu(last.lat * 1e-7, last.lon * 1e-7, 0.0, (42.2936, -83.7166, 0.0))
+        assert math.hypot(east - s_area.center[0], north - s_area.center[1]) < s_area.radius
+
+
 def test_sim_mission_is_herded_over_mavlink_with_a_tlog(tmp_path):
-    code, out, err = run(bridge_cmd("--sim", "--speedup", "20", "--out", str(tmp_path / "o"),
-                                    "--tlog", str(tmp_path / "t.tlog")))
+    records = [tmp_path / f"vehicle{k}.jsonl" for k in range(4)]
+    out_dir, tlog = tmp_path / "o", tmp_path / "t.tlog"
+    code, out, err = run(bridge_cmd(*emulators(*(f"--record {r}" for r in records)), "--out", str(out_dir),
+                                    "--tlog", str(tlog)), timeout=400)
     assert code == 0, out + err
-    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
-    assert summary["outcome"] == "herded" and "reason" in summary
+    summary = json.loads((out_dir / "summary.json").read_text())
+    assert (summary["outcome"], summary["reason"]) == ("herded", HERDED)
     assert max(summary["max_ratios"].values()) < 1
+    check_summary(summary, out_dir)
     for name in ("trajectory.npz", "paths.png", "metrics.png"):
-        assert (tmp_path / "o" / name).exists()
+        assert (out_dir / name).stat().st_size > 0
+    assert out.splitlines()[-1] == (f"wrote summary.json, trajectory.npz, paths.png, metrics.png to {out_dir}; "
+                                    f"all MAVLink traffic to {tlog}")
     assert "phase gathering" in out and "phase herding" in out
-    sent = [s for s in setpoints_in(tmp_path / "t.tlog") if s[0] is not None]
-    assert len(sent) > 1000 and {s[1] for s in sent} == {1, 2, 3, 4}
-    assert max(abs(s[2][0]) for s in sent) > 1.0  # they flew
-    dump = subprocess.run(["mavlogdump.py", "--types", "SET_POSITION_TARGET_LOCAL_NED", str(tmp_path / "t.tlog")],
+    found = decode(tlog)
+    check_traffic(found, summary)
+    check_tracks(found, records)
+    dump = subprocess.run(["mavlogdump.py", "--types", "SET_POSITION_TARGET_LOCAL_NED", str(tlog)],
                           capture_output=True, text=True)
-    assert dump.returncode == 0 and dump.stdout.count("SET_POSITION_TARGET_LOCAL_NED") == len(sent)
+    assert dump.returncode == 0 and dump.stdout.count("SET_POSITION_TARGET_LOCAL_NED") == 4 * summary["steps"]
 
 
 def test_defenders_within_r_hat_of_each_other_are_a_collision_and_a_safe_stop(tmp_path):
@@ -106,41 +261,53 @@ def test_defenders_within_r_hat_of_each_other_are_a_collision_and_a_safe_stop(tm
     assert starts in text
     scenario = tmp_path / "touching.toml"
     scenario.write_text(text.replace(starts, starts.replace("[20.0, -10.0]", "[10.0, -24.0]")))
-    code, out, err = run([sys.executable, "-m", "stringnet", "bridge", str(scenario), *TIMEOUT, "--sim", "--speedup", "20",
+    code, out, err = run([sys.executable, "-m", "stringnet", "bridge", str(scenario), *TIMEOUT, *emulators(),
                           "--out", str(tmp_path / "o")])
     assert code == 0 and "Traceback" not in err, out + err
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert summary["outcome"] == "collision" and summary["reason"] == "defenders 0 and 1 at the start"
+    assert summary["steps"] == 1 and run_summary_keys() <= set(summary)
     assert "safe stop: zero velocity sent" in out
 
 
 def test_twenty_percent_packet_loss_on_every_link(tmp_path):
-    # At speedup 10 and with the default 1 s staleness limit: no failsafe may fire.
-    faults = sum((["--sim-fault", "--loss 0.2"] for _ in range(4)), [])
-    code, out, err = run([sys.executable, "-m", "stringnet", "bridge", COPTER, "--sim", "--speedup", "10",
-                          "--out", str(tmp_path / "o"), *faults])
+    """With the default 1 s staleness limit and SITL's 43 s warm-up (about 30 refused arming
+    attempts per vehicle): no failsafe may fire. The emulators drop packets from seeded
+    streams, one each way (their system ids: the same packets of each direction every run),
+    and the bridge sends each command as often as the loss it counts on the vehicle's
+    sequence numbers asks: 14 times at 20 %, so that all fail with a chance under 1e-6 (it
+    gave up after 6 before, 1 command in 450, in about one run in four)."""
+    code, out, err = run([sys.executable, "-m", "stringnet", "bridge", COPTER, "--out", str(tmp_path / "o"),
+                          *emulators(*["--loss 0.2"] * 4, warmup=43)], timeout=400)
     assert code == 0, out + err
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
-    assert summary["outcome"] == "herded" and "abort" not in out
+    assert (summary["outcome"], summary["reason"]) == ("herded", HERDED) and "abort" not in out
     ages = summary["telemetry_max_age"]
-    assert sorted(ages) == [f"defender {k}" for k in range(4)] and all(0 < a < 10 for a in ages.values())
+    assert sorted(ages) == [f"defender {k}" for k in range(4)] and all(0 < a < 1 for a in ages.values())
+    for name, link in summary["links"].items():  # the loss the bridge measured is the one asked for
+        assert link["received"] > 5000 and link["lost"] / (link["lost"] + link["received"]) == \
+            pytest.approx(0.2, abs=0.02), (name, link)
 
 
 def test_stale_telemetry_aborts_with_a_safe_stop(tmp_path):
     tlog = tmp_path / "t.tlog"
-    code, out, err = run(bridge_cmd("--sim", "--speedup", "20", "--tlog", str(tlog), "--out", str(tmp_path / "o"),
-                                    "--sim-fault", "", "--sim-fault", "", "--sim-fault", "--silent-at 80"))
+    code, out, err = run(bridge_cmd(*emulators("", "", f"--silent-at {MISSION_START + 26:g}"), "--tlog", str(tlog),
+                                    "--out", str(tmp_path / "o")))
     assert code == 3, out + err
     assert "defender 2" in out and "telemetry" in out
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
-    assert summary["outcome"] == "aborted" and "telemetry" in summary["reason"]
+    assert summary["outcome"] == "aborted" and summary["reason"].startswith("defender 2 (udpout:127.0.0.1:")
+    assert "): telemetry " in summary["reason"] and summary["reason"].endswith(" s old")
+    # The summary of the loop flown until then, as `stringnet run` writes it.
+    assert run_summary_keys() <= set(summary) and summary["steps"] > 200
+    assert summary["t_final"] == pytest.approx(summary["steps"] / 10.0) and summary["phase_times"]["detected"] == pytest.approx(10.5, abs=0.25)
     check_safe_stop(tlog, lost_sysid=3)
 
 
 def test_a_pilot_taking_over_aborts_with_a_safe_stop(tmp_path):
     tlog = tmp_path / "t.tlog"
-    code, out, err = run(bridge_cmd("--sim", "--speedup", "20", "--tlog", str(tlog), "--final-action", "brake",
-                                    "--sim-fault", "--mode-at 80:LOITER"))
+    code, out, err = run(bridge_cmd(*emulators(f"--mode-at {MISSION_START + 26:g}:LOITER"), "--tlog", str(tlog),
+                                    "--final-action", "brake"))
     assert code == 3, out + err
     assert "left GUIDED for LOITER" in out
     check_safe_stop(tlog, lost_sysid=1, final_mode=17)
@@ -149,8 +316,10 @@ def test_a_pilot_taking_over_aborts_with_a_safe_stop(tmp_path):
 @pytest.mark.parametrize("sig, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_ctrl_c_and_sigterm_stop_safely(tmp_path, sig, status):
     tlog = tmp_path / "t.tlog"
-    proc = subprocess.Popen(bridge_cmd("--sim", "--speedup", "20", "--tlog", str(tlog)), stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    # A test run started in the background ignores SIGINT, and so would the bridge: restore it.
+    proc = subprocess.Popen(bridge_cmd(*emulators(), "--tlog", str(tlog)), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         for line in proc.stdout:
             if line.startswith("t =") and "gathering" in line:
@@ -180,7 +349,8 @@ def test_an_exception_in_the_loop_stops_safely_then_shows_the_traceback(tmp_path
 
     monkeypatch.setattr(runner.setpoints, "lead_setpoint", failing)
     tlog = tmp_path / "t.tlog"
-    cfg = runner.BridgeConfig(scenario=Path(COPTER), defenders=[], sim=True, speedup=20.0, tlog=tlog, telemetry_timeout=3.0)
+    cfg = runner.BridgeConfig(scenario=Path(COPTER), defenders=[], sim=True, speedup=float(SPEEDUP), tlog=tlog,
+                              telemetry_timeout=3.0, sim_faults=[f"--warmup {WARMUP:g}"] * 4)
     assert runner.run_bridge(cfg) == 1
     err = capsys.readouterr().err
     assert "Traceback" in err and "injected failure" in err
@@ -195,10 +365,10 @@ def key_file(tmp_path, text="correct horse battery staple"):
 
 def test_signing_both_ways_and_an_unsigned_third_party_is_ignored(tmp_path):
     key = key_file(tmp_path)
-    # Signing is HMAC-SHA-256 in pure Python on every packet: at speedup 10 the host keeps up.
-    code, out, err = run(bridge_cmd("--sim", "--speedup", "10", "--signing-key", str(key), "--out", str(tmp_path / "o")))
+    code, out, err = run(bridge_cmd(*emulators(), "--signing-key", str(key), "--out", str(tmp_path / "o")), timeout=400)
     assert code == 0, out + err
-    assert json.loads((tmp_path / "o" / "summary.json").read_text())["outcome"] == "herded"
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert (summary["outcome"], summary["reason"]) == ("herded", HERDED)
 
     from stringnet.bridge.link import Link, read_signing_key
 
@@ -299,10 +469,11 @@ def test_attackers_can_be_vehicles_too(tmp_path):
             lat, lon, _ = frames.enu_to_geodetic([x, y, 0.0], (42.2936, -83.7166, 0.0))
             procs.append(subprocess.Popen([sys.executable, "-m", "stringnet", "vehicle", "--listen",
                                            f"udpin:127.0.0.1:{port}", "--sysid", str(11 + k), "--home",
-                                           f"{lat:.9f},{lon:.9f},0", "--speedup", "10"], start_new_session=True))
+                                           f"{lat:.9f},{lon:.9f},0", "--speedup", SPEEDUP, "--warmup", f"{WARMUP:g}"],
+                                          stdout=subprocess.DEVNULL, start_new_session=True))
             urls.append(f"udpout:127.0.0.1:{port}")
-        code, out, err = run([sys.executable, "-m", "stringnet", "bridge", scenario, *TIMEOUT, "--sim", "--speedup", "10",
-                              "--attackers", ",".join(urls), "--out", str(tmp_path / "o")], timeout=180)
+        code, out, err = run([sys.executable, "-m", "stringnet", "bridge", scenario, *TIMEOUT, *emulators(),
+                              "--attackers", ",".join(urls), "--out", str(tmp_path / "o")], timeout=400)
     finally:
         for p in procs:
             p.terminate()
@@ -311,12 +482,13 @@ def test_attackers_can_be_vehicles_too(tmp_path):
     assert code == 0, out + err
     assert "attacker 2 (system 13) armed" in out
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
-    assert summary["outcome"] == "herded" and summary["max_ratios"]["ao"] > 0  # they met the obstacle
+    assert (summary["outcome"], summary["reason"]) == ("herded", HERDED)
+    assert summary["max_ratios"]["ao"] > 0  # they met the obstacle
 
 
 def test_an_arm_deadline_that_passes_stops_safely_with_status_4(tmp_path):
     tlog = tmp_path / "t.tlog"
-    code, out, err = run(bridge_cmd("--sim", "--speedup", "20", "--arm-deadline", "5", "--tlog", str(tlog),
+    code, out, err = run(bridge_cmd(*emulators(warmup=43), "--arm-deadline", "5", "--tlog", str(tlog),
                                     "--final-action", "land"))
     assert code == 4, out + err
     assert "not airborne after 5 s of arming attempts" in out and "final action LAND" in out
@@ -347,8 +519,7 @@ def test_two_vehicles_with_one_system_id_are_refused(tmp_path):
 
 def test_a_vehicle_that_reboots_aborts_the_mission(tmp_path):
     tlog = tmp_path / "t.tlog"
-    code, out, err = run(bridge_cmd("--sim", "--speedup", "20", "--tlog", str(tlog),
-                                    "--sim-fault", "", "--sim-fault", "--reboot-at 90"))
+    code, out, err = run(bridge_cmd(*emulators("", f"--reboot-at {MISSION_START + 36:g}"), "--tlog", str(tlog)))
     assert code == 3, out + err
     assert "defender 1" in out and "clock went backwards (a reboot)" in out
     check_safe_stop(tlog, lost_sysid=2)
@@ -357,7 +528,7 @@ def test_a_vehicle_that_reboots_aborts_the_mission(tmp_path):
 @pytest.mark.parametrize("value, rule", [("nan", "WPNAV_ACCEL = nan: must be a finite number"),
                                          ("0", "WPNAV_ACCEL = 0: must be in [50, 500] cm/s^2")])
 def test_an_invalid_wpnav_accel_at_preflight_exits_2_before_anything_arms(value, rule):
-    code, out, err = run(bridge_cmd("--sim", "--speedup", "20", "--sim-fault", f"--param WPNAV_ACCEL={value}"), timeout=60)
+    code, out, err = run(bridge_cmd(*emulators(f"--param WPNAV_ACCEL={value}")), timeout=60)
     assert code == 2, out + err
     assert err.count("\n") == 1 and "Traceback" not in err
     assert "defender 0 (udpout:127.0.0.1:" in err and rule in err
@@ -365,8 +536,7 @@ def test_an_invalid_wpnav_accel_at_preflight_exits_2_before_anything_arms(value,
 
 
 def test_a_vehicle_that_gives_less_than_the_scenario_needs_exits_2_before_anything_arms():
-    code, out, err = run(bridge_cmd("--sim", "--speedup", "20", "--sim-fault", "", "--sim-fault",
-                                    "--param WPNAV_ACCEL=200"), timeout=60)
+    code, out, err = run(bridge_cmd(*emulators("", "--param WPNAV_ACCEL=200")), timeout=60)
     assert code == 2, out + err
     assert err.count("\n") == 1 and "defender 1 (udpout:127.0.0.1:" in err
     assert "WPNAV_ACCEL gives 2 m/s^2, below the scenario's defenders.max_accel = 2.5 m/s^2" in err
@@ -374,15 +544,15 @@ def test_a_vehicle_that_gives_less_than_the_scenario_needs_exits_2_before_anythi
 
 
 def test_a_thin_margin_is_a_warning():
-    code, out, err = run(bridge_cmd("--sim", "--speedup", "20", "--arm-deadline", "1"), timeout=60)
+    code, out, err = run(bridge_cmd(*emulators(warmup=43), "--arm-deadline", "1"), timeout=60)
     assert "WPNAV_ACCEL gives 2.5 m/s^2, within 10% of the scenario's defenders.max_accel" in out
 
 
 @pytest.mark.parametrize("value", ["nan", "0"])
 def test_an_invalid_wpnav_accel_mid_flight_is_a_failsafe(tmp_path, value):
     tlog = tmp_path / "t.tlog"
-    code, out, err = run(bridge_cmd("--sim", "--speedup", "20", "--tlog", str(tlog), "--sim-fault", "",
-                                    "--sim-fault", f"--param-at 58:WPNAV_ACCEL={value}"))
+    code, out, err = run(bridge_cmd(*emulators("", f"--param-at {MISSION_START + 8:g}:WPNAV_ACCEL={value}"),
+                                    "--tlog", str(tlog)))
     assert code == 3, out + err
     assert f"abort: defender 1 (udpout:127.0.0.1:" in out and f"PARAM_VALUE WPNAV_ACCEL = {value}" in out
     assert "mission: origin" in out and out.index("mission: origin") < out.index("abort:")  # it was flying
@@ -391,7 +561,7 @@ def test_an_invalid_wpnav_accel_mid_flight_is_a_failsafe(tmp_path, value):
 
 def test_southern_coordinates_are_accepted_by_bridge_and_vehicle(tmp_path):
     # --origin with a minus sign: the emulators start around ArduPilot's default SITL home.
-    code, out, err = run(bridge_cmd("--sim", "--speedup", "20", "--origin", "-35.363261,149.165230",
+    code, out, err = run(bridge_cmd(*emulators(warmup=43), "--origin", "-35.363261,149.165230",
                                     "--arm-deadline", "1"), timeout=60)
     assert "expected one argument" not in err and code == 4, out + err  # past parsing, to the arming deadline
     assert "origin -35.3632610, 149.1652300" not in out  # (the mission never started)
