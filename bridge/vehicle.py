@@ -275,7 +275,11 @@ class Narrator:
             self.line(copter, f"link: nothing received for {LINK_QUIET_WALL:g} s of wall time")
         if isinstance(conn, mavutil.mavtcpin) and not self.client and conn.port is not None:
             self.client = True
-            self.line(copter, f"link: client connected from {conn.port.getpeername()[0]}")
+            try:
+                peer = f" from {conn.port.getpeername()[0]}"
+            except OSError:  # gone again already
+                peer = ""
+            self.line(copter, f"link: client connected{peer}")
 
 
 def serve(conn, copter: Copter, speedup: float = 1.0, rate: float = 200.0, loss: float = 0.0, latency: float = 0.0,
