@@ -241,7 +241,8 @@ def _sweep(args: argparse.Namespace) -> int:
         errors = f"; {cell['errors']} error(s), not counted" if cell["errors"] else ""
         print(f"  {values}: herded {cell['herded']}/{cell['judged']} = {rate} "
               f"[{cell['wilson_low']:.2f}, {cell['wilson_high']:.2f}]{errors}")
-    print(f"wrote results.csv, cells.csv, summary.json, success_rate.png, herding_times.png to {out}")
+    figures = ", ".join(path.name for path in res["figures"].values())
+    print(f"wrote results.csv, cells.csv, summary.json, {figures} to {out}")
     return 0
 
 
