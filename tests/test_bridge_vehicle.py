@@ -321,7 +321,7 @@ def test_stringnet_vehicle_says_what_it_listens_on_then_each_state_change():
                 said.append(lines.get())
         assert [line.split(": ", 1)[1] for line in said] == ["link: first message, from system 255", "mode GUIDED"]
         t_heard, t_mode = (float(line.split("t = ")[1].split()[0]) for line in said)
-        assert said[0].startswith("system 7, t = ") and 0 < t_heard <= t_mode
+        assert said[0].startswith("system 7, t = ") and 0 <= t_heard <= t_mode  # printed to 0.1 s: the first message may come at 0.0
     finally:
         gcs.close()
         proc.terminate()
