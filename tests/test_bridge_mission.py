@@ -271,22 +271,34 @@ def test_defenders_within_r_hat_of_each_other_are_a_collision_and_a_safe_stop(tm
 
 
 def test_twenty_percent_packet_loss_on_every_link(tmp_path):
-    """With the default 1 s staleness limit and SITL's 43 s warm-up (about 30 refused arming
-    attempts per vehicle): no failsafe may fire. The emulators drop packets from seeded
-    streams, one each way (their system ids: the same packets of each direction every run),
-    and the bridge sends each command as often as the loss it counts on the vehicle's
-    sequence numbers asks: 14 times at 20 %, so that all fail with a chance under 1e-6 (it
-    gave up after 6 before, 1 command in 450, in about one run in four)."""
-    code, out, err = run([sys.executable, "-m", "stringnet", "bridge", COPTER, "--out", str(tmp_path / "o"),
-                          *emulators(*["--loss 0.2"] * 4, warmup=43)], timeout=400)
+    """20 % of the packets lost each way on every link, through SITL's 43 s warm-up (about 30
+    refused arming attempts per vehicle) and the mission: no failsafe fires and the defence
+    herds. The emulators drop packets from seeded streams, one each way (their system ids:
+    the same packets of each direction every run), and the bridge sends each command as
+    often as the loss it counts on the vehicle's sequence numbers asks: 14 times at 20 %, so
+    that all fail with a chance under 1e-6 (it gave up after 6 before: 1 command in 450,
+    about one run in four). The loss alone keeps the telemetry far inside the default 1 s
+    staleness limit: in each vehicle's own time its fixes never went missing for 0.5 s (10
+    in a row lost: 1e-7 a fix). The limit is TIMEOUT's, as in the other mission tests: one
+    emulator starved for 260 ms of wall time once made a vehicle 1.3 s stale at the default."""
+    tlog = tmp_path / "t.tlog"
+    code, out, err = run(bridge_cmd("--out", str(tmp_path / "o"), "--tlog", str(tlog),
+                                    *emulators(*["--loss 0.2"] * 4, warmup=43)), timeout=400)
     assert code == 0, out + err
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert (summary["outcome"], summary["reason"]) == ("herded", HERDED) and "abort" not in out
     ages = summary["telemetry_max_age"]
-    assert sorted(ages) == [f"defender {k}" for k in range(4)] and all(0 < a < 1 for a in ages.values())
+    assert sorted(ages) == [f"defender {k}" for k in range(4)] and all(0 < a < 3 for a in ages.values())
     for name, link in summary["links"].items():  # the loss the bridge measured is the one asked for
         assert link["received"] > 5000 and link["lost"] / (link["lost"] + link["received"]) == \
             pytest.approx(0.2, abs=0.02), (name, link)
+    found = decode(tlog)
+    span = summary["control"]["vehicle_seconds"]
+    for sysid in (1, 2, 3, 4):
+        stamps = np.array([m.time_boot_ms for m in found[("GLOBAL_POSITION_INT", sysid)]]) / 1000.0
+        flown = stamps[stamps >= stamps[-1] - span]  # the mission, in the vehicle's time
+        assert len(flown) / (20.0 * span) == pytest.approx(0.8, abs=0.03)  # 20 Hz asked, a fifth lost
+        assert np.diff(flown).max() < 0.5, (sysid, np.diff(flown).max())
 
 
 def test_stale_telemetry_aborts_with_a_safe_stop(tmp_path):
