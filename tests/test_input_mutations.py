@@ -696,7 +696,7 @@ def _serve() -> None:
     import stringnet.cli
 
     def no_runs(campaign, out, **kwargs):  # everything sweep does before the first run, and no run
-        return {"ran": 0, "elapsed": 0.0, "busy": 0.0, "workers": 1, "cell_summaries": []}
+        return {"ran": 0, "elapsed": 0.0, "busy": 0.0, "workers": 1, "cell_summaries": [], "figures": {}}
 
     stringnet.campaign.run_campaign = no_runs
     answers.write("ready\n")
