@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import stringnet as sn
+from scenario_helpers import net_facing_up
 
 
 def crosses(a0, a1, p0, p1, q0, q1) -> bool:
@@ -34,15 +35,6 @@ def test_a_crossing_that_ends_on_the_string_is_left_to_the_next_step():
     p, q = (0.0, 0.0), (1.0, 0.0)
     assert not crosses((0.5, -1.0), (0.5, 0.0), p, p, q, q)
     assert crosses((0.5, 0.0), (0.5, 1.0), p, p, q, q)
-
-
-def net_facing_up(sim, center, radius):
-    n = len(sim.roles)
-    angles = np.pi / 2 - np.pi / n + 2 * np.pi * np.arange(n) / n
-    r = np.empty((n, 2))
-    r[sim.roles] = np.asarray(center) + radius * np.column_stack([np.cos(angles), np.sin(angles)])
-    sim.set_defenders(r, np.zeros_like(r))
-    return radius * np.cos(np.pi / n)
 
 
 def test_a_barrier_string_holds_an_attacker_that_would_land_beyond_its_bodys_reach():

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import stringnet as sn
-from scenario_helpers import modified, polygon_angles
+from scenario_helpers import modified, net_facing_up, polygon_angles
 
 
 def stepped_to(phase: sn.Phase, scenario=None) -> sn.Simulator:
@@ -163,17 +163,6 @@ def test_a_bad_string_model_names_the_key_and_the_choices():
         modified(lambda d: d.update(strings={"model": "rope"}))
     with pytest.raises(sn.ScenarioError, match=r"strings\.tension: unknown key"):
         modified(lambda d: d.update(strings={"tension": 3.0}))
-
-
-def net_facing_up(sim, center, radius):
-    """Defenders at rest on a ring in role order, turned so that the string joining roles 0
-    and 1 is horizontal above the centre; returns that string's height above the centre."""
-    n = len(sim.roles)
-    angles = np.pi / 2 - np.pi / n + 2 * np.pi * np.arange(n) / n
-    r = np.empty((n, 2))
-    r[sim.roles] = np.asarray(center) + radius * np.column_stack([np.cos(angles), np.sin(angles)])
-    sim.set_defenders(r, np.zeros_like(r))
-    return radius * np.cos(np.pi / n)
 
 
 def sensed_herding():
