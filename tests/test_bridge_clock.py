@@ -96,17 +96,22 @@ def test_each_vehicle_has_its_own_rate():
 
 
 def test_mission_time_never_steps_back():
-    # The reference's delivery gets 50 ms slower for good: when its least-delayed fix
-    # leaves the window the estimate drops by 0.5 s; mission time holds instead.
+    # The reference's delivery gets 200 ms slower for good (2 s of its time at rate 10):
+    # the rate fitted across the step sags, and when the last fast fix leaves the anchor
+    # window the estimate drops by up to 0.3 s at once, more than the 0.1 s between two
+    # checks. Mission time holds instead. (At 50 ms the drops hid inside that 0.1 s.)
     clock = MissionClock()
-    wall, previous = EPOCH, -math.inf
+    wall, previous, drops = EPOCH, -math.inf, 0
     while wall < EPOCH + 3 * BASE_WINDOW:
-        slow = 0.05 if wall > EPOCH + BASE_WINDOW else 0.0
+        slow = 0.2 if wall > EPOCH + BASE_WINDOW else 0.0
         clock.observe(0, 10.0 * (wall - EPOCH - slow), wall, reference=True)
+        drops += clock.tracks[0].estimate(wall, clock.rate) < previous
         now = clock.now(wall)
         assert now >= previous
         previous = now
         wall += 0.01
+    assert drops >= 2  # the estimate did step back: the guard was needed
+    assert clock.now(wall) == pytest.approx(10.0 * (wall - EPOCH - 0.2), abs=0.01)  # and it caught up
 
 
 def test_a_reordered_fix_does_not_make_a_vehicle_younger_or_older():
