@@ -123,6 +123,8 @@ def run_record(lines, k):
     (lambda r: {**r, "steps": -3}, "c000-r001: steps must be a count or null, got -3"),
     (lambda r: {**r, "error": "boom"}, "c000-r001: an error record needs its error, and only an error record has one"),
     (lambda r: {**r, "outcome": "error"}, "c000-r001: an error record needs its error, and only an error record has one"),
+    (lambda r: {**r, "t_final": None}, "c000-r001: a judged run needs t_final and steps"),
+    (lambda r: {**r, "steps": None}, "c000-r001: a judged run needs t_final and steps"),
 ])
 def test_a_record_that_is_not_its_runs_is_named(finished, edit, reason):
     path, _, lines = finished
@@ -132,6 +134,22 @@ def test_a_record_that_is_not_its_runs_is_named(finished, edit, reason):
     assert set(OUTCOME_COLUMNS) <= set(row)
     want = reason.format(seed=row["seed"], seed1=row["seed"] + 1)
     assert record_problem(edit(row), campaign.fingerprint, campaign.expected()) == want
+
+
+def test_an_error_record_needs_no_time_or_steps(finished):
+    """A run that failed to build has neither: its record stands as it is."""
+    path, _, lines = finished
+    campaign = load_campaign(path)
+    row = {**run_record(lines, 1), "outcome": "error", "error": "ScenarioError: boom", "t_final": None, "steps": None}
+    assert record_problem(row, campaign.fingerprint, campaign.expected()) is None
+
+
+def test_blank_lines_are_skipped_not_the_end(tmp_path, finished, capsys):
+    _, out, lines = finished
+    journal = lines[0] + b"\n  \n" + b"".join(lines[1:])
+    damaged, res, err = resume_with(tmp_path, finished, journal, capsys)
+    assert res["ran"] == 0 and err == [] and table(damaged) == table(out)
+    assert not (damaged / "quarantine.jsonl").exists()
 
 
 def test_a_second_record_of_a_run_is_set_aside(tmp_path, finished, capsys):
