@@ -464,18 +464,23 @@ class Bridge:
                 raise Abort(f"{v.kind} {v.index} ({v.link.url}): left GUIDED for {MODE_NAMES.get(v.mode, v.mode)} "
                             f"(a pilot took over)", lost=v)
 
+    def loop_scenario(self) -> sn.Scenario:
+        """A fresh copy of the scenario as the mission loop steps it: at the control rate."""
+        s = sn.load_scenario(self.cfg.scenario)
+        simulation = s.simulation
+        simulation.dt = 1.0 / self.cfg.rate
+        s.simulation = simulation
+        return s
+
     def mission(self) -> dict:
         cfg = self.cfg
         origin = self.origin()
         self.origin_used = origin
         r, vel = self.measured(origin, self.defenders)
-        s = sn.load_scenario(cfg.scenario)
+        s = self.loop_scenario()
         s.defender_positions, s.defender_velocities = r, vel
         if self.attackers:
             s.attacker_positions, s.attacker_velocities = self.measured(origin, self.attackers)
-        simulation = s.simulation
-        simulation.dt = 1.0 / cfg.rate
-        s.simulation = simulation
         sim = sn.Simulator(s)
         self.sim, self.mission_scenario = sim, s
         period = 1.0 / cfg.rate
@@ -572,10 +577,7 @@ class Bridge:
         self.warn_if_late()
         s, sim = self.mission_scenario, self.sim
         if s is None:  # the loop never started: a run of no steps on the scenario as given
-            s = sn.load_scenario(self.cfg.scenario)
-            simulation = s.simulation
-            simulation.dt = 1.0 / self.cfg.rate
-            s.simulation = simulation
+            s = self.loop_scenario()
             try:
                 sim = sn.Simulator(s)
             except ValueError:  # a scenario the core refuses: only the link health to say
@@ -646,9 +648,8 @@ class Bridge:
         result.save_npz(out / "trajectory.npz")
         from stringnet.plot import plot_metrics, plot_paths
 
-        scenario = sn.load_scenario(self.cfg.scenario)
-        plot_paths(result, scenario, out / "paths.png")
-        plot_metrics(result, scenario, out / "metrics.png")
+        plot_paths(result, self.scenario, out / "paths.png")
+        plot_metrics(result, self.scenario, out / "metrics.png")
         return ["summary.json", "trajectory.npz", "paths.png", "metrics.png"]
 
     def close(self) -> None:
