@@ -248,8 +248,10 @@ def test_sim_mission_is_herded_over_mavlink_with_a_tlog(tmp_path):
     found = decode(tlog)
     check_traffic(found, summary)
     check_tracks(found, records)
-    dump = subprocess.run(["mavlogdump.py", "--types", "SET_POSITION_TARGET_LOCAL_NED", str(tlog)],
-                          capture_output=True, text=True)
+    # pymavlink's own tool, run by this interpreter: the README's test command never puts
+    # .venv/bin (where pip puts mavlogdump.py) on PATH.
+    dump = subprocess.run([sys.executable, "-m", "pymavlink.tools.mavlogdump", "--types",
+                           "SET_POSITION_TARGET_LOCAL_NED", str(tlog)], capture_output=True, text=True)
     assert dump.returncode == 0 and dump.stdout.count("SET_POSITION_TARGET_LOCAL_NED") == 4 * summary["steps"]
 
 
