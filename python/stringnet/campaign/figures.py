@@ -31,13 +31,19 @@ def _pyplot():
 
 
 def _sorted_values(cells: list[dict], key: str) -> list:
-    values = list(dict.fromkeys(c[key] for c in cells))
+    # By equality, not hashing: a grid value may be a range [lo, hi] (a list).
+    values: list = []
+    for c in cells:
+        if c[key] not in values:
+            values.append(c[key])
     if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
         return sorted(values)
     return values
 
 
 def _label(value) -> str:
+    if isinstance(value, list):  # a range [lo, hi]
+        return "-".join(_label(v) for v in value)
     return f"{value:g}" if isinstance(value, float) else str(value)
 
 
