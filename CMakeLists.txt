@@ -36,6 +36,7 @@ add_library(stringnet_core STATIC
   cpp/src/scenario.cpp
   cpp/src/world.cpp
   cpp/src/flocking.cpp
+  cpp/src/safety.cpp
   cpp/src/defense.cpp
   cpp/src/metrics.cpp
   cpp/src/simulator.cpp

@@ -10,10 +10,11 @@ from scenario_helpers import modified, polygon_angles
 BLOCK = {"center": [150.0, -35.0], "size": [60.0, 60.0]}
 
 
-def blocked(route):
+def blocked(route, safety_filter=True):
     def mod(d):
         d["obstacles"].append(dict(BLOCK))
         d.setdefault("strategy", {})["gathering_route"] = route
+        d["safety"] = {"filter": safety_filter}
     return modified(mod)
 
 
@@ -27,9 +28,13 @@ def test_defenders_behind_an_obstacle_go_round_it_to_their_slots():
     s = sn.simulate(blocked("planned"), record=False).summary
     assert s["outcome"] == "herded", s["reason"]
     assert s["phase_times"]["gathered"] is not None and s["max_ratios"]["do"] < 1
-    # Straight at the slots, the same defenders hit it.
-    s = sn.simulate(blocked("direct"), record=False).summary
+    # Straight at the slots with the paper's law alone, the same defenders hit it; the
+    # safety filter keeps them off it (the potentials then take them round).
+    s = sn.simulate(blocked("direct", safety_filter=False), record=False).summary
     assert s["outcome"] == "collision" and s["reason"].startswith("defender") and "obstacle 3" in s["reason"]
+    s = sn.simulate(blocked("direct"), record=False).summary
+    assert s["outcome"] == "herded", s["reason"]
+    assert s["max_ratios"]["do"] < 1 and max(s["saturation"]["gathering"]["filtered"]) > 0
 
 
 def test_the_planned_routes_keep_off_the_obstacles():

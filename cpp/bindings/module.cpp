@@ -211,9 +211,14 @@ void bind_params(py::module_& m) {
       .field("mu", &Potential::mu, "gain on -grad V [m^2/s^2]")
       .field("zeta", &Potential::zeta, "gain on the relative velocity [1/s]")
       .finish();
-  StructBinder<EnvironmentParams>(m, "EnvironmentParams", "The environment: linear drag C_d.")
-      .field("drag", &EnvironmentParams::drag, "C_d [1/s]")
-      .finish();
+  py::enum_<DragModel>(m, "DragModel", "The drag F(v) in v' = u - F(v).")
+      .value("linear", DragModel::Linear)
+      .value("quadratic", DragModel::Quadratic);
+  StructBinder<EnvironmentParams>(m, "EnvironmentParams", "The environment: the drag, linear (C_d v) or quadratic (C_d |v| v).")
+      .field("drag", &EnvironmentParams::drag, "C_d [1/s] (linear) or [1/m] (quadratic)")
+      .field("drag_model", &EnvironmentParams::drag_model, "linear (the paper's) or quadratic (the authors' later work)")
+      .finish()
+      .def("top_speed", &EnvironmentParams::top_speed, "max_accel"_a, "The top speed under an input bound [m/s].");
   StructBinder<PairAvoidance>(m, "PairAvoidance", "Avoidance term blended over a Euclidean distance.")
       .field("potential", &PairAvoidance::potential, "the pair's potential and gains")
       .field("blend", &PairAvoidance::blend, "blending doublet [m]")
@@ -263,6 +268,7 @@ void bind_params(py::module_& m) {
       .def("disturbance", &FormationParams::disturbance, "attacker_max_accel"_a, "The disturbance bound in use.");
   StructBinder<HerdingParams>(m, "HerdingParams", "The herding virtual agent of eq. (def_des_control3).")
       .field("k_herd_position", &HerdingParams::k_herd_position, "k1 [1/s^2]")
+      .field("k_herd_velocity", &HerdingParams::k_herd_velocity, "velocity feedback on the goal term [1/s] (0: the paper's)")
       .field("max_accel_herd", &HerdingParams::max_accel_herd, "u_md^h < u_ma [m/s^2]; None: herd_fraction u_ma")
       .field("herd_fraction", &HerdingParams::herd_fraction, "u_md^h over u_ma when max_accel_herd is None")
       .field("k_route_position", &HerdingParams::k_route_position, "route tracker's position gain [1/s^2]")
@@ -593,7 +599,11 @@ void bind_blocks(py::module_& m) {
         "Q"_a = Eigen::Matrix2d::Identity(), "Theorem 1: b_d = (c4/c3) sqrt(c2/c1) disturbance / c0.");
   m.def("peak_tracking_error", &peak_tracking_error, "k_position"_a, "k_velocity"_a, "disturbance"_a,
         "The practical b_d: disturbance times the integral of |h|, h the error's impulse response.");
-  m.def("herding_overshoot", &herding_overshoot, "max_accel_herd"_a, "drag"_a, "rho_bar = u_md^h (1 - ln 2) / C_d^2.");
+  m.def("herding_overshoot", py::overload_cast<double, double>(&herding_overshoot), "max_accel_herd"_a, "drag"_a,
+        "rho_bar = u_md^h (1 - ln 2) / C_d^2 (the linear drag).");
+  m.def("herding_overshoot", py::overload_cast<double, const EnvironmentParams&>(&herding_overshoot),
+        "max_accel_herd"_a, "environment"_a,
+        "rho_bar for the environment's drag: u_md^h (1 - ln 2) / C_d^2 (linear) or ln 2 / (2 C_d) (quadratic).");
 
   m.def(
       "_buffer_address", [](const py::object& a_obj) {
@@ -649,9 +659,16 @@ py::dict summary_dict(const RunSummary& s) {
     entry["steps"] = steps;
     entry["defenders"] = fractions(s.saturation.defenders[ph]);
     entry["attackers"] = fractions(s.saturation.attackers[ph]);
+    entry["filtered"] = fractions(s.saturation.filtered[ph]);
     saturation[phases[ph]] = entry;
   }
   d["saturation"] = saturation;
+  py::dict filter;
+  filter["on"] = s.safety_filter.on;
+  filter["infeasible_steps"] = s.safety_filter.infeasible;
+  filter["first_infeasible"] = opt(s.safety_filter.first_time);
+  filter["first_hazards"] = s.safety_filter.first.empty() ? py::none() : py::cast(s.safety_filter.first);
+  d["safety_filter"] = filter;
   d["wall_seconds"] = s.wall_seconds;
   py::dict recording;
   recording["every"] = s.recording.every;
@@ -775,6 +792,12 @@ void bind_simulation(py::module_& m) {
   StructBinder<StringsParams>(m, "StringsParams", "The strings: physical barriers (default) or sensed boundaries.")
       .field("model", &StringsParams::model, "barrier (an attacker stops at a string) or sensed (crossing is an escape)")
       .finish();
+  StructBinder<SafetyParams>(m, "SafetyParams", "The safety filter on the defenders' inputs (control barrier functions).")
+      .field("filter", &SafetyParams::filter, "on (default) or off: the paper's law alone")
+      .field("rate", &SafetyParams::rate, "alpha of h' >= -alpha h [1/s]")
+      .field("margin", &SafetyParams::margin, "beyond every safety distance R_hat [m]")
+      .field("braking", &SafetyParams::braking, "the share of u_md the barriers count on for braking [-]")
+      .finish();
   StructBinder<SensingParams>(m, "SensingParams", "Gaussian errors on the attacker states the defenders sense.")
       .field("position_noise", &SensingParams::position_noise, "standard deviation [m]")
       .field("velocity_noise", &SensingParams::velocity_noise, "standard deviation [m/s]")
@@ -799,6 +822,7 @@ void bind_simulation(py::module_& m) {
       .def_readwrite("sensing", &Scenario::sensing)
       .def_readwrite("strategy", &Scenario::strategy)
       .def_readwrite("strings", &Scenario::strings)
+      .def_readwrite("safety", &Scenario::safety)
       .def("validate", &Scenario::validate, "ValueError naming the scenario key and the rule.")
       .def("__copy__", [](const Scenario& s) { return Scenario(s); })
       .def("__deepcopy__", [](const Scenario& s, const py::dict&) { return Scenario(s); }, "memo"_a);
@@ -835,19 +859,21 @@ void bind_simulation(py::module_& m) {
   m.def(
       "integrate",
       [](Integrator method, double drag, double dt, const py::object& r_obj, const py::object& v_obj,
-         const py::object& u_obj) {
+         const py::object& u_obj, DragModel drag_model) {
         const PointsArg r_arg = points("r", r_obj), v_arg = points("v", v_obj), u_arg = points("u", u_obj);
         require_rows("v", v_arg.view, "r", r_arg.view.rows());
         require_rows("u", u_arg.view, "r", r_arg.view.rows());
         check::positive("dt", dt);
         check::positive("drag", drag);
+        if (method == Integrator::Exact && drag_model != DragModel::Linear)
+          throw ParameterError("method = exact: only with the linear drag (use rk4 or euler)");
         Points r = r_arg.view, v = v_arg.view;
         const Points u = u_arg.view;
-        integrate(method, drag, dt, r, v, u);
+        integrate(method, EnvironmentParams{drag, drag_model}, dt, r, v, u);
         return py::make_tuple(r, v);
       },
-      "method"_a, "drag"_a, "dt"_a, "r"_a, "v"_a, "u"_a,
-      "One step of r' = v, v' = u - C_d v with u held: (r, v) after dt.");
+      "method"_a, "drag"_a, "dt"_a, "r"_a, "v"_a, "u"_a, "drag_model"_a = DragModel::Linear,
+      "One step of r' = v, v' = u - F(v) with u held: (r, v) after dt; F = C_d v (linear) or C_d |v| v.");
   m.def(
       "crosses_string",
       [](const Vec2& a0, const Vec2& a1, const Vec2& p0, const Vec2& p1, const Vec2& q0, const Vec2& q1) {

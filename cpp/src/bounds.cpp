@@ -84,4 +84,11 @@ double herding_overshoot(double max_accel_herd, double drag) {
   return max_accel_herd * (1.0 - std::log(2.0)) / (drag * drag);
 }
 
+double herding_overshoot(double max_accel_herd, const EnvironmentParams& env) {
+  if (env.drag_model == DragModel::Linear) return herding_overshoot(max_accel_herd, env.drag);
+  check::positive("max_accel_herd", max_accel_herd);
+  check::positive("drag", env.drag);
+  return std::log(2.0) / (2.0 * env.drag);
+}
+
 }  // namespace stringnet

@@ -21,9 +21,9 @@ constexpr double kEndShare = 0.999;
 constexpr double kLeastCut = 0.01;
 
 // Finite-time tracker of eq. (def_control1) without u_col: tracks (xi, eta, eta').
-Vec2 finite_time(const FiniteTimeParams& p, double drag, const Vec2& r, const Vec2& v, const Vec2& xi,
+Vec2 finite_time(const FiniteTimeParams& p, const EnvironmentParams& env, const Vec2& r, const Vec2& v, const Vec2& xi,
                  const Vec2& eta, const Vec2& eta_dot) {
-  return drag * v - p.k_ft_velocity * sig(v - eta, p.alpha_velocity) -
+  return env.accel(v) - p.k_ft_velocity * sig(v - eta, p.alpha_velocity) -
          p.k_ft_position * sig(r - xi, p.alpha_position()) + eta_dot;
 }
 
@@ -41,6 +41,7 @@ Defense::Defense(const Scenario& s, const Derived& d, const World& w)
   route_margin_ = gathering_rules_.slot_margin + st.path_corner_cut;
   route_profile_.input = st.path_input * s.params.defenders.max_accel;
   route_profile_.drag = s.params.environment.drag;
+  route_profile_.drag_model = s.params.environment.drag_model;
   route_profile_.fillet_radius = st.path_fillet;
   route_profile_.corner_cut = st.path_corner_cut;
 }
@@ -137,6 +138,7 @@ void Defense::plan_closing(const SwarmState& s, double t) {
   constexpr double kArcStep = 5.0 * M_PI / 180.0;  // polyline vertices along the arc [rad]
   PathProfile profile;
   profile.drag = scenario_.params.environment.drag;
+  profile.drag_model = scenario_.params.environment.drag_model;
   profile.input = 0.5 * scenario_.params.defenders.max_accel;  // top relative speed v_md / 2
   profile.fillet_radius = derived_.rho_sn;
   profile.corner_cut = 0.1;  // [m]: the vertices are on the arc already
@@ -165,12 +167,13 @@ void Defense::plan_herding(double t) {
   PathProfile profile;
   profile.input = h.route_input * derived_.u_md_h;
   profile.drag = scenario_.params.environment.drag;
+  profile.drag_model = scenario_.params.environment.drag_model;
   profile.fillet_radius = st.path_fillet;
   profile.corner_cut = st.path_corner_cut;
   profile.braking = h.route_braking;
   const Vec2 first = plan.path.size() > 1 ? Vec2(plan.path[1] - plan.path[0]) : Vec2::Zero();
   const double along = first.norm() > 0.0 ? v_ac_.dot(first.normalized()) : 0.0;
-  herd_reference_ = PathReference(plan.path, profile, t, std::clamp(along, 0.0, profile.input / profile.drag));
+  herd_reference_ = PathReference(plan.path, profile, t, std::clamp(along, 0.0, profile.environment().top_speed(profile.input)));
 }
 
 std::vector<Vec2> Defense::herd_route_sampled() const {
@@ -196,6 +199,8 @@ void Defense::sense(const SwarmState& s) {
   const SensingParams& noise = scenario_.sensing;
   const bool noisy = noise.position_noise > 0.0 || noise.velocity_noise > 0.0;
   sensed_r_.clear();
+  sensed_v_.clear();
+  sensed_index_.clear();
   Vec2 sum_r = Vec2::Zero(), sum_v = Vec2::Zero();
   for (Eigen::Index i = 0; i < s.attacker_r.rows(); ++i) {
     Vec2 r = s.attacker_r.row(i).transpose(), v = s.attacker_v.row(i).transpose();
@@ -205,6 +210,8 @@ void Defense::sense(const SwarmState& s) {
       v += noise.velocity_noise * Vec2(gaussian(), gaussian());
     }
     sensed_r_.push_back(r);
+    sensed_v_.push_back(v);
+    sensed_index_.push_back(static_cast<int>(i));
     sum_r += r;
     sum_v += v;
   }
@@ -381,39 +388,56 @@ PathReference::Sample Defense::formation_reference(int role, const Vec2& herd_r)
   return ref;
 }
 
-Vec2 Defense::collision_avoidance(int j, const SwarmState& s) const {
+Vec2 Defense::collision_avoidance(int j, const SwarmState& s, std::vector<Barrier>* barriers) const {
   const DefenderParams& p = scenario_.params.defenders;
   const MovingPoint self{s.defender_r.row(j).transpose(), s.defender_v.row(j).transpose()};
+  HazardBarriers hazards(scenario_.safety, scenario_.params.environment, p.max_accel, scenario_.simulation.dt, self);
   Vec2 u = Vec2::Zero();
   for (Eigen::Index k = 0; k < s.defender_r.rows(); ++k) {
     if (k == j) continue;
     const MovingPoint other{s.defender_r.row(k).transpose(), s.defender_v.row(k).transpose()};
-    const double R = (self.position - other.position).norm();
-    u += blended_avoidance(p.defender.potential, p.defender.blend, R, self, other);
+    u += blended_avoidance(p.defender.potential, p.defender.blend, (self.position - other.position).norm(), self, other);
+    if (barriers) hazards.defender(other, p.defender.potential.R_hat, static_cast<int>(k));
   }
-  for (const auto& zone : world_.defender_zones) {
+  const double R_do = p.obstacle.potential.R_hat;
+  const double reach = barriers ? hazards.obstacle_reach(R_do) : 0.0;
+  for (std::size_t k = 0; k < world_.defender_zones.size(); ++k) {
+    const ObstacleZone& zone = world_.defender_zones[k];
     double E, sigma;
     ContourPoint q;
-    if (!zone.active(self.position, &E, &sigma, &q)) continue;
-    u += sigma * potential_control(p.obstacle.potential, self, contour_agent(q, self));
+    const bool active = zone.active(self.position, &E, &sigma, &q);
+    if (active) u += sigma * potential_control(p.obstacle.potential, self, contour_agent(q, self));
+    if (!barriers || zone.box_distance(self.position) > reach) continue;
+    hazards.obstacle(active ? q : zone.contour.project(self.position), R_do, static_cast<int>(k));
+  }
+  if (barriers) {
+    const double R_ad = scenario_.params.attackers.defender.potential.R_hat;
+    for (std::size_t i = 0; i < sensed_r_.size(); ++i) hazards.attacker({sensed_r_[i], sensed_v_[i]}, R_ad, sensed_index_[i]);
+    *barriers = std::move(hazards.barriers());
   }
   return u;
 }
 
-void Defense::controls(const SwarmState& s, const Vec2& herd_r, const Vec2& herd_v, Points& u_def, Vec2& u_herd) const {
+void Defense::controls(const SwarmState& s, const Vec2& herd_r, const Vec2& herd_v, Points& u_def, Vec2& u_herd,
+                       FilterStep* filtered) const {
   const StringNetParams& P = scenario_.params;
-  const double drag = P.environment.drag;
+  const EnvironmentParams& env = P.environment;
   u_def.setZero(nd_, 2);
   u_herd.setZero();
+  if (filtered) {
+    filtered->changed.assign(static_cast<std::size_t>(nd_), 0);
+    filtered->infeasible.assign(static_cast<std::size_t>(nd_), 0);
+    filtered->given_up.clear();
+  }
   if (phase_ == Phase::Herding) {
     // Virtual agent, eq. (def_des_control3): toward r_s, around grown obstacles and P.
     const HerdingParams& h = P.herding;
     const MovingPoint self{herd_r, herd_v};
     // The goal term: the route's moving point while there is one, then r_s (the paper).
-    Vec2 u = -h.k_herd_position * (herd_r - world_.safe_area.center);
+    Vec2 u = -h.k_herd_position * (herd_r - world_.safe_area.center) - h.k_herd_velocity * herd_v;
     if (herd_reference_ && now_ < herd_reference_->start_time() + herd_reference_->duration()) {
       const PathReference::Sample ref = herd_reference_->at(now_);
-      u = P.environment.drag * ref.velocity + ref.acceleration - h.k_route_position * (herd_r - ref.position) -
+      u = env.accel(ref.velocity) + ref.acceleration - h.k_route_position * (herd_r - ref.position) -
           h.k_route_velocity * (herd_v - ref.velocity);
     }
     for (const auto& zone : world_.herd_zones) {
@@ -443,18 +467,18 @@ void Defense::controls(const SwarmState& s, const Vec2& herd_r, const Vec2& herd
     Vec2 u = Vec2::Zero();
     switch (phase_) {
       case Phase::Idle:
-        u = drag * v - P.finite_time.k_ft_velocity * sig(v, P.finite_time.alpha_velocity);  // hold still
+        u = env.accel(v) - P.finite_time.k_ft_velocity * sig(v, P.finite_time.alpha_velocity);  // hold still
         break;
       case Phase::Gathering:
         if (routes_.empty()) {
-          u = finite_time(P.finite_time, drag, r, v, place(k, herd_r), Vec2::Zero(), Vec2::Zero());
+          u = finite_time(P.finite_time, env, r, v, place(k, herd_r), Vec2::Zero(), Vec2::Zero());
         } else {  // the route's moving reference: (xi, eta, eta') of eq. def_control1
           const PathReference& route = routes_[static_cast<std::size_t>(k)];
           if (now_ >= route.start_time() + route.duration()) {  // arrived: the slot itself, which may have moved
-            u = finite_time(P.finite_time, drag, r, v, place(k, herd_r), Vec2::Zero(), Vec2::Zero());
+            u = finite_time(P.finite_time, env, r, v, place(k, herd_r), Vec2::Zero(), Vec2::Zero());
           } else {
             const PathReference::Sample ref = route.at(now_);
-            u = finite_time(P.finite_time, drag, r, v, ref.position, ref.velocity, ref.acceleration);
+            u = finite_time(P.finite_time, env, r, v, ref.position, ref.velocity, ref.acceleration);
           }
         }
         break;
@@ -466,7 +490,7 @@ void Defense::controls(const SwarmState& s, const Vec2& herd_r, const Vec2& herd
         const FormationParams& f = P.formation;
         const PathReference::Sample ref = formation_reference(k, herd_r);
         const Vec2 &xi = ref.position, &eta = ref.velocity, &eta_dot = ref.acceleration;
-        u = drag * v - f.k_sn_velocity * (v - eta) - f.k_sn_position * (r - xi) + eta_dot;
+        u = env.accel(v) - f.k_sn_velocity * (v - eta) - f.k_sn_position * (r - xi) + eta_dot;
         // The connectivity region: rho_ac, or the sensed swarm's actual extent if it is
         // larger, so that a defender closing the net never sweeps into an attacker.
         const double region_radius = std::max(derived_.rho_ac, spread_);
@@ -481,11 +505,27 @@ void Defense::controls(const SwarmState& s, const Vec2& herd_r, const Vec2& herd
         break;
       }
       case Phase::Herding:
-        u = finite_time(P.finite_time, drag, r, v, place(k, herd_r), herd_v, u_herd - drag * herd_v);
+        u = finite_time(P.finite_time, env, r, v, place(k, herd_r), herd_v, u_herd - env.accel(herd_v));
         break;
     }
-    if (phase_ != Phase::Idle) u += collision_avoidance(j, s);
-    u_def.row(j) = saturate(u, P.defenders.max_accel).transpose();
+    const bool filter = scenario_.safety.filter;
+    std::vector<Barrier> barriers;
+    if (phase_ != Phase::Idle || filter) {
+      const Vec2 u_col = collision_avoidance(j, s, filter ? &barriers : nullptr);
+      if (phase_ != Phase::Idle) u += u_col;
+    }
+    u = saturate(u, P.defenders.max_accel);
+    if (filter) {
+      const FilteredInput f = safe_input(u, P.defenders.max_accel, std::move(barriers));
+      u = f.u;
+      if (filtered) {
+        filtered->changed[static_cast<std::size_t>(j)] = f.changed;
+        filtered->infeasible[static_cast<std::size_t>(j)] = !f.feasible;
+        if (!f.feasible && filtered->given_up.empty())
+          filtered->given_up = "defender " + std::to_string(j) + ": " + f.given_up;
+      }
+    }
+    u_def.row(j) = u.transpose();
   }
 }
 

@@ -6,7 +6,7 @@
 
 namespace stringnet {
 
-void attacker_controls(const FlockingParams& p, double drag, const World& world, const SwarmState& s,
+void attacker_controls(const FlockingParams& p, const EnvironmentParams& env, const World& world, const SwarmState& s,
                        const std::vector<StringEdge>& strings, NeighborGrid& grid, Points& u) {
   const Eigen::Index na = s.attacker_r.rows(), nd = s.defender_r.rows();
   u.resize(na, 2);
@@ -50,7 +50,7 @@ void attacker_controls(const FlockingParams& p, double drag, const World& world,
       }
       total += clamped_avoidance(p.string.potential, sigma, R, n, self.velocity, q.point.velocity);
     }
-    u.row(i) = saturate(total + drag * self.velocity, p.max_accel).transpose();
+    u.row(i) = saturate(total + env.accel(self.velocity), p.max_accel).transpose();
   }
 }
 

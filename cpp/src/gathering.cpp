@@ -98,7 +98,8 @@ GatheringRules gathering_rules(const Scenario& s, const Derived& d) {
   g.rho_d = p.defenders.radius;
   g.epsilon = d.epsilon;
   g.v_ma = d.v_ma;
-  g.defender_speed = s.strategy.path_input * d.v_md;
+  // The planned routes' top speed: their references ask path_input u_md.
+  g.defender_speed = s.params.environment.top_speed(s.strategy.path_input * s.params.defenders.max_accel);
   // The defenders' contour offset from each rectangle (its widest), then R_hat: strings
   // keep that; slots also the routes' clearance, so that a defender there is at ease.
   double widest = 0.0;

@@ -79,6 +79,7 @@ void FormationParams::validate(std::string_view name) const {
 
 void HerdingParams::validate(std::string_view name) const {
   check::positive(join(name, "k_herd_position"), k_herd_position);
+  check::non_negative(join(name, "k_herd_velocity"), k_herd_velocity);
   if (max_accel_herd) check::positive(join(name, "max_accel_herd"), *max_accel_herd);
   check::open_interval(join(name, "herd_fraction"), herd_fraction, 0.0, 1.0);
   check::positive(join(name, "k_route_position"), k_route_position);
@@ -101,13 +102,15 @@ void StringNetParams::validate(std::string_view name) const {
   finite_time.validate(check::join(name, "finite_time"));
   formation.validate(check::join(name, "formation"));
   herding.validate(check::join(name, "herding"));
-  // Linear drag makes u / C_d the top speed: beyond 1,000 m/s the plan's distances (and
-  // the loops that sample them) grow without bound, below 1 mm/s its travel times do; no
-  // drone flies at either.
+  // The drag sets the top speed (u / C_d, or sqrt(u / C_d)): beyond 1,000 m/s the plan's
+  // distances (and the loops that sample them) grow without bound, below 1 mm/s its
+  // travel times do; no drone flies at either.
+  const bool linear = environment.drag_model == DragModel::Linear;
   for (const auto& [who, accel] : {std::pair{"attackers", attackers.max_accel}, {"defenders", defenders.max_accel}}) {
-    const std::string key = check::join(name, who) + ".max_accel / environment.drag (the top speed)";
-    check::less_equal(key, accel / environment.drag, "1000 m/s", 1000.0);
-    check::greater_equal(key, accel / environment.drag, "0.001 m/s", 0.001);
+    const std::string key = linear ? check::join(name, who) + ".max_accel / environment.drag (the top speed)"
+                                   : "sqrt(" + check::join(name, who) + ".max_accel / environment.drag) (the top speed)";
+    check::less_equal(key, environment.top_speed(accel), "1000 m/s", 1000.0);
+    check::greater_equal(key, environment.top_speed(accel), "0.001 m/s", 0.001);
   }
   check::less_equal(check::join(name, "defenders.radius"), defenders.radius,
                     check::join(name, "attackers.radius"), attackers.radius);

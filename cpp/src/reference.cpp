@@ -13,10 +13,12 @@ constexpr double kMinDeflection = 1e-9;
 double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
 Vec2 left(const Vec2& d) { return {-d.y(), d.x()}; }
 
-// The fastest steady speed on a curve of curvature kappa: sqrt((C_d v)^2 + (v^2 kappa)^2) = u.
-double speed_limit(double input, double drag, double kappa) {
-  if (kappa == 0.0) return input / drag;
-  const double k2 = kappa * kappa;
+// The fastest steady speed on a curve of curvature kappa: sqrt(F(v)^2 + (v^2 kappa)^2) = u;
+// with the quadratic drag v^4 (C_d^2 + kappa^2) = u^2.
+double speed_limit(double input, const EnvironmentParams& env, double kappa) {
+  if (kappa == 0.0) return env.top_speed(input);
+  const double k2 = kappa * kappa, drag = env.drag;
+  if (env.drag_model == DragModel::Quadratic) return std::sqrt(input / std::sqrt(drag * drag + k2));
   const double x = (-drag * drag + std::sqrt(drag * drag * drag * drag + 4.0 * input * input * k2)) / (2.0 * k2);
   return std::sqrt(std::max(x, 0.0));
 }
@@ -120,17 +122,21 @@ PathReference::PathReference(const std::vector<Vec2>& path, const PathProfile& p
   v_.assign(nodes, 0.0);
   for (std::size_t k = 0; k < nodes; ++k) {
     const double left_k = k > 0 ? kappa[k - 1] : 0.0, right_k = k + 1 < nodes ? kappa[k] : 0.0;
-    v_[k] = speed_limit(profile.input, profile.drag, std::max(left_k, right_k));
+    v_[k] = speed_limit(profile.input, profile.environment(), std::max(left_k, right_k));
   }
   v_[0] = std::min(v_[0], std::max(start_speed, 0.0));
   v_[nodes - 1] = 0.0;
   for (std::size_t c = 0; c + 1 < nodes; ++c) {
     // The cell's constant acceleration a = (v1^2 - v0^2) / (2 ds) plus the drag at its end
-    // speed within the budget: v1^2 + 2 ds C_d v1 = v0^2 + 2 ds B, B taken at the end's
-    // speed limit (the fastest the cell can end, so the least budget: on the safe side).
+    // speed within the budget: v1^2 + 2 ds C_d v1 = v0^2 + 2 ds B (linear), v1^2 (1 + 2 ds
+    // C_d) = v0^2 + 2 ds B (quadratic), B taken at the end's speed limit (the fastest the
+    // cell can end, so the least budget: on the safe side).
     const double ds = s_[c + 1] - s_[c], drag_ds = ds * profile.drag;
     const double B = along_budget(profile.input, v_[c + 1], kappa[c]);
-    v_[c + 1] = std::min(v_[c + 1], -drag_ds + std::sqrt(drag_ds * drag_ds + v_[c] * v_[c] + 2.0 * ds * B));
+    const double reach = profile.drag_model == DragModel::Linear
+                             ? -drag_ds + std::sqrt(drag_ds * drag_ds + v_[c] * v_[c] + 2.0 * ds * B)
+                             : std::sqrt((v_[c] * v_[c] + 2.0 * ds * B) / (1.0 + 2.0 * drag_ds));
+    v_[c + 1] = std::min(v_[c + 1], reach);
   }
   for (std::size_t c = nodes - 1; c > 0; --c) {
     // Braking over cell c - 1, its budget at the fastest the cell can start (the least).

@@ -88,18 +88,32 @@ void Scenario::validate() const {
   simulation.validate("simulation");
   sensing.validate("sensing");
   strategy.validate("strategy");
+  safety.validate("safety");
   params.validate("");
   // The drag term v' = -C_d v is stable under the explicit integrators only for C_d dt
   // within their real stability interval: |1 - z| < 1 for Euler (z < 2); for RK4
   // |1 - z + z^2/2 - z^3/6 + z^4/24| < 1 up to the real root of z^3 - 4 z^2 + 12 z = 24,
   // z = 2.7853. Beyond it a run blows up into a false collision. The exact integrator
   // has no limit.
+  // With the quadratic drag the rate is that of its linearisation at the top speed,
+  // 2 C_d v = 2 sqrt(C_d u) for the larger input bound u; the exact integrator is the
+  // linear model's only.
   const double drag = params.environment.drag;
-  if (simulation.integrator == Integrator::Euler)
-    check::less("simulation.dt", simulation.dt, "2 / environment.drag (euler's stability limit for the drag)", 2.0 / drag);
-  if (simulation.integrator == Integrator::RK4)
-    check::less("simulation.dt", simulation.dt, "2.7853 / environment.drag (rk4's stability limit for the drag)",
-                2.785293563405282 / drag);
+  if (params.environment.drag_model == DragModel::Linear) {
+    if (simulation.integrator == Integrator::Euler)
+      check::less("simulation.dt", simulation.dt, "2 / environment.drag (euler's stability limit for the drag)", 2.0 / drag);
+    if (simulation.integrator == Integrator::RK4)
+      check::less("simulation.dt", simulation.dt, "2.7853 / environment.drag (rk4's stability limit for the drag)",
+                  2.785293563405282 / drag);
+  } else {
+    if (simulation.integrator == Integrator::Exact)
+      throw ParameterError("simulation.integrator = exact: only with environment.drag_model = linear (use rk4 or euler)");
+    const double rate = 2.0 * std::sqrt(drag * std::max(params.attackers.max_accel, params.defenders.max_accel));
+    const std::string why = "/ (2 sqrt(environment.drag max_accel)) (the stability limit for the quadratic drag at the top speed)";
+    if (simulation.integrator == Integrator::Euler) check::less("simulation.dt", simulation.dt, "2 " + why, 2.0 / rate);
+    if (simulation.integrator == Integrator::RK4)
+      check::less("simulation.dt", simulation.dt, "2.7853 " + why, 2.785293563405282 / rate);
+  }
   check_disc("protected_area", protected_area);
   check_disc("safe_area", safe_area);
   for (std::size_t k = 0; k < obstacles.size(); ++k) {
@@ -212,9 +226,8 @@ void size_net(const Scenario& s, Derived& d, double rho_sn) {
 Derived derive(const Scenario& s) {
   const StringNetParams& p = s.params;
   Derived d;
-  const double drag = p.environment.drag;
-  d.v_ma = p.attackers.max_accel / drag;
-  d.v_md = p.defenders.max_accel / drag;
+  d.v_ma = p.environment.top_speed(p.attackers.max_accel);
+  d.v_md = p.environment.top_speed(p.defenders.max_accel);
   const Eigen::Index na = s.attacker_positions.rows();
 
   if (s.strategy.rho_ac) {
@@ -234,7 +247,7 @@ Derived derive(const Scenario& s) {
                                    p.formation.disturbance(p.attackers.max_accel));
   d.b_d = s.strategy.tracking_bound.value_or(s.strategy.tracking_rule == TrackingRule::Peak ? d.b_d_peak : d.b_d_theorem);
   d.u_md_h = p.herding.accel(p.attackers.max_accel);
-  d.rho_bar = herding_overshoot(d.u_md_h, drag);
+  d.rho_bar = herding_overshoot(d.u_md_h, p.environment);
   size_net(s, d, s.strategy.rho_sn.value_or(d.rho_ac + d.b_d + p.formation.connectivity.blend.hi));
   // A derived net wider than the paper's rho_sn <= rho_sn_max - b_d shrinks to it while
   // that still clears rho_ac + b_d. The smaller net gathers nearer P, from where

@@ -47,6 +47,8 @@ Simulator::Simulator(Scenario scenario)
   contacts_ = BarrierContacts(na, static_cast<int>(nd));
   summary_.contacts = contacts_.stats;
   for (auto& v : summary_.saturation.defenders) v.assign(static_cast<std::size_t>(nd), 0);
+  for (auto& v : summary_.saturation.filtered) v.assign(static_cast<std::size_t>(nd), 0);
+  summary_.safety_filter.on = scenario_.safety.filter;
   for (auto& v : summary_.saturation.attackers) v.assign(static_cast<std::size_t>(na), 0);
   // The start state is judged like any other: a start in collision ends the run at t = 0.
   if (judge_collision({}, "at the start")) return;
@@ -184,12 +186,20 @@ void Simulator::count_saturation() {
   const double u_md = scenario_.params.defenders.max_accel * kAtBound, u_ma = scenario_.params.attackers.max_accel * kAtBound;
   for (Eigen::Index j = 0; j < u_def_.rows(); ++j) c.defenders[phase][static_cast<std::size_t>(j)] += u_def_.row(j).norm() >= u_md;
   for (Eigen::Index i = 0; i < u_att_.rows(); ++i) c.attackers[phase][static_cast<std::size_t>(i)] += u_att_.row(i).norm() >= u_ma;
+  if (!scenario_.safety.filter) return;
+  FilterReport& f = summary_.safety_filter;
+  for (std::size_t j = 0; j < filtered_.changed.size(); ++j) {
+    c.filtered[phase][j] += filtered_.changed[j];
+    f.infeasible += filtered_.infeasible[j];
+  }
+  if (!filtered_.given_up.empty() && !f.first_time) f.first_time = t_, f.first = filtered_.given_up;
 }
 
 bool Simulator::step() {
   if (summary_.outcome != Outcome::Running) return false;
   const StringNetParams& p = scenario_.params;
-  const double dt = scenario_.simulation.dt, drag = p.environment.drag;
+  const double dt = scenario_.simulation.dt;
+  const EnvironmentParams& env = p.environment;
   const std::vector<StringEdge> strings = defense_.strings();
   // A state set from outside (measured telemetry) is judged before any potential sees it.
   if (state_set_) {
@@ -199,15 +209,15 @@ bool Simulator::step() {
       return false;
     }
   }
-  stringnet::attacker_controls(p.attackers, drag, world_, state_, strings, grid_, u_att_);
-  defense_.controls(state_, herd_r_, herd_v_, u_def_, u_herd_);
+  stringnet::attacker_controls(p.attackers, env, world_, state_, strings, grid_, u_att_);
+  defense_.controls(state_, herd_r_, herd_v_, u_def_, u_herd_, &filtered_);
   count_saturation();
 
   const SwarmState before = state_;
   const Integrator method = scenario_.simulation.integrator;
-  integrate(method, drag, dt, state_.attacker_r, state_.attacker_v, u_att_);
-  integrate(method, drag, dt, state_.defender_r, state_.defender_v, u_def_);
-  if (defense_.phase() == Phase::Herding) integrate(method, drag, dt, herd_r_, herd_v_, u_herd_);
+  integrate(method, env, dt, state_.attacker_r, state_.attacker_v, u_att_);
+  integrate(method, env, dt, state_.defender_r, state_.defender_v, u_def_);
+  if (defense_.phase() == Phase::Herding) integrate(method, env, dt, herd_r_, herd_v_, u_herd_);
   if (scenario_.strings.model == StringModel::Barrier) resolve_contacts(before);
   ++step_index_;
   t_ = step_index_ * dt;

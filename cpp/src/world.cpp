@@ -5,7 +5,8 @@
 namespace stringnet {
 
 ObstacleZone::ObstacleZone(const Superellipse& c, const ObstacleAvoidance& term)
-    : contour(c), levels{c.level + term.level_offsets.lo, c.level + term.level_offsets.hi} {
+    : contour(c), levels{c.level + term.level_offsets.lo, c.level + term.level_offsets.hi},
+      contour_half_extent(c.half_extent()) {
   if (term.blend_over == ObstacleBlend::Distance) {
     distances = term.distance_blend;
     // The contour's own half-extents, grown by the band.

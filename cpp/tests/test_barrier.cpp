@@ -160,7 +160,7 @@ TEST(StopAtStrings, AConstantPushNeverGetsThroughAClosedNet) {
         for (long step = 1; step <= 100000; ++step) {
           def_before = def_r;
           att_before = attacker_r;
-          integrate(Integrator::RK4, drag, dt, attacker_r, attacker_v, u);
+          integrate(Integrator::RK4, EnvironmentParams{drag}, dt, attacker_r, attacker_v, u);
           net_at(step * dt, def_r, def_v);
           stop_at_strings(strings, def_before, def_r, def_v, att_before, attacker_r, attacker_v, kRadius, contacts);
           std::vector<Vec2> polygon;

@@ -123,3 +123,23 @@ TEST(PathReference, RoundedShortestPathsNeverEnterTheGrownObstacles) {
   }
   EXPECT_GT(checked, 100000);
 }
+
+TEST(PathReference, WithTheQuadraticDragTheProfileKeepsItsInputAndTopSpeed) {
+  // The same checks as for the linear drag, with F(v) = C_d |v| v: never faster than
+  // sqrt(u / C_d), never more input than `input` round the corners, and it does get up to speed.
+  PathProfile profile;
+  profile.input = 0.8 * 22.14;
+  profile.drag = 0.2;
+  profile.drag_model = DragModel::Quadratic;
+  const PathReference ref({{0, 0}, {400, 0}, {400, 300}, {100, 380}}, profile, 0.0);
+  const EnvironmentParams env = profile.environment();
+  double top = 0.0, most = 0.0;
+  for (double t = 0.0; t < ref.duration(); t += 0.01) {
+    const PathReference::Sample s = ref.at(t);
+    top = std::max(top, s.velocity.norm());
+    most = std::max(most, (env.accel(s.velocity) + s.acceleration).norm());
+  }
+  EXPECT_LE(top, std::sqrt(profile.input / profile.drag) + 1e-9);
+  EXPECT_GT(top, 0.95 * std::sqrt(profile.input / profile.drag));
+  EXPECT_LE(most, profile.input * 1.02);
+}

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Circle', 'DefenderParams', 'Derived', 'Disc', 'Doublet', 'EnvironmentParams', 'FiniteTimeParams', 'FlockingParams', 'FormationParams', 'FormationRoute', 'FormationSplit', 'GatheringRoute', 'HerdingParams', 'HerdingRoute', 'Integrator', 'ObstacleAvoidance', 'ObstacleBlend', 'PairAvoidance', 'ParameterError', 'Phase', 'Potential', 'RecordOverflow', 'Rectangle', 'Scenario', 'SensingParams', 'SimulationParams', 'Simulator', 'StrategyParams', 'StringModel', 'StringNetParams', 'StringsParams', 'Superellipse', 'TrackingBound', 'TrackingRule', 'blend', 'blend_coefficients', 'blend_derivative', 'blended_avoidance', 'broken_assumptions', 'circle_agents', 'contour_agents', 'crosses_string', 'derive', 'herding_overshoot', 'integrate', 'min_cost_assignment', 'minimum_defenders', 'peak_tracking_error', 'potential_control', 'potential_derivative', 'potential_gradient', 'potential_value', 'run', 'run_batch', 'saturate', 'shortest_path', 'sig', 'solve_lyapunov', 'string_agents', 'tracking_error_bound']
+__all__: list[str] = ['Circle', 'DefenderParams', 'Derived', 'Disc', 'Doublet', 'DragModel', 'EnvironmentParams', 'FiniteTimeParams', 'FlockingParams', 'FormationParams', 'FormationRoute', 'FormationSplit', 'GatheringRoute', 'HerdingParams', 'HerdingRoute', 'Integrator', 'ObstacleAvoidance', 'ObstacleBlend', 'PairAvoidance', 'ParameterError', 'Phase', 'Potential', 'RecordOverflow', 'Rectangle', 'SafetyParams', 'Scenario', 'SensingParams', 'SimulationParams', 'Simulator', 'StrategyParams', 'StringModel', 'StringNetParams', 'StringsParams', 'Superellipse', 'TrackingBound', 'TrackingRule', 'blend', 'blend_coefficients', 'blend_derivative', 'blended_avoidance', 'broken_assumptions', 'circle_agents', 'contour_agents', 'crosses_string', 'derive', 'herding_overshoot', 'integrate', 'min_cost_assignment', 'minimum_defenders', 'peak_tracking_error', 'potential_control', 'potential_derivative', 'potential_gradient', 'potential_value', 'run', 'run_batch', 'saturate', 'shortest_path', 'sig', 'solve_lyapunov', 'string_agents', 'tracking_error_bound']
 class ParameterError(ValueError):
     pass
 class Doublet:
@@ -103,11 +103,58 @@ class Potential:
     @zeta.setter
     def zeta(self, arg1: typing.Any) -> None:
         ...
+class DragModel:
+    """
+    The drag F(v) in v' = u - F(v).
+    
+    Members:
+    
+      linear
+    
+      quadratic
+    """
+    __members__: typing.ClassVar[dict[str, DragModel]]
+    linear: typing.ClassVar[DragModel]
+    quadratic: typing.ClassVar[DragModel]
+    @typing.overload
+    def __eq__(self, other: DragModel) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: DragModel) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
 class EnvironmentParams:
     """
-    The environment: linear drag C_d.
+    The environment: the drag, linear (C_d v) or quadratic (C_d |v| v).
     """
-    fields: typing.ClassVar[tuple] = ('drag')
+    fields: typing.ClassVar[tuple] = ('drag', 'drag_model')
     def __copy__(self) -> EnvironmentParams:
         ...
     def __deepcopy__(self, memo: dict) -> EnvironmentParams:
@@ -122,6 +169,10 @@ class EnvironmentParams:
         """
         The fields as a (nested) dict of plain Python values.
         """
+    def top_speed(self, max_accel: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        The top speed under an input bound [m/s].
+        """
     def validate(self) -> None:
         """
         Raise ValueError naming the first field that breaks its rule.
@@ -129,10 +180,18 @@ class EnvironmentParams:
     @property
     def drag(self) -> float:
         """
-        C_d [1/s]
+        C_d [1/s] (linear) or [1/m] (quadratic)
         """
     @drag.setter
     def drag(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def drag_model(self) -> DragModel:
+        """
+        linear (the paper's) or quadratic (the authors' later work)
+        """
+    @drag_model.setter
+    def drag_model(self, arg0: DragModel) -> None:
         ...
 class PairAvoidance:
     """
@@ -572,7 +631,7 @@ class HerdingParams:
     """
     The herding virtual agent of eq. (def_des_control3).
     """
-    fields: typing.ClassVar[tuple] = ('k_herd_position', 'max_accel_herd', 'herd_fraction', 'k_route_position', 'k_route_velocity', 'route_input', 'route_braking', 'obstacle', 'protected_area')
+    fields: typing.ClassVar[tuple] = ('k_herd_position', 'k_herd_velocity', 'max_accel_herd', 'herd_fraction', 'k_route_position', 'k_route_velocity', 'route_input', 'route_braking', 'obstacle', 'protected_area')
     def __copy__(self) -> HerdingParams:
         ...
     def __deepcopy__(self, memo: dict) -> HerdingParams:
@@ -610,6 +669,14 @@ class HerdingParams:
         """
     @k_herd_position.setter
     def k_herd_position(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def k_herd_velocity(self) -> float:
+        """
+        velocity feedback on the goal term [1/s] (0: the paper's)
+        """
+    @k_herd_velocity.setter
+    def k_herd_velocity(self, arg1: typing.Any) -> None:
         ...
     @property
     def k_route_position(self) -> float:
@@ -1596,6 +1663,61 @@ class StringsParams:
     @model.setter
     def model(self, arg0: StringModel) -> None:
         ...
+class SafetyParams:
+    """
+    The safety filter on the defenders' inputs (control barrier functions).
+    """
+    fields: typing.ClassVar[tuple] = ('filter', 'rate', 'margin', 'braking')
+    def __copy__(self) -> SafetyParams:
+        ...
+    def __deepcopy__(self, memo: dict) -> SafetyParams:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Keyword construction: every field has a documented default; unknown names are a TypeError and the result is validated (ValueError naming the field and the rule).
+        """
+    def __repr__(self) -> str:
+        ...
+    def as_dict(self) -> dict:
+        """
+        The fields as a (nested) dict of plain Python values.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field that breaks its rule.
+        """
+    @property
+    def braking(self) -> float:
+        """
+        the share of u_md the barriers count on for braking [-]
+        """
+    @braking.setter
+    def braking(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def filter(self) -> bool:
+        """
+        on (default) or off: the paper's law alone
+        """
+    @filter.setter
+    def filter(self, arg0: bool) -> None:
+        ...
+    @property
+    def margin(self) -> float:
+        """
+        beyond every safety distance R_hat [m]
+        """
+    @margin.setter
+    def margin(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def rate(self) -> float:
+        """
+        alpha of h' >= -alpha h [1/s]
+        """
+    @rate.setter
+    def rate(self, arg1: typing.Any) -> None:
+        ...
 class SensingParams:
     """
     Gaussian errors on the attacker states the defenders sense.
@@ -1668,6 +1790,7 @@ class Scenario:
     params: StringNetParams
     protected_area: Disc
     safe_area: Disc
+    safety: SafetyParams
     sensing: SensingParams
     simulation: SimulationParams
     strategy: StrategyParams
@@ -1882,13 +2005,19 @@ def derive(scenario: Scenario) -> Derived:
     """
     The plan's quantities (given or by the documented rules).
     """
+@typing.overload
 def herding_overshoot(max_accel_herd: typing.SupportsFloat | typing.SupportsIndex, drag: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """
-    rho_bar = u_md^h (1 - ln 2) / C_d^2.
+    rho_bar = u_md^h (1 - ln 2) / C_d^2 (the linear drag).
     """
-def integrate(method: Integrator, drag: typing.SupportsFloat | typing.SupportsIndex, dt: typing.SupportsFloat | typing.SupportsIndex, r: typing.Any, v: typing.Any, u: typing.Any) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]]:
+@typing.overload
+def herding_overshoot(max_accel_herd: typing.SupportsFloat | typing.SupportsIndex, environment: EnvironmentParams) -> float:
     """
-    One step of r' = v, v' = u - C_d v with u held: (r, v) after dt.
+    rho_bar for the environment's drag: u_md^h (1 - ln 2) / C_d^2 (linear) or ln 2 / (2 C_d) (quadratic).
+    """
+def integrate(method: Integrator, drag: typing.SupportsFloat | typing.SupportsIndex, dt: typing.SupportsFloat | typing.SupportsIndex, r: typing.Any, v: typing.Any, u: typing.Any, drag_model: DragModel = ...) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]]:
+    """
+    One step of r' = v, v' = u - F(v) with u held: (r, v) after dt; F = C_d v (linear) or C_d |v| v.
     """
 def min_cost_assignment(cost: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> list[int]:
     """

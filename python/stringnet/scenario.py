@@ -16,7 +16,8 @@ friends) and is set by its name: ``[attackers] k_goal = 0.02``,
 ``[strategy] rho_sn = 120``, ``[simulation] integrator = "exact"``,
 ``[sensing] position_noise = 5, seed = 7`` (Gaussian errors on what the defenders sense),
 ``[strings] model = "sensed"`` (strings only sensed through their potential: crossing one
-is an escape; the default ``"barrier"`` stops an attacker at a string). Unknown keys,
+is an escape; the default ``"barrier"`` stops an attacker at a string), ``[safety] filter =
+false`` (the paper's law without the safety filter on the defenders' inputs). Unknown keys,
 wrong types (a boolean is not a number), NaN or infinity are errors that name the
 file, the key and the rule.
 """
@@ -120,7 +121,11 @@ class _Reader:
                 if not isinstance(value, str) or value not in members:
                     self.fail(key, f"must be one of {', '.join(members)}, got {value!r}")
                 setattr(target, name, members[value])
-            elif isinstance(current, int) and not isinstance(current, bool):
+            elif isinstance(current, bool):
+                if not isinstance(value, bool):
+                    self.fail(key, f"must be true or false, got {value!r}")
+                setattr(target, name, value)
+            elif isinstance(current, int):
                 if not isinstance(value, int) or isinstance(value, bool) or value < 0:
                     self.fail(key, f"must be a non-negative integer, got {value!r}")
                 try:
@@ -133,7 +138,7 @@ class _Reader:
 
 
 SECTIONS = {"simulation", "environment", "protected_area", "safe_area", "obstacles", "attackers", "defenders",
-            "finite_time", "formation", "herding", "strategy", "sensing", "strings", "name", "description"}
+            "finite_time", "formation", "herding", "strategy", "sensing", "strings", "safety", "name", "description"}
 
 
 def scenario_from_dict(data: dict, source: str = "<scenario>") -> _core.Scenario:
@@ -211,6 +216,10 @@ def scenario_from_dict(data: dict, source: str = "<scenario>") -> _core.Scenario
     if "strings" in data:
         rd.fill(strings, rd.table(data, "strings"), "strings")
     s.strings = strings
+    safety = _core.SafetyParams()
+    if "safety" in data:
+        rd.fill(safety, rd.table(data, "safety"), "safety")
+    s.safety = safety
     strategy = _core.StrategyParams()
     if "strategy" in data:
         table = dict(rd.table(data, "strategy"))

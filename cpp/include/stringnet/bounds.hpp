@@ -5,6 +5,8 @@
 
 #include <Eigen/Core>
 
+#include "stringnet/params.hpp"
+
 namespace stringnet {
 
 // N_d^min = ceil( pi / acos( (rho_ac + b_d) / (rho_sn_max - b_d) ) ): the fewest
@@ -43,8 +45,11 @@ TrackingBound tracking_error_bound(double k_position, double k_velocity, double 
 // Theorem 1's, it is reached (by g = disturbance * sign h(t_final - t)).
 double peak_tracking_error(double k_position, double k_velocity, double disturbance);
 
-// rho_bar = u_md^h (1 - ln 2) / C_d^2 (Theorem 2): how far the herding formation
-// can still travel toward an obstacle in the worst case.
+// rho_bar (Theorem 2): how far the herding formation can still travel toward an
+// obstacle in the worst case, braking at u_md^h from its top speed with the drag's help:
+// u_md^h (1 - ln 2) / C_d^2 with the linear drag (the paper's), ln 2 / (2 C_d) with the
+// quadratic (the integral of v dv / (u + C_d v^2) up to v^2 = u / C_d).
 double herding_overshoot(double max_accel_herd, double drag);
+double herding_overshoot(double max_accel_herd, const EnvironmentParams& env);
 
 }  // namespace stringnet

@@ -13,7 +13,9 @@
 
 #include <array>
 #include <optional>
+#include <cstdint>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "stringnet/flocking.hpp"
@@ -21,6 +23,7 @@
 #include "stringnet/herd_route.hpp"
 #include "stringnet/params.hpp"
 #include "stringnet/reference.hpp"
+#include "stringnet/safety.hpp"
 #include "stringnet/scenario.hpp"
 #include "stringnet/world.hpp"
 
@@ -39,6 +42,12 @@ struct TrackingErrors {
   double formation = 0.0, herding = 0.0;
 };
 
+// What the safety filter (safety.hpp) did to each defender's input over one step.
+struct FilterStep {
+  std::vector<std::uint8_t> changed, infeasible;  // by defender
+  std::string given_up;  // the first infeasible defender and its hazards, in words
+};
+
 class Defense {
  public:
   Defense(const Scenario& s, const Derived& d, const World& w);
@@ -46,9 +55,11 @@ class Defense {
   // Between steps: sense, then change phase and form strings (state at time t).
   void update(double t, const SwarmState& s, const Vec2& herd_r, const Vec2& herd_v, bool* herd_started);
 
-  // Inputs for the coming step: defenders (N_d x 2, saturated at u_md) and the
+  // Inputs for the coming step: defenders (N_d x 2, saturated at u_md, then through the
+  // safety filter unless safety.filter is off; `filtered` says what it changed) and the
   // virtual agent's u_df (zero outside herding).
-  void controls(const SwarmState& s, const Vec2& herd_r, const Vec2& herd_v, Points& u_def, Vec2& u_herd) const;
+  void controls(const SwarmState& s, const Vec2& herd_r, const Vec2& herd_v, Points& u_def, Vec2& u_herd,
+                FilterStep* filtered = nullptr) const;
 
   Phase phase() const { return phase_; }
   const PhaseTimes& times() const { return times_; }
@@ -95,7 +106,9 @@ class Defense {
   // Role k's reference in the formation phase: its arc's place round the ACoM while the
   // arc lasts, then its polygon place (position, velocity, acceleration).
   PathReference::Sample formation_reference(int role, const Vec2& herd_r) const;
-  Vec2 collision_avoidance(int j, const SwarmState& s) const;
+  // u_col of eq. (def_collision_avoid_control1) for defender j; with `barriers`, also the
+  // safety filter's barriers of its hazards (one contour projection serves both).
+  Vec2 collision_avoidance(int j, const SwarmState& s, std::vector<Barrier>* barriers) const;
 
   const Scenario& scenario_;
   const Derived& derived_;
@@ -110,7 +123,8 @@ class Defense {
   bool sensed_ever_ = false;
   double spread_ = 0.0;  // largest distance of a sensed attacker from r_ac
   std::mt19937_64 noise_;
-  std::vector<Vec2> sensed_r_;  // this step's sensed attacker positions
+  std::vector<Vec2> sensed_r_, sensed_v_;  // this step's sensed attacker states
+  std::vector<int> sensed_index_;          // and which attackers they are
   Vec2 r_df_g_ = Vec2::Zero();
   double theta_ac_ = 0.0;
   double last_plan_ = 0.0;

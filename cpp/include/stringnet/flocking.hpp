@@ -27,7 +27,7 @@ struct SwarmState {
 // Writes each attacker's input into u (N_a x 2). `grid` is rebuilt here.
 // Precondition (checked by the simulator before every step): no attacker is at or
 // inside a safety distance of another attacker, a defender or an obstacle contour.
-void attacker_controls(const FlockingParams& p, double drag, const World& world, const SwarmState& s,
+void attacker_controls(const FlockingParams& p, const EnvironmentParams& env, const World& world, const SwarmState& s,
                        const std::vector<StringEdge>& strings, NeighborGrid& grid, Points& u);
 
 }  // namespace stringnet

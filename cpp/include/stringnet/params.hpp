@@ -8,17 +8,32 @@
 // for three controllers; here each controller's gains carry its own name.
 #pragma once
 
+#include <cmath>
 #include <optional>
 #include <string_view>
 
 #include "stringnet/blend.hpp"
 #include "stringnet/potential.hpp"
+#include "stringnet/types.hpp"
 
 namespace stringnet {
 
-// The environment's linear drag, eqs. (attackDyn1), (defendDyn1).
+// The environment's drag F(v) in v' = u - F(v): linear, F = C_d v, as eqs. (attackDyn1),
+// (defendDyn1); or quadratic, F = C_d |v| v, as the authors' later work (T-RO 2021 and
+// their MATLAB code). The top speed under an input bound u is where F balances it:
+// u / C_d, or sqrt(u / C_d).
+enum class DragModel { Linear = 0, Quadratic = 1 };
+
 struct EnvironmentParams {
-  double drag = 1.5;  // C_d [1/s]
+  double drag = 1.5;  // C_d [1/s] (linear) or [1/m] (quadratic)
+  DragModel drag_model = DragModel::Linear;
+
+  Vec2 accel(const Vec2& v) const { return drag_model == DragModel::Linear ? Vec2(drag * v) : Vec2(drag * v.norm() * v); }
+  // |F| at speed s.
+  double along(double speed) const { return drag_model == DragModel::Linear ? drag * speed : drag * speed * speed; }
+  double top_speed(double max_accel) const {
+    return drag_model == DragModel::Linear ? max_accel / drag : std::sqrt(max_accel / drag);
+  }
 
   void validate(std::string_view name = "EnvironmentParams") const;
 };
@@ -143,6 +158,11 @@ struct FormationParams {
 // Theorem 2's overshoot rho_bar, so Theorem 2's safety condition holds by construction.
 struct HerdingParams {
   double k_herd_position = 0.02;  // k1 of eq. def_des_control3 [1/s^2]
+  // A velocity feedback -k v_df added to the goal term [1/s]. The paper has none: the
+  // linear drag damps the virtual agent (Theorem 2's V' = -C_d |v|^2). The quadratic
+  // drag hardly damps it near rest (V' = -C_d |v|^3), so the authors' later code adds
+  // 0.1 near S.
+  double k_herd_velocity = 0.0;
   // u_md^h < u_ma [m/s^2]. Unset: herd_fraction u_ma (the reference's 0.7 u_ma), so
   // that it follows the attackers given.
   std::optional<double> max_accel_herd;

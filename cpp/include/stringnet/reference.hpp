@@ -7,8 +7,8 @@
 // at most `corner_cut` (the arc runs inside the turn, toward the obstacle it goes round,
 // so the planning margin must include it). The speed profile is the fastest one in
 // which a defender that follows the reference needs no more than `input` of input:
-// with the linear drag, moving at speed v along a curve of radius R takes an input of
-// norm sqrt((C_d v + a_t)^2 + (v^2 / R)^2) (a_t the acceleration along the path), held
+// moving at speed v along a curve of radius R takes an input of norm
+// sqrt((F(v) + a_t)^2 + (v^2 / R)^2) (F the drag, a_t the acceleration along the path), held
 // within `input` while speeding up and slowing down (and slowing down within `braking`);
 // the reference starts at speed v0 and ends at rest on the last vertex.
 #pragma once
@@ -16,13 +16,16 @@
 #include <cmath>
 #include <vector>
 
+#include "stringnet/params.hpp"
 #include "stringnet/types.hpp"
 
 namespace stringnet {
 
 struct PathProfile {
   double input = 1.0;          // input the reference may ask of the follower [m/s^2]
-  double drag = 1.0;           // C_d [1/s]
+  double drag = 1.0;           // C_d [1/s] (linear) or [1/m] (quadratic)
+  DragModel drag_model = DragModel::Linear;
+  EnvironmentParams environment() const { return {drag, drag_model}; }
   double fillet_radius = 20.0; // largest corner arc [m]
   double corner_cut = 5.0;     // largest distance of an arc from its corner [m]
   // Largest deceleration along the path [m/s^2] (besides `input`): what is carried along

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "stringnet/params.hpp"
+#include "stringnet/safety.hpp"
 #include "stringnet/superellipse.hpp"
 #include "stringnet/types.hpp"
 
@@ -161,6 +162,7 @@ struct Scenario {
   SensingParams sensing;
   StrategyParams strategy;
   StringsParams strings;
+  SafetyParams safety;  // the filter on the defenders' inputs (safety.hpp)
 
   // Numeric rules and geometry, naming the scenario key: ParameterError. A start state
   // in collision (agents within a safety distance of each other or of an obstacle) is

@@ -17,6 +17,7 @@
 
 #include <array>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -65,9 +66,19 @@ RecordingPlan plan_recording(const Scenario& s);
 
 // Steps at which each agent's input was at its bound, per phase (Phase order). The
 // proofs of Theorems 1 and 2 assume unsaturated defenders.
+// `filtered`: steps at which the safety filter changed each defender's input.
 struct SaturationCounts {
   std::array<long, 4> steps{};
-  std::array<std::vector<long>, 4> defenders, attackers;
+  std::array<std::vector<long>, 4> defenders, attackers, filtered;
+};
+
+// Where the safety filter found no input that held every barrier (safety.hpp): how
+// many defender-steps, the first time, and that step's defender and hazards in words.
+struct FilterReport {
+  bool on = false;
+  long infeasible = 0;
+  std::optional<double> first_time;
+  std::string first;
 };
 
 struct RunSummary {
@@ -97,6 +108,7 @@ struct RunSummary {
   ContactStats contacts;
   double closest_string = INFINITY;  // the closest an attacker's centre came to a string [m]
   SaturationCounts saturation;
+  FilterReport safety_filter;
   // The recording's final stride (record_every doubled `decimations` times to stay
   // within simulation.record_budget) and its steps; zeros when nothing was recorded.
   struct RecordingStats {
@@ -152,6 +164,7 @@ class Simulator {
   SwarmState state_;
   Vec2 herd_r_ = Vec2::Zero(), herd_v_ = Vec2::Zero();
   Points u_att_, u_def_;
+  FilterStep filtered_;  // what the safety filter did in the last step
   Vec2 u_herd_ = Vec2::Zero();
   NeighborGrid grid_;
   Ratios ratios_{};

@@ -20,11 +20,16 @@ struct ObstacleZone {
   Doublet levels;                     // absolute superelliptic levels
   std::optional<Doublet> distances;   // set: blend over the distance from the contour [m]
   Vec2 half_extent = Vec2::Zero();
+  Vec2 contour_half_extent = Vec2::Zero();  // of the contour itself
 
   explicit ObstacleZone(const Superellipse& c, const ObstacleAvoidance& term);
   // Is the term active at r (sigma > 0, the paper's N^o)? Then E (the superelliptic
   // distance), sigma and the nearest contour point are set. Tested on the box first.
   bool active(const Vec2& r, double* E, double* sigma, ContourPoint* nearest) const;
+  // A lower bound on the distance from r to the contour, without a pow(): to its box.
+  double box_distance(const Vec2& r) const {
+    return ((r - contour.center).cwiseAbs() - contour_half_extent).cwiseMax(0.0).norm();
+  }
 };
 
 // The herding virtual agent's contour round an obstacle: the rectangle grown by the
