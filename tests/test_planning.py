@@ -143,8 +143,8 @@ def test_the_herding_route_keeps_the_nets_footprint_off_the_obstacles():
     assert direct["outcome"] == "herded" and not direct["herding_route"]["found"] and direct["herding_route"]["path"] == []
 
 
-def test_paths_png_draws_the_plan(tmp_path, monkeypatch):
-    # The figure carries the gathering formation and the herding route, at their places.
+def test_overview_png_draws_the_plan(tmp_path, monkeypatch):
+    # The overview carries the gathering formation and the herding route, at their places.
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -154,7 +154,7 @@ def test_paths_png_draws_the_plan(tmp_path, monkeypatch):
     result = sn.simulate(scenario)
     saved = {}
     monkeypatch.setattr(plt, "close", lambda fig: saved.setdefault("fig", fig))
-    plot.plot_paths(result, scenario, tmp_path / "paths.png")
+    plot.plot_overview(result, scenario, tmp_path / "overview.png")
     ax = saved["fig"].axes[0]
     lines = {line.get_label(): line for line in ax.get_lines()}
     route = np.column_stack(lines["herding route (net's centre)"].get_data())
@@ -162,7 +162,7 @@ def test_paths_png_draws_the_plan(tmp_path, monkeypatch):
     arc = np.column_stack(lines["gathering formation"].get_data())
     radius = np.linalg.norm(arc - result.summary["gathering_center"], axis=1)
     np.testing.assert_allclose(radius, result.summary["derived"]["rho_df_s"])
-    assert (tmp_path / "paths.png").stat().st_size > 0
+    assert (tmp_path / "overview.png").stat().st_size > 0
 
 
 def test_the_clutter_scenario_herds_round_the_obstacles():

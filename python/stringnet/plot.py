@@ -1,16 +1,17 @@
-"""Figures of a run: the paper's "herding paths", "inputs and critical distances" and an
-animation of the run.
+"""Figures of a run: the paper's "herding paths" as snapshot panels, an overview of the
+whole run, "inputs and critical ratios" and an animation of the run.
 
 Each plot function returns its matplotlib Figure (a notebook shows and adjusts it) and
-writes the file only when given a path; a written figure is released from pyplot (it
-stays usable), so long sessions do not pile figures up.
+writes the file only when given a path (png, pdf or svg by its suffix, at `dpi`); a
+written figure is released from pyplot (it stays usable), so long sessions do not pile
+figures up. The colours are Okabe and Ito's colour-blind-safe set, and every kind of
+thing also differs by marker or line style, so the figures read in greyscale too.
 """
 
 from __future__ import annotations
 
 import os
 import sys
-from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +19,8 @@ import numpy as np
 from . import _core
 from .sim import PHASE_NAMES, RATIO_NAMES, SimulationResult
 
-__all__ = ["plot_paths", "plot_metrics", "RunAnimation", "animate", "mp4_available", "net_snapshots"]
+__all__ = ["plot_paths", "plot_overview", "plot_metrics", "RunAnimation", "animate", "mp4_available",
+           "net_snapshots", "snapshot_moments", "camera_views"]
 
 RATIO_LABELS = {
     "dd": r"$\Delta_d^d$ defender-defender",
@@ -29,8 +31,17 @@ RATIO_LABELS = {
     "as": r"$\Delta_a^s$ attacker-string",
 }
 PHASE_COLORS = {"gathering": "#fff3cd", "formation": "#d1ecf1", "herding": "#d4edda"}
-ATTACKER_COLOR, DEFENDER_COLOR, STRING_COLOR = "#c9302c", "#286090", "#f0ad4e"
+# Okabe & Ito's palette: attackers vermilion circles, defenders blue squares, the strings
+# black, the herding route reddish purple, the defenders' planned routes and the gathering
+# formation sky blue, P orange (hatched), S bluish green, obstacles grey.
+ATTACKER_COLOR, DEFENDER_COLOR, STRING_COLOR = "#D55E00", "#0072B2", "#000000"
+ROUTE_COLOR, PLAN_COLOR, P_COLOR, S_COLOR = "#CC79A7", "#56B4E9", "#E69F00", "#009E73"
+OBSTACLE_COLOR, EXPECTED_COLOR = "0.45", "0.4"
+FIGURE_FORMATS = ("png", "pdf", "svg")
 ZERO_THROUGHOUT = "(0 throughout)"
+# The ratios' lines: Okabe & Ito's colours again, and a dash pattern each for greyscale.
+RATIO_STYLES = {"dd": ("#0072B2", "-"), "ad": ("#D55E00", "-"), "aa": ("#009E73", (0, (5, 1.5))),
+                "ao": ("#E69F00", (0, (3, 1, 1, 1))), "do": ("#56B4E9", (0, (1, 1.5))), "as": ("#000000", (0, (6, 2, 1, 2)))}
 
 
 def _pyplot():
@@ -44,10 +55,14 @@ def _pyplot():
     return plt
 
 
-def _write(fig, path: str | Path | None):
-    """Save when asked, and release the figure from pyplot then (it stays drawable)."""
+def _write(fig, path: str | Path | None, dpi: float = 150):
+    """Save when asked (png, pdf or svg by the suffix), and release the figure from pyplot
+    then (it stays drawable)."""
     if path is not None:
-        fig.savefig(path, bbox_inches="tight")
+        suffix = Path(path).suffix.lower().lstrip(".")
+        if suffix not in FIGURE_FORMATS:
+            raise ValueError(f"{path}: a figure is written as {', '.join(FIGURE_FORMATS)}, not {suffix or 'no suffix'}")
+        fig.savefig(path, dpi=dpi, bbox_inches="tight")
         _pyplot().close(fig)
     return fig
 
@@ -163,29 +178,31 @@ def _sensing_hint(ax, scenario: _core.Scenario, frame):
     reach = min(h / abs(u) for h, u in zip(half, away) if u != 0)
     tip = mid + 0.97 * reach * away
     ax.annotate(f"sensing zone edge\n{radius:.0f} m from P", tip, xytext=mid + 0.75 * reach * away, fontsize=8,
-                color=ATTACKER_COLOR, ha="center", va="center",
-                arrowprops=dict(arrowstyle="->", color=ATTACKER_COLOR, lw=0.8))
+                color="0.3", ha="center", va="center", arrowprops=dict(arrowstyle="->", color="0.3", lw=0.8))
 
 
-def _draw_world(ax, scenario: _core.Scenario, frame):
+def _draw_world(ax, scenario: _core.Scenario, frame, hint: bool = True, contours: bool = True):
     from matplotlib.patches import Circle, Rectangle
 
     p, s = scenario.protected_area, scenario.safe_area
-    ax.add_patch(Circle(p.center, p.radius, color="#d9534f", alpha=0.35, label="protected area P"))
-    ax.add_patch(Circle(s.center, s.radius, color="#5cb85c", alpha=0.25, label="safe area S"))
-    ax.add_patch(Circle(p.center, scenario.sensing_radius, fill=False, ls=":", color="#d9534f", lw=0.8,
+    ax.add_patch(Circle(p.center, p.radius, fc=P_COLOR, ec=P_COLOR, alpha=0.45, hatch="///", lw=1.0,
+                        label="protected area P"))
+    ax.add_patch(Circle(s.center, s.radius, fc=S_COLOR, ec=S_COLOR, alpha=0.25, lw=1.0, label="safe area S"))
+    ax.add_patch(Circle(p.center, scenario.sensing_radius, fill=False, ls=":", color="0.3", lw=0.8,
                         label=f"sensing zone ({scenario.sensing_radius:.0f} m round P)"))
-    _sensing_hint(ax, scenario, frame)
+    if hint:
+        _sensing_hint(ax, scenario, frame)
     for k, rect in enumerate(scenario.obstacles):
         corner = np.asarray(rect.center) - [rect.width / 2, rect.height / 2]
-        ax.add_patch(Rectangle(corner, rect.width, rect.height, color="0.35", label="obstacle" if k == 0 else None))
+        ax.add_patch(Rectangle(corner, rect.width, rect.height, color=OBSTACLE_COLOR, label="obstacle" if k == 0 else None))
         contour = _core.Superellipse.around(rect, scenario.params.attackers.obstacle.clearance)
         t = np.linspace(0, 2 * np.pi, 400)
         scale = (1 + contour.level) ** (1 / (2 * contour.n))
         c, sn = np.cos(t), np.sin(t)
         x = contour.center[0] + contour.a * scale * np.sign(c) * np.abs(c) ** (1 / contour.n)
         y = contour.center[1] + contour.b * scale * np.sign(sn) * np.abs(sn) ** (1 / contour.n)
-        ax.plot(x, y, color="0.35", lw=0.6, ls="--", label="attackers' obstacle contour" if k == 0 else None)
+        if contours:
+            ax.plot(x, y, color=OBSTACLE_COLOR, lw=0.6, ls="--", label="attackers' obstacle contour" if k == 0 else None)
 
 
 def _draw_plan(ax, result: SimulationResult):
@@ -194,154 +211,227 @@ def _draw_plan(ax, result: SimulationResult):
     plan = _gathering_arc(result)
     if plan is not None:
         arc, slots = plan
-        ax.plot(arc[:, 0], arc[:, 1], color="#7a4fa0", lw=0.9, ls="--", label="gathering formation")
-        ax.plot(slots[:, 0], slots[:, 1], "D", color="#7a4fa0", ms=3, mfc="none", label="gathering slots")
+        ax.plot(arc[:, 0], arc[:, 1], color=PLAN_COLOR, lw=1.0, ls="--", label="gathering formation")
+        ax.plot(slots[:, 0], slots[:, 1], "D", color=PLAN_COLOR, ms=4, mfc="white", mew=1.0, label="gathering slots")
     route = _polyline(result.summary.get("herding_route") or {}, "path")
     if len(route) > 1:
-        ax.plot(route[:, 0], route[:, 1], color="#e08a00", lw=1.1, ls="--", label="herding route (net's centre)")
+        ax.plot(route[:, 0], route[:, 1], color=ROUTE_COLOR, lw=1.4, ls=(0, (6, 3)), label="herding route (net's centre)")
 
 
-def _snapshot_caption(result: SimulationResult, k: int) -> str:
-    if k == len(result.time) - 1:
-        return f"t = {result.time[k]:.0f} s, {result.summary['outcome']}"
-    starts = k > 0 and result.phase[k] != result.phase[k - 1]
-    return f"t = {result.time[k]:.0f} s" + (f", {PHASE_NAMES[result.phase[k]]} starts" if starts else "")
+# --- the snapshot panels (paths.png) and the overview (overview.png) ----------------------
+
+def _step_at(result: SimulationResult, t: float) -> int:
+    """The recorded step nearest time t."""
+    return int(np.clip(np.searchsorted(result.time, t), 0, len(result.time) - 1))
 
 
-def _densify(px: np.ndarray, step: float) -> np.ndarray:
-    """A polyline's vertices and points along its segments at most `step` apart."""
-    if len(px) < 2:
-        return px
-    seg = np.diff(px, axis=0)
-    n = np.minimum(np.maximum(1, np.ceil(np.linalg.norm(seg, axis=1) / step)), 10_000).astype(int)
-    start = np.repeat(np.arange(len(seg)), n)
-    frac = (np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)) / np.repeat(n, n)
-    return np.vstack([px[start] + frac[:, None] * seg[start], px[-1:]])
+def snapshot_moments(result: SimulationResult) -> list[tuple[str, int]]:
+    """The moments paths.png shows, as (name, recorded step), in time order: the defenders
+    gathered (or halfway through gathering if they never did), halfway from there to the
+    net closed, halfway through herding, and the end. A phase the run never reached has no
+    panel."""
+    times, phase = result.summary["phase_times"], result.phase
+    last = len(result.time) - 1
+    moments = []
+
+    def middle(code: int) -> int | None:
+        steps = np.flatnonzero(phase == code)
+        return int(steps[len(steps) // 2]) if len(steps) else None
+
+    gathering = _step_at(result, times["gathered"]) if times.get("gathered") is not None else middle(1)
+    closing = middle(2)
+    if times.get("gathered") is not None and times.get("net_closed") is not None:
+        closing = _step_at(result, (times["gathered"] + times["net_closed"]) / 2)  # the phase goes on once closed
+    for name, step in (("gathering", gathering), ("net closing", closing), ("herding", middle(3))):
+        if step is not None and step < last:
+            moments.append((name, step))
+    return moments + [("end", last)]
 
 
-def _ink(ax, scenario: _core.Scenario) -> np.ndarray:
-    """Display pixels that labels must leave visible: every line drawn so far, its
-    segments filled in, the obstacles, P and S."""
-    to_px = ax.transData.transform
-    clouds = [np.empty((0, 2))]
-    for line in ax.get_lines():
-        xy = np.column_stack([np.asarray(v, dtype=float).ravel() for v in line.get_data()])
-        xy = xy[np.isfinite(xy).all(axis=1)]
-        if len(xy):
-            clouds.append(_densify(to_px(xy), 2.0) if line.get_linestyle() not in ("None", "", " ") else to_px(xy))
-
-    def grid(center, half):  # every 3 px over a box given in data units
-        (lx, ly), (hx, hy) = to_px(np.asarray(center) - half), to_px(np.asarray(center) + half)
-        gx, gy = np.meshgrid(np.arange(lx, hx + 3, 3.0), np.arange(ly, hy + 3, 3.0))
-        return np.column_stack([gx.ravel(), gy.ravel()])
-
-    for rect in scenario.obstacles:
-        clouds.append(grid(rect.center, np.array([rect.width, rect.height]) / 2))
-    for disc in (scenario.protected_area, scenario.safe_area):
-        square = grid(disc.center, disc.radius)
-        inside = np.linalg.norm(ax.transData.inverted().transform(square) - disc.center, axis=1) <= disc.radius
-        clouds.append(square[inside])
-    box = ax.get_window_extent()
-    pts = np.concatenate(clouds)
-    pts = pts[(pts[:, 0] >= box.x0) & (pts[:, 0] <= box.x1) & (pts[:, 1] >= box.y0) & (pts[:, 1] <= box.y1)]
-    return np.unique(np.round(pts), axis=0)
+def _tail_start(result: SimulationResult, k: int, tail: float) -> int:
+    return int(np.searchsorted(result.time, result.time[k] - tail))
 
 
-def _place_labels(ax, anchors: list[np.ndarray], captions: list[str], ink: np.ndarray) -> list:
-    """Put each caption near its anchor (a data point) where it covers the fewest inked
-    pixels and none of the captions placed before, joined to the anchor by a thin leader.
-    Needs the figure's layout final (the search is in display pixels)."""
-    fig = ax.figure
-    px_per_pt = fig.dpi / 72
-    frame = ax.get_window_extent()
-    angles = np.deg2rad(np.arange(0, 360, 22.5))
-    distances = px_per_pt * np.array([14, 24, 36, 52, 72, 96, 125])
-    directions = np.column_stack([np.cos(angles), np.sin(angles)])
-    placed = [np.asarray(text.get_window_extent().extents) for text in ax.texts]  # (x0, y0, x1, y1) pixels
-    labels = []
-    for anchor, caption in zip(anchors, captions):
-        label = ax.text(*anchor, caption, ha="center", va="center", fontsize=8, color="0.1", zorder=7,
-                        bbox=dict(boxstyle="round,pad=0.25", fc="white", ec="0.6", lw=0.5, alpha=0.9))
-        label.set_in_layout(False)
-        extent = label.get_window_extent()
-        half = np.array([extent.width, extent.height]) / 2 + 0.25 * 8 * px_per_pt + 2  # the round box, 2 px air
-        a = ax.transData.transform(anchor)
-        centers = (a + distances[:, None, None] * directions[None] + directions[None] * half).reshape(-1, 2)
-        lo, hi = centers - half, centers + half
-        covered = ((ink[None, :, 0] >= lo[:, None, 0]) & (ink[None, :, 0] <= hi[:, None, 0])
-                   & (ink[None, :, 1] >= lo[:, None, 1]) & (ink[None, :, 1] <= hi[:, None, 1])).sum(axis=1)
-        cost = covered + 0.02 * np.repeat(distances, len(angles))  # nearer wins a tie
-        outside = (lo[:, 0] < frame.x0) | (lo[:, 1] < frame.y0) | (hi[:, 0] > frame.x1) | (hi[:, 1] > frame.y1)
-        cost = cost + 1e6 * outside
-        for other in placed:
-            clash = (lo[:, 0] < other[2]) & (hi[:, 0] > other[0]) & (lo[:, 1] < other[3]) & (hi[:, 1] > other[1])
-            cost = cost + 1e6 * clash
-        best = int(np.argmin(cost))
-        center = centers[best]
-        placed.append(np.concatenate([lo[best], hi[best]]))
-        to_data = ax.transData.inverted().transform
-        label.set_position(to_data(center))
-        end = np.clip(a, lo[best], hi[best])  # the box's point nearest the anchor
-        leader = to_data(np.array([a, end]))
-        ax.plot(leader[:, 0], leader[:, 1], color="0.3", lw=0.6, zorder=6)
-        ax.plot(*anchor, "o", color="0.3", ms=2, zorder=6)
-        ink = np.vstack([ink, _densify(np.array([a, end]), 2.0)])
-        labels.append(label)
-    return labels
+def _panel_frame(result: SimulationResult, scenario: _core.Scenario, name: str, k: int, tail: float,
+                 aspect: float = 1.0, margin: float = 0.12):
+    """Limits round what happens at step k: every agent and its tail, the gathering
+    formation while gathering, S at the end; at least a few safety distances across, with
+    width / height = aspect."""
+    first = _tail_start(result, k, tail)
+    points = [result.attacker_positions[first:k + 1].reshape(-1, 2), result.defender_positions[first:k + 1].reshape(-1, 2)]
+    if name == "gathering":
+        plan = _gathering_arc(result)
+        if plan is not None:
+            points.append(plan[0])
+    if name == "end":
+        s = scenario.safe_area
+        points.append(np.asarray(s.center) + s.radius * np.array([[-1, -1], [1, 1]]))
+    points = np.concatenate(points)
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    center, size = (lo + hi) / 2, (hi - lo) * (1 + 2 * margin)
+    smallest = 8 * scenario.params.attackers.defender.potential.R_hat  # never zoomed in on a speck
+    size = np.maximum(size, smallest)
+    size = np.maximum(size, [size[1] * aspect, size[0] / aspect])  # the panel's shape
+    return (center[0] - size[0] / 2, center[0] + size[0] / 2), (center[1] - size[1] / 2, center[1] + size[1] / 2)
 
 
-def plot_paths(result: SimulationResult, scenario: _core.Scenario, path: str | Path | None = None):
-    """Obstacles, P, S, every trajectory, the plan (expected path, the defenders' routes,
-    the gathering formation, the herding route) and the net at a few labelled instants,
-    framed round the action. Returns the Figure; writes it to `path` if given."""
+def _fading(ax, tracks: np.ndarray, color: str, lw: float):
+    """Each agent's tail (T, N, 2) as a line fading out toward its oldest point."""
+    from matplotlib.collections import LineCollection
+    from matplotlib.colors import to_rgba
+
+    if len(tracks) < 2:
+        return None
+    # At most 80 pieces a tail (overlapping ends would add their alphas up), butt-ended.
+    keep = np.unique(np.linspace(0, len(tracks) - 1, min(len(tracks), 81)).astype(int))
+    tracks = tracks[keep]
+    segments = np.stack([tracks[:-1], tracks[1:]], axis=2)  # (T - 1, N, 2 points, 2)
+    age = np.linspace(0.0, 1.0, len(tracks) - 1) ** 1.5 * 0.85 + 0.03
+    rgba = np.tile(to_rgba(color), (len(age), 1))
+    rgba[:, 3] = age
+    lines = LineCollection(segments.transpose(1, 0, 2, 3).reshape(-1, 2, 2), colors=np.tile(rgba, (tracks.shape[1], 1)),
+                           linewidths=lw, capstyle="butt", zorder=3)
+    ax.add_collection(lines)
+    return lines
+
+
+def _draw_instant(ax, result: SimulationResult, k: int, tail: float, arrows: bool = True) -> None:
+    """The agents at step k (markers, their fading tails, short velocity arrows) and the
+    strings that exist then."""
+    first = _tail_start(result, k, tail)
+    ra, rd = result.attacker_positions, result.defender_positions
+    _fading(ax, ra[first:k + 1], ATTACKER_COLOR, 1.3)
+    _fading(ax, rd[first:k + 1], DEFENDER_COLOR, 1.3)
+    for seg in _net_segments(result, k):
+        ax.plot(seg[:, 0], seg[:, 1], color=STRING_COLOR, lw=2.0, solid_capstyle="round", zorder=4)
+    if arrows:  # where each agent goes in the next 5 s at its present velocity
+        for pos, vel, color in ((ra[k], result.attacker_velocities[k], ATTACKER_COLOR),
+                                (rd[k], result.defender_velocities[k], DEFENDER_COLOR)):
+            ax.quiver(pos[:, 0], pos[:, 1], 5 * vel[:, 0], 5 * vel[:, 1], color=color, angles="xy", scale_units="xy",
+                      scale=1, width=0.006, headwidth=3.5, headlength=4, zorder=5)
+    ax.plot(ra[k, :, 0], ra[k, :, 1], "o", color=ATTACKER_COLOR, mec="white", mew=0.6, ms=6, zorder=6)
+    ax.plot(rd[k, :, 0], rd[k, :, 1], "s", color=DEFENDER_COLOR, mec="white", mew=0.6, ms=6.5, zorder=6)
+
+
+def _paths_legend(fig, result: SimulationResult, tail: float, ncol: int):
+    """One compact legend for every panel, under them."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    entries = {
+        "attackers": Line2D([], [], marker="o", color=ATTACKER_COLOR, mec="white", ms=7, lw=1.3),
+        "defenders": Line2D([], [], marker="s", color=DEFENDER_COLOR, mec="white", ms=7, lw=1.3),
+        "strings (the net)": Line2D([], [], color=STRING_COLOR, lw=2.0),
+        "herding route": Line2D([], [], color=ROUTE_COLOR, lw=1.4, ls=(0, (6, 3))),
+        "gathering formation": Line2D([], [], color=PLAN_COLOR, lw=1.0, ls="--", marker="D", mfc="white", ms=4),
+        "protected area P": Patch(fc=P_COLOR, ec=P_COLOR, alpha=0.45, hatch="///"),
+        "safe area S": Patch(fc=S_COLOR, ec=S_COLOR, alpha=0.25),
+        "obstacle": Patch(color=OBSTACLE_COLOR),
+    }
+    note = f"tails: the last {tail:g} s, fading with age; arrows: 5 s at the present velocity"
+    legend = fig.legend(entries.values(), entries.keys(), loc="outside lower center", ncol=ncol, fontsize=9,
+                        frameon=False, title=note, title_fontsize=8.5)
+    return legend
+
+
+def plot_paths(result: SimulationResult, scenario: _core.Scenario, path: str | Path | None = None,
+               dpi: float = 150, tail: float = 40.0):
+    """The paper's herding figure, one moment per panel (``snapshot_moments``: gathering,
+    net closing, herding, end), each framed on the agents then, with the net as it is at
+    that instant, every agent's last `tail` seconds and its velocity. Returns the Figure;
+    writes it to `path` (png, pdf or svg) if given."""
     plt = _pyplot()
-    fig, ax = plt.subplots(dpi=120, layout="constrained")
+    moments = snapshot_moments(result)
+    columns = 2 if len(moments) > 1 else 1
+    rows = -(-len(moments) // columns)
+    fig, axes = plt.subplots(rows, columns, figsize=(4.6 * columns, 4.6 * rows + 0.9), dpi=dpi, layout="constrained",
+                             squeeze=False)
+    for n, (ax, (name, k)) in enumerate(zip(axes.flat, moments)):
+        frame = _panel_frame(result, scenario, name, k, tail)
+        _draw_world(ax, scenario, frame, hint=False, contours=False)
+        route = _polyline(result.summary.get("herding_route") or {}, "path")
+        if len(route) > 1 and name in ("net closing", "herding", "end"):
+            ax.plot(route[:, 0], route[:, 1], color=ROUTE_COLOR, lw=1.4, ls=(0, (6, 3)), zorder=2)
+        if name == "gathering":
+            plan = _gathering_arc(result)
+            if plan is not None:
+                ax.plot(plan[0][:, 0], plan[0][:, 1], color=PLAN_COLOR, lw=1.0, ls="--", zorder=2)
+                ax.plot(plan[1][:, 0], plan[1][:, 1], "D", color=PLAN_COLOR, ms=4, mfc="white", zorder=2)
+        _draw_instant(ax, result, k, tail)
+        _frame_axes(ax, frame)
+        ax.grid(alpha=0.25)
+        outcome = f": {result.summary['outcome']}" if name == "end" else ""
+        ax.set_title(f"({'abcd'[n]}) {name}{outcome}, t = {result.time[k]:.0f} s", fontsize=10.5, loc="left")
+        ax.tick_params(labelsize=8)
+    for ax in axes.flat[len(moments):]:
+        ax.set_visible(False)
+    _paths_legend(fig, result, tail, ncol=4)
+    return _write(fig, path, dpi)
+
+
+def _direction_arrows(ax, track: np.ndarray, color: str, count: int = 4) -> None:
+    """Arrowheads along a track (T, 2) at `count` points evenly spaced by length, pointing the
+    way it was flown."""
+    step = np.linalg.norm(np.diff(track, axis=0), axis=1)
+    length = np.concatenate([[0.0], np.cumsum(step)])
+    if len(track) < 3 or length[-1] <= 0:
+        return
+    for s in length[-1] * (np.arange(count) + 0.5) / count:
+        k = int(np.clip(np.searchsorted(length, s), 1, len(track) - 1))
+        ax.annotate("", xy=track[k], xytext=track[k - 1],
+                    arrowprops=dict(arrowstyle="-|>,head_length=0.5,head_width=0.25", color=color, lw=0, shrinkA=0,
+                                    shrinkB=0), zorder=4)
+
+
+def plot_overview(result: SimulationResult, scenario: _core.Scenario, path: str | Path | None = None,
+                  dpi: float = 150, tail: float = 40.0):
+    """The whole run in one frame: obstacles, P, S, every track with arrows the way it was
+    flown, the plan (the attackers' expected path, the defenders' routes, the gathering
+    formation, the herding route), the net at the end, and the frame of each panel of
+    paths.png, lettered. Returns the Figure; writes it to `path` if given."""
+    from matplotlib.patches import Rectangle
+
+    plt = _pyplot()
+    fig, ax = plt.subplots(dpi=dpi, layout="constrained")
     frame = _action_frame(result, scenario)
     _draw_world(ax, scenario, frame)
     ra, rd = result.attacker_positions, result.defender_positions
     for i in range(ra.shape[1]):
         ax.plot(ra[:, i, 0], ra[:, i, 1], color=ATTACKER_COLOR, lw=0.9, label="attacker tracks" if i == 0 else None)
+        _direction_arrows(ax, ra[:, i], ATTACKER_COLOR)
     for j in range(rd.shape[1]):
         ax.plot(rd[:, j, 0], rd[:, j, 1], color=DEFENDER_COLOR, lw=0.9, label="defender tracks" if j == 0 else None)
+        _direction_arrows(ax, rd[:, j], DEFENDER_COLOR)
     expected = _polyline(result.summary, "expected_path")
     if len(expected):
-        ax.plot(expected[:, 0], expected[:, 1], color="0.5", lw=0.8, ls="-.", label="expected path")
+        ax.plot(expected[:, 0], expected[:, 1], color=EXPECTED_COLOR, lw=0.8, ls="-.", label="attackers' expected path")
     for n, route in enumerate(result.summary.get("defender_routes") or []):
         route = np.asarray(route, dtype=float).reshape(-1, 2)
         if len(route) > 1:
-            ax.plot(route[:, 0], route[:, 1], color=DEFENDER_COLOR, lw=0.8, ls=":", alpha=0.8,
-                    label="planned routes to the slots" if n == 0 else None)
+            ax.plot(route[:, 0], route[:, 1], color=PLAN_COLOR, lw=0.9, ls=":",
+                    label="defenders' planned routes" if n == 0 else None)
     _draw_plan(ax, result)
-    snapshots = net_snapshots(result)
-    strings_labelled = False
-    snapshot_marks = []
-    for k in snapshots:
-        for seg in _net_segments(result, k):
-            ax.plot(seg[:, 0], seg[:, 1], color=STRING_COLOR, lw=1.6, zorder=3,
-                    label=None if strings_labelled else "strings (the net at the labelled times)")
-            strings_labelled = True
-        if k != len(result.time) - 1:  # the last step has the end markers
-            snapshot_marks.append((ax.plot(rd[k, :, 0], rd[k, :, 1], "s", color=DEFENDER_COLOR, ms=3.5, zorder=4)[0],
-                                   ax.plot(ra[k, :, 0], ra[k, :, 1], "o", color=ATTACKER_COLOR, ms=3, zorder=4)[0]))
+    last = len(result.time) - 1
+    for n, seg in enumerate(_net_segments(result, last)):
+        ax.plot(seg[:, 0], seg[:, 1], color=STRING_COLOR, lw=1.6, zorder=4, label="the net at the end" if n == 0 else None)
     for side, marker, color, r in (("attackers", "o", ATTACKER_COLOR, ra), ("defenders", "s", DEFENDER_COLOR, rd)):
         ax.plot(r[0, :, 0], r[0, :, 1], marker, color=color, mfc="white", ms=5, zorder=5, label=f"{side}' start")
-        ax.plot(r[-1, :, 0], r[-1, :, 1], marker, color=color, mec="k", mew=0.5, ms=5, zorder=5, label=f"{side}' end")
+        ax.plot(r[-1, :, 0], r[-1, :, 1], marker, color=color, mec="white", mew=0.5, ms=5, zorder=5)
+    for n, (name, k) in enumerate(snapshot_moments(result)):
+        (x0, x1), (y0, y1) = _panel_frame(result, scenario, name, k, tail)
+        ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, ec="0.2", lw=0.7, ls="-", zorder=6,
+                               label="paths.png's panels" if n == 0 else None))
+        ax.text(x0, y1, f" ({'abcd'[n]}) {result.time[k]:.0f} s", fontsize=7.5, ha="left", va="bottom", color="0.1",
+                zorder=7, bbox=dict(boxstyle="square,pad=0.1", fc="white", ec="none", alpha=0.8))
     handles, labels = ax.get_legend_handles_labels()
     entries = dict(zip(labels, handles))
-    if snapshot_marks:
-        entries["defenders, attackers at a labelled time"] = snapshot_marks[0]
     _frame_axes(ax, frame)
     ax.grid(alpha=0.3)
-    ax.set_title(f"Herding paths: {result.summary['outcome']} at t = {result.summary['t_final']:.1f} s")
+    ax.set_title(f"Overview: {result.summary['outcome']} at t = {result.summary['t_final']:.1f} s")
     columns = 3
     _legend_below(ax, entries, columns)
     fig.set_size_inches(*_figure_size(frame, 7.0, -(-len(entries) // columns)))
-    # The labels are placed in display pixels: fix the layout first.
-    fig.canvas.draw()
-    fig.set_layout_engine("none")
-    anchors = [rd[k].mean(axis=0) for k in snapshots]
-    _place_labels(ax, anchors, [_snapshot_caption(result, k) for k in snapshots], _ink(ax, scenario))
-    return _write(fig, path)
+    return _write(fig, path, dpi)
 
 
 def _shade_phases(ax, result: SimulationResult) -> list[str]:
@@ -359,14 +449,25 @@ def _shade_phases(ax, result: SimulationResult) -> list[str]:
     return shaded
 
 
-def plot_metrics(result: SimulationResult, scenario: _core.Scenario, path: str | Path | None = None):
-    """Control norms and the six critical ratios over time, with the line at 1 and the
-    phases shaded; the legends sit beside the axes. Returns the Figure; writes it to
-    `path` if given."""
+def _span(result: SimulationResult, name: str) -> tuple[float, float] | None:
+    """The first and last recorded time of a phase, None if it never ran."""
+    steps = np.flatnonzero(result.phase == PHASE_NAMES.index(name))
+    return (float(result.time[steps[0]]), float(result.time[steps[-1]])) if len(steps) else None
+
+
+def plot_metrics(result: SimulationResult, scenario: _core.Scenario, path: str | Path | None = None, dpi: float = 150):
+    """Control norms and the six critical ratios over time, with the phases shaded. The
+    inputs panel draws the bounds u_ma and u_md and the shares of them the defence plans
+    with: `strategy.path_input` u_md while the defenders fly their planned routes to the
+    slots, `herding.route_input` u_md^h while the net follows its herding route (the
+    plateaus). The drops during gathering are not noise: each is a defender reaching the
+    end of its route (its slot), or its route re-planned when the slot moved; the figure
+    says so. The ratios panel draws the line at 1 (a collision). The legends sit beside
+    the axes. Returns the Figure; writes it to `path` if given."""
     from matplotlib.patches import Patch
 
     plt = _pyplot()
-    fig, (ax_u, ax_r) = plt.subplots(2, 1, figsize=(10, 6.5), dpi=120, sharex=True, layout="constrained")
+    fig, (ax_u, ax_r) = plt.subplots(2, 1, figsize=(10, 6.8), dpi=dpi, sharex=True, layout="constrained")
     t = result.time
     shaded = _shade_phases(ax_u, result)
     _shade_phases(ax_r, result)
@@ -381,31 +482,51 @@ def plot_metrics(result: SimulationResult, scenario: _core.Scenario, path: str |
     u_ma, u_md = scenario.params.attackers.max_accel, scenario.params.defenders.max_accel
     ax_u.axhline(u_ma, color=ATTACKER_COLOR, ls="--", lw=0.9, label=r"$u_{ma}$, attackers' bound")
     ax_u.axhline(u_md, color=DEFENDER_COLOR, ls="--", lw=0.9, label=r"$u_{md}$, defenders' bound")
+    # The plans' shares of the bounds, over the phases that fly them.
+    path_input = scenario.strategy.path_input
+    gathering = _span(result, "gathering")
+    planned = scenario.strategy.gathering_route == _core.GatheringRoute.planned
+    if gathering and planned:
+        ax_u.hlines(path_input * u_md, *gathering, color=DEFENDER_COLOR, ls=(0, (1, 1.5)), lw=1.6,
+                    label=f"{path_input:g} $u_{{md}}$, routes to the slots\n(strategy.path_input)")
+    herding = _span(result, "herding")
+    route = result.summary.get("herding_route") or {}
+    u_md_h = (result.summary.get("derived") or {}).get("u_md_h")
+    if herding and route.get("found") and u_md_h:
+        share = scenario.params.herding.route_input
+        ax_u.hlines(share * u_md_h, *herding, color=ROUTE_COLOR, ls=(0, (1, 1.5)), lw=1.6,
+                    label=f"{share:g} $u_{{md}}^h$, the herding route\n(herding.route_input)")
     top = max(u_ma, u_md, float(np.nanmax(ua)) if ua.size else 0.0, float(np.nanmax(ud)) if ud.size else 0.0)
-    ax_u.set_ylim(0, 1.08 * top)  # the bounds' lines clear of the frame
+    ax_u.set_ylim(0, 1.12 * top)  # the bounds' lines clear of the frame
+    if gathering and planned:
+        ax_u.text(gathering[0] + 0.01 * (t[-1] - t[0]), 1.1 * top, "drops: a defender at its slot, or its route re-planned",
+                  fontsize=7.5, va="top", ha="left", color="0.25")
     ax_u.set_ylabel(r"control norm [m/s$^2$]")
     inputs = ax_u.legend(**beside)
     if shaded:
         ax_u.add_artist(inputs)
         ax_u.legend([Patch(color=PHASE_COLORS[name], alpha=0.6) for name in shaded], shaded, title="phase",
                     loc="lower left", bbox_to_anchor=(1.01, 0.0), borderaxespad=0.0, fontsize=9, title_fontsize=9)
-    ax_u.set_title("Inputs and critical distances")
+    ax_u.set_title("Inputs", loc="left")
     for k, name in enumerate(RATIO_NAMES):
         ratio = result.ratios[:, k]
         if ratio.size and np.all(ratio == 0):
             # A line along the axis would be hidden: draw it bold, and say so.
-            ax_r.plot(t, ratio, lw=2.2, ls=(0, (1, 1.5)), zorder=3, label=f"{RATIO_LABELS[name]} {ZERO_THROUGHOUT}")
+            ax_r.plot(t, ratio, lw=2.2, ls=(0, (1, 1.5)), color=RATIO_STYLES[name][0], zorder=3,
+                      label=f"{RATIO_LABELS[name]} {ZERO_THROUGHOUT}")
         else:
-            ax_r.plot(t, ratio, lw=0.9, label=RATIO_LABELS[name])
+            color, style = RATIO_STYLES[name]
+            ax_r.plot(t, ratio, lw=1.1, color=color, ls=style, label=RATIO_LABELS[name])
     ax_r.axhline(1.0, color="k", lw=1.0, ls="--", label="collision (1)")
     top = max(1.1, float(np.nanmax(result.ratios)) * 1.05 if result.ratios.size else 1.1)
     ax_r.set_ylim(-0.03 * top, top)  # room below 0 so a zero line shows
-    ax_r.set_ylabel("critical ratio")
+    ax_r.set_ylabel("critical ratio [-]")
     ax_r.set_xlabel("time [s]")
+    ax_r.set_title("Critical ratios: each safety distance over the distance it guards (1 is a collision)", loc="left")
     ax_r.legend(**beside)
     for ax in (ax_u, ax_r):
         ax.grid(alpha=0.3)
-    return _write(fig, path)
+    return _write(fig, path, dpi)
 
 
 def mp4_available() -> bool:
@@ -415,27 +536,72 @@ def mp4_available() -> bool:
     return animation.writers.is_available("ffmpeg")
 
 
-def _writer(path: Path, fps: int):
-    from matplotlib.animation import FFMpegWriter, PillowWriter
-
+def _check_movie(path: Path) -> None:
+    """An animation is a .gif, or an .mp4 where ffmpeg is found."""
     suffix = path.suffix.lower()
-    if suffix == ".gif":
-        return PillowWriter(fps=fps)
-    if suffix == ".mp4":
-        if not mp4_available():
-            raise RuntimeError(f"{path}: an MP4 needs ffmpeg, which matplotlib does not find; write a .gif")
-        return FFMpegWriter(fps=fps, bitrate=1800)
-    raise ValueError(f"{path}: the animation is written as .gif or .mp4, not {suffix or 'no suffix'}")
+    if suffix == ".mp4" and not mp4_available():
+        raise RuntimeError(f"{path}: an MP4 needs ffmpeg, which matplotlib does not find; write a .gif")
+    if suffix not in (".gif", ".mp4"):
+        raise ValueError(f"{path}: the animation is written as .gif or .mp4, not {suffix or 'no suffix'}")
+
+
+def _smooth(values: np.ndarray, window: int) -> np.ndarray:
+    """A centred moving average of each column over `window` rows, the ends held."""
+    if window <= 1 or len(values) < 2:
+        return values
+    pad = np.pad(values, ((window // 2, window - 1 - window // 2), (0, 0)), mode="edge")
+    kernel = np.ones(window) / window
+    return np.column_stack([np.convolve(pad[:, c], kernel, mode="valid") for c in range(values.shape[1])])
+
+
+def _running_max(values: np.ndarray, window: int) -> np.ndarray:
+    pad = np.pad(values, ((window, window), (0, 0)), mode="edge")
+    return np.stack([pad[k:k + 2 * window + 1].max(axis=0) for k in range(len(values))])
+
+
+def camera_views(result: SimulationResult, scenario: _core.Scenario, steps: np.ndarray, trail: float, aspect: float,
+                 window: int = 15, margin: float = 0.15) -> np.ndarray:
+    """The animation's view at each frame, (frames, 4) as x0, x1, y0, y1: the agents and
+    their trails then, with `margin` each way, at least a few safety distances across, of
+    width / height `aspect`; moved and zoomed smoothly (a view is never smaller than what
+    it must hold over `window` frames either side)."""
+    smallest = 8 * scenario.params.attackers.defender.potential.R_hat
+    window = min(window, len(steps) // 10)  # a short animation is not smoothed
+    centers, widths, boxes = [], [], []
+    for k in steps:
+        first = _tail_start(result, int(k), trail)
+        pts = np.concatenate([result.attacker_positions[first:k + 1].reshape(-1, 2),
+                              result.defender_positions[first:k + 1].reshape(-1, 2)])
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        size = np.maximum((hi - lo) * (1 + 2 * margin), smallest)
+        centers.append((lo + hi) / 2)
+        widths.append([max(size[0], size[1] * aspect)])  # the height follows from the aspect
+        boxes.append(np.concatenate([lo, hi]))
+    centers = _smooth(np.array(centers), window)
+    widths = _smooth(_running_max(np.array(widths), window), window)[:, 0]
+    # Whatever the smoothing did, each view holds its agents, with half the margin.
+    boxes = np.array(boxes)
+    reach_x = np.maximum(centers[:, 0] - boxes[:, 0], boxes[:, 2] - centers[:, 0])
+    reach_y = np.maximum(centers[:, 1] - boxes[:, 1], boxes[:, 3] - centers[:, 1])
+    widths = np.maximum(widths, 2 * (1 + margin) * np.maximum(reach_x, reach_y * aspect))
+    half = np.column_stack([widths, widths / aspect]) / 2
+    return np.column_stack([centers[:, 0] - half[:, 0], centers[:, 0] + half[:, 0],
+                            centers[:, 1] - half[:, 1], centers[:, 1] + half[:, 1]])
 
 
 class RunAnimation:
-    """A run frame by frame, framed like paths.png: P, S, obstacles, each agent with the
-    last `trail` seconds of its track, the strings, the phase in the title and the outcome
-    on the last frame. `draw(n)` shows frame n; `save(path)` writes a .gif (Pillow,
-    always available) or an .mp4 (ffmpeg); `figure` is the matplotlib Figure."""
+    """A run frame by frame, the camera on the action: it follows the agents and zooms with
+    the phases (``camera_views``), P, S, obstacles and the plan drawn under them, each agent
+    with the last `trail` seconds of its track, the strings, the time and phase in the title
+    and the outcome on the last frame; an inset shows the whole field and where the view is.
+    `width` pixels wide (at least 1,280 by default, 16:9). `draw(n)` shows frame n;
+    `save(path)` writes a .gif (Pillow, always available) or an .mp4 (ffmpeg); `figure` is
+    the matplotlib Figure."""
 
     def __init__(self, result: SimulationResult, scenario: _core.Scenario, frames: int = 150, trail: float = 30.0,
-                 hold: int = 15):
+                 hold: int = 15, width: int = 1280):
+        from matplotlib.patches import Rectangle
+
         plt = _pyplot()
         self.result = result
         count = min(frames, len(result.time))
@@ -443,32 +609,54 @@ class RunAnimation:
         # The last frame held `hold` frames longer, so the outcome can be read.
         self.steps = np.concatenate([steps, np.full(hold if count else 0, len(result.time) - 1, dtype=int)])
         self.trail = trail
-        frame = _action_frame(result, scenario)
-        self.figure, ax = plt.subplots(figsize=_figure_size(frame, 6.0, 3), dpi=100, layout="constrained")
-        _draw_world(ax, scenario, frame)
-        _frame_axes(ax, frame)
+        dpi = 100
+        self.figure = fig = plt.figure(figsize=(width / dpi, width * 9 / 16 / dpi), dpi=dpi)
+        ax = fig.add_axes((0.06, 0.08, 0.66, 0.84))  # fixed: a frame then draws no layout
+        whole = _action_frame(result, scenario)
+        _draw_world(ax, scenario, whole, hint=False, contours=False)
+        _draw_plan(ax, result)
+        box = ax.get_position()
+        aspect = (box.width * fig.get_figwidth()) / (box.height * fig.get_figheight())
+        self.views = camera_views(result, scenario, self.steps, trail, aspect)
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
         ax.grid(alpha=0.3)
         na, nd = result.attacker_positions.shape[1], result.defender_positions.shape[1]
-        self._trails_a = [ax.plot([], [], color=ATTACKER_COLOR, lw=1.2, alpha=0.75)[0] for _ in range(na)]
-        self._trails_d = [ax.plot([], [], color=DEFENDER_COLOR, lw=1.2, alpha=0.75)[0] for _ in range(nd)]
-        self._nets = [ax.plot([], [], color=STRING_COLOR, lw=1.5, label="strings" if e == 0 else None)[0]
+        self._trails_a = [ax.plot([], [], color=ATTACKER_COLOR, lw=1.4, alpha=0.6)[0] for _ in range(na)]
+        self._trails_d = [ax.plot([], [], color=DEFENDER_COLOR, lw=1.4, alpha=0.6)[0] for _ in range(nd)]
+        self._nets = [ax.plot([], [], color=STRING_COLOR, lw=2.0, label="strings (the net)" if e == 0 else None)[0]
                       for e in range(nd)]
-        self._attackers, = ax.plot([], [], "o", color=ATTACKER_COLOR, ms=3.5, label="attackers", zorder=5)
-        self._defenders, = ax.plot([], [], "s", color=DEFENDER_COLOR, ms=4, label="defenders", zorder=5)
-        trails = (self._trails_a[0], self._trails_d[0]) if na and nd else ()
-        _legend_below(ax, self._legend_entries(ax, trails), columns=3)
-        # A fixed place: the still background hides the ticks that automatic placement reads.
-        self._title = ax.set_title(self.title(len(result.time) - 1), y=1.0)
-        # Lay the figure out once: constrained layout on every frame costs more than drawing it.
-        self.figure.canvas.draw()
-        self.figure.set_layout_engine("none")
-
-    def _legend_entries(self, ax, trails: tuple) -> dict:
+        self._attackers, = ax.plot([], [], "o", color=ATTACKER_COLOR, mec="white", mew=0.6, ms=7, label="attackers",
+                                   zorder=5)
+        self._defenders, = ax.plot([], [], "s", color=DEFENDER_COLOR, mec="white", mew=0.6, ms=7.5, label="defenders",
+                                   zorder=5)
+        self._title = ax.set_title(self.title(len(result.time) - 1), loc="left", fontsize=13)
         handles, labels = ax.get_legend_handles_labels()
         entries = dict(zip(labels, handles))
-        if trails:
-            entries[f"last {self.trail:g} s of track"] = trails
-        return entries
+        if na and nd:
+            entries[f"last {self.trail:g} s of track"] = (self._trails_a[0], self._trails_d[0])
+        from matplotlib.legend_handler import HandlerTuple
+
+        self._legend = fig.legend(entries.values(), entries.keys(), loc="upper left", bbox_to_anchor=(0.74, 0.92),
+                                  fontsize=10, frameon=False, handler_map={tuple: HandlerTuple(ndivide=None)})
+        # The whole field, and the view's place in it.
+        inset = fig.add_axes((0.755, 0.08, 0.23, 0.36))
+        _draw_world(inset, scenario, whole, hint=False, contours=False)
+        every = max(1, len(result.time) // 400)  # a thumbnail: 400 points a track
+        for side, color in ((result.attacker_positions, ATTACKER_COLOR), (result.defender_positions, DEFENDER_COLOR)):
+            for i in range(side.shape[1]):
+                inset.plot(side[::every, i, 0], side[::every, i, 1], color=color, lw=0.5, alpha=0.5)
+        _frame_axes(inset, whole)
+        inset.set_xlabel("")
+        inset.set_ylabel("")
+        inset.tick_params(labelsize=7)
+        inset.set_title("the whole field", fontsize=9)
+        # The view's box is the figure's, in the inset's coordinates: it stays when the
+        # inset is shown as a still image.
+        self._view = fig.add_artist(Rectangle((0, 0), 1, 1, fill=False, ec="k", lw=1.2, zorder=6,
+                                              transform=inset.transData, clip_on=True, clip_box=inset.bbox))
+        self.axes, self._inset = ax, inset
 
     def __len__(self) -> int:
         return len(self.steps)
@@ -484,7 +672,7 @@ class RunAnimation:
         """Show frame n (0 <= n < len(self)); returns the artists it moved."""
         r, k = self.result, int(self.steps[n])
         ra, rd = r.attacker_positions, r.defender_positions
-        first = int(np.searchsorted(r.time, r.time[k] - self.trail))
+        first = _tail_start(r, k, self.trail)
         for i, line in enumerate(self._trails_a):
             line.set_data(ra[first:k + 1, i, 0], ra[first:k + 1, i, 1])
         for j, line in enumerate(self._trails_d):
@@ -498,46 +686,57 @@ class RunAnimation:
                 line.set_data(seg[:, 0], seg[:, 1])
             else:
                 line.set_data([], [])
+        x0, x1, y0, y1 = self.views[n]
+        self.axes.set_xlim(x0, x1)
+        self.axes.set_ylim(y0, y1)
+        self._view.set_bounds(x0, y0, x1 - x0, y1 - y0)
         self._title.set_text(self.title(k))
-        return self._moving
+        return [*self._trails_a, *self._trails_d, *self._nets, self._attackers, self._defenders, self._title, self._view]
 
-    @property
-    def _moving(self) -> list:
-        return [*self._trails_a, *self._trails_d, *self._nets, self._attackers, self._defenders, self._title]
-
-    @contextmanager
-    def _still_background(self):
-        """Render what never moves (axes, ticks, legend, world) once and show it as an
-        image behind the moving artists: a frame then draws a few lines, not the figure."""
-        fig, ax = self.figure, self.figure.axes[0]
-        moving = self._moving
+    def frames(self):
+        """Each frame as an (H, W, 3) uint8 array. What never moves (the legend, the inset)
+        is rendered once and restored under every frame, which then draws only the main
+        axes and the view's box."""
+        fig, canvas, moving = self.figure, self.figure.canvas, [self.axes, self._view]
         for artist in moving:
             artist.set_visible(False)
-        fig.canvas.draw()
-        still = np.asarray(fig.canvas.buffer_rgba()).copy()
+        canvas.draw()
+        background = canvas.copy_from_bbox(fig.bbox)
         for artist in moving:
             artist.set_visible(True)
-        hidden = [a for a in [fig.patch, *ax.get_children()]
-                  if a.get_visible() and a not in moving and a is not ax.patch]
-        hidden.append(ax.patch)  # its outline still clips the moving artists, invisible
-        for artist in hidden:
-            artist.set_visible(False)
-        image = fig.figimage(still, origin="upper", zorder=-1)
-        try:
-            yield
-        finally:
-            image.remove()
-            for artist in hidden:
-                artist.set_visible(True)
+        renderer = canvas.get_renderer()
+        for n in range(len(self)):
+            self.draw(n)
+            canvas.restore_region(background)
+            for artist in moving:
+                artist.draw(renderer)
+            yield np.asarray(canvas.buffer_rgba())[..., :3].copy()
 
     def save(self, path: str | Path, fps: int = 15) -> Path:
-        """Write every frame, by the suffix: .gif (Pillow) or .mp4 (ffmpeg)."""
+        """Write every frame, by the suffix: .gif (Pillow) or .mp4 (ffmpeg, H.264)."""
         path = Path(path)
-        writer = _writer(path, fps)
-        with self._still_background(), writer.saving(self.figure, path, dpi=self.figure.dpi):
-            for n in range(len(self)):  # one draw a frame (FuncAnimation.save draws twice)
-                self.draw(n)
-                writer.grab_frame()
+        _check_movie(path)
+        if path.suffix.lower() == ".gif":
+            from PIL import Image
+
+            # A fast palette per frame (the figure has few colours); a GIF's delay is in ms.
+            images = [Image.fromarray(f).quantize(colors=128, method=Image.Quantize.FASTOCTREE) for f in self.frames()]
+            images[0].save(path, save_all=True, append_images=images[1:], duration=round(1000 / fps), loop=0)
+            return path
+        import subprocess
+
+        import matplotlib
+
+        width, height = self.figure.canvas.get_width_height()
+        command = [matplotlib.rcParams["animation.ffmpeg_path"], "-y", "-loglevel", "error", "-f", "rawvideo",
+                   "-pix_fmt", "rgb24", "-s", f"{width}x{height}", "-r", str(fps), "-i", "-", "-c:v", "libx264",
+                   "-pix_fmt", "yuv420p", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", str(path)]
+        with subprocess.Popen(command, stdin=subprocess.PIPE) as proc:
+            for frame in self.frames():
+                proc.stdin.write(frame.tobytes())
+            proc.stdin.close()
+            if proc.wait() != 0:
+                raise RuntimeError(f"{path}: ffmpeg failed (exit status {proc.returncode})")
         return path
 
     def close(self) -> None:
