@@ -1,6 +1,7 @@
 """The ``stringnet`` command line.
 
     stringnet run [SCENARIO] [--out DIR] [--animate]   simulate (default: the bundled paper scenario)
+    stringnet list                                     the bundled scenarios and campaigns
     stringnet params [SCENARIO]                        the plan's derived parameters and broken assumptions
     stringnet bench                                    steps per second and real-time factors
     stringnet sweep CAMPAIGN [--workers N] [--dask ADDRESS|local] [--out DIR]   a seeded Monte Carlo campaign
@@ -24,7 +25,7 @@ import numpy as np
 from . import __version__, StringNetParams, herding_overshoot, minimum_defenders, peak_tracking_error, tracking_error_bound
 from .limits import check_run
 from .outdir import prepare_output_dir
-from .scenario import ScenarioError, bundled_scenario, load_scenario
+from .scenario import BUNDLED_SCENARIOS, ScenarioError, bundled_scenario, load_scenario, scenario_argument
 
 # Example geometry for `stringnet bounds`: the attackers' connectivity radius of
 # REFERENCE_VALUES.md and a 300 m formation footprint.
@@ -86,7 +87,40 @@ def _join_coordinates(argv: list[str]) -> list[str]:
 
 
 def _scenario_path(arg: str | None) -> Path:
-    return Path(arg) if arg else bundled_scenario("cdc2019")
+    """SCENARIO: a file, or a bundled scenario's name (default: the paper's, cdc2019)."""
+    return scenario_argument(arg) if arg else bundled_scenario("cdc2019")
+
+
+def _describe(path: Path) -> str:
+    """The `scenario:` line: a bundled scenario is named, and said to be the installed copy."""
+    if path.parent.resolve() == BUNDLED_SCENARIOS.resolve():
+        return f"{path.stem} (bundled: {path})"
+    return str(path)
+
+
+# A broken assumption that the scenario asks for by a value it gives, and what to change.
+GIVEN_ON_PURPOSE = {
+    "the tracking bound b_d =": ("strategy.tracking_bound",
+                                 'the net is sized with the b_d this scenario gives in [strategy] tracking_bound '
+                                 '({b_d:g} m), below the worst case of the formation\'s tracking error '
+                                 '({b_d_peak:.1f} m); tracking_bound = "peak" sizes it for the worst case'),
+}
+
+
+def _split_warnings(scenario, summary: dict) -> tuple[list[str], list[str]]:
+    """The summary's warnings as (notes, warnings): a broken assumption that follows from a
+    value the scenario gives on purpose is a note that says what to change (`stringnet
+    params` lists it with the others); everything else is a warning."""
+    notes, warnings = [], []
+    for warning in summary["warnings"]:
+        for start, (key, note) in GIVEN_ON_PURPOSE.items():
+            section, name = key.split(".")
+            if warning.startswith(start) and getattr(getattr(scenario, section), name) is not None:
+                notes.append(note.format(**summary["derived"]))
+                break
+        else:
+            warnings.append(warning)
+    return notes, warnings
 
 
 def _fmt(t):
@@ -103,8 +137,11 @@ def _run(args: argparse.Namespace) -> int:
         prepare_output_dir(args.out)  # before the run, not after it
     result = simulate(scenario)
     s = result.summary
-    print(f"scenario: {path}")
-    for warning in s["warnings"]:
+    print(f"scenario: {_describe(path)}")
+    notes, warnings = _split_warnings(scenario, s)
+    for note in notes:
+        print(f"note: {note}")
+    for warning in warnings:
         print(f"warning: {warning}")
     times = s["phase_times"]
     print("phase timeline:")
@@ -130,9 +167,13 @@ def _run(args: argparse.Namespace) -> int:
         result.save_npz(out / "trajectory.npz")
         from .plot import RunAnimation, mp4_available, plot_metrics, plot_paths
 
-        plot_paths(result, scenario, out / "paths.png")  # written and closed
-        plot_metrics(result, scenario, out / "metrics.png")
-        written = ["summary.json", "trajectory.npz", "paths.png", "metrics.png"]
+        from .plot import plot_overview
+
+        figures = {name: f"{name}.{args.format}" for name in ("paths", "overview", "metrics")}
+        plot_paths(result, scenario, out / figures["paths"], dpi=args.dpi)  # written and closed
+        plot_overview(result, scenario, out / figures["overview"], dpi=args.dpi)
+        plot_metrics(result, scenario, out / figures["metrics"], dpi=args.dpi)
+        written = ["summary.json", "trajectory.npz", *figures.values()]
         if args.animate:
             movie = RunAnimation(result, scenario)
             # The GIF always; an MP4 too where ffmpeg is, from the same frames.
@@ -175,7 +216,7 @@ def _params(args: argparse.Namespace) -> int:
     path = _scenario_path(args.scenario)
     scenario = load_scenario(path)
     derived = _core.derive(scenario)
-    print(f"scenario: {path}")
+    print(f"scenario: {_describe(path)}")
     print("parameters of the plan for this scenario (given: set in its [strategy]; else derived by the rules "
           "of scenario.hpp):")
     for key, value in derived.as_dict().items():
@@ -189,6 +230,23 @@ def _params(args: argparse.Namespace) -> int:
         print("no broken assumptions: the scenario meets every assumption of the paper that is checked")
     for warning in warnings:
         print(f"warning: {warning}")
+    return 0
+
+
+def _list(args: argparse.Namespace) -> int:
+    from .campaign.spec import BUNDLED_CAMPAIGNS, load_campaign
+    from .inputs import read_toml
+    from .names import bundled_names
+
+    print(f"bundled scenarios ({BUNDLED_SCENARIOS}): stringnet run NAME, stringnet params NAME")
+    for name in bundled_names(BUNDLED_SCENARIOS):
+        data = read_toml(BUNDLED_SCENARIOS / f"{name}.toml", ScenarioError)
+        print(f"  {name:18s} {data.get('description', '')}")
+    print(f"bundled campaigns ({BUNDLED_CAMPAIGNS}): stringnet sweep NAME")
+    for name in bundled_names(BUNDLED_CAMPAIGNS):
+        campaign = load_campaign(BUNDLED_CAMPAIGNS / f"{name}.toml")
+        print(f"  {name:18s} {len(campaign.cells)} cells x {campaign.runs_per_cell} runs over "
+              f"{', '.join(campaign.grid)}")
     return 0
 
 
@@ -335,15 +393,21 @@ def _parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="stringnet", description="StringNet herding of an adversarial swarm.")
     parser.add_argument("--version", action="version", version=f"stringnet {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
+    scenario_help = "scenario TOML file, or a bundled scenario's name (default: cdc2019, the paper's)"
     run = sub.add_parser("run", help="simulate a scenario (default: the bundled paper scenario)")
-    run.add_argument("scenario", nargs="?", help="scenario TOML file")
-    run.add_argument("--out", help="write summary.json, trajectory.npz, paths.png and metrics.png here")
+    run.add_argument("scenario", nargs="?", help=scenario_help)
+    run.add_argument("--out", help="write summary.json, trajectory.npz and the figures (paths, overview, metrics) here")
+    run.add_argument("--format", default="png", choices=["png", "pdf", "svg"], help="the figures' file format")
+    run.add_argument("--dpi", type=_number("an integer in 50..1200", lambda v: 50 <= v <= 1200, int), default=150,
+                     help="the figures' resolution, for png (and for the images inside pdf and svg)")
     run.add_argument("--animate", action="store_true", help="also write animation.gif, and animation.mp4 where ffmpeg is found (needs --out)")
     run.add_argument("--force", action="store_true", help="start a run past the size limit (stringnet.limits)")
     run.set_defaults(run=_run)
     params = sub.add_parser("params", help="print the derived parameters and the paper's assumptions a scenario breaks")
-    params.add_argument("scenario", nargs="?", help="scenario TOML file")
+    params.add_argument("scenario", nargs="?", help=scenario_help)
     params.set_defaults(run=_params)
+    listing = sub.add_parser("list", help="list the bundled scenarios and campaigns")
+    listing.set_defaults(run=_list)
     bench = sub.add_parser("bench", help="steps per second for the paper scenario and for large swarms")
     bench.add_argument("--seconds", type=POSITIVE, default=None,
                        help="simulated seconds of every case (default: the paper scenario to its end, 20 s of each swarm)")
@@ -361,7 +425,7 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--force", action="store_true", help="start a campaign past the soft size limits (stringnet.limits)")
     sweep.set_defaults(run=_sweep)
     bridge = sub.add_parser("bridge", help="fly the scenario's defenders on MAVLink vehicles (or emulators with --sim)")
-    bridge.add_argument("scenario", nargs="?", help="scenario TOML file (default: the bundled paper scenario)")
+    bridge.add_argument("scenario", nargs="?", help=scenario_help)
     bridge.add_argument("--defenders", help="pymavlink connection strings, one per defender in the scenario's order")
     bridge.add_argument("--attackers", default="virtual",
                         help="virtual (default: the core simulates them) or URL[,URL...]: attacker vehicles too")

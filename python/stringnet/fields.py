@@ -47,6 +47,7 @@ import numpy as np
 
 from . import _core
 from .lattice import swarm
+from .names import unknown_key
 from .scenario import ScenarioError, scenario_from_dict
 from .scenario import _is_number as _is_scenario_number
 
@@ -93,7 +94,7 @@ def check_field_keys(keys: dict, where: str = "field") -> dict:
     for key, value in keys.items():
         name = f"{where}.{key}"
         if key not in FIELD_DEFAULTS:
-            raise FieldError(f"{name}: unknown key (known: {', '.join(sorted(FIELD_DEFAULTS))})")
+            raise FieldError(f"{name}: {unknown_key(key, FIELD_DEFAULTS)}")
         if key in SWITCH_KEYS:
             if not isinstance(value, bool):
                 raise FieldError(f"{name}: must be true or false, got {value!r}")

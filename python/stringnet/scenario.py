@@ -25,16 +25,19 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
 
 from . import _core
 from .inputs import read_toml
+from .names import bundled_folder, missing_key, not_bundled, unknown_key
 
-__all__ = ["ScenarioError", "load_scenario", "scenario_from_dict", "BUNDLED_SCENARIOS", "bundled_scenario"]
+__all__ = ["ScenarioError", "load_scenario", "scenario_from_dict", "BUNDLED_SCENARIOS", "bundled_scenario",
+           "scenario_argument"]
 
-BUNDLED_SCENARIOS = Path(__file__).parent / "scenarios"
+BUNDLED_SCENARIOS = bundled_folder("scenarios")
 
 
 class ScenarioError(ValueError):
@@ -45,8 +48,19 @@ def bundled_scenario(name: str = "cdc2019") -> Path:
     """Path of a scenario shipped with the package (``cdc2019``, ``copter``, ...)."""
     path = BUNDLED_SCENARIOS / f"{name}.toml"
     if not path.is_file():
-        raise ScenarioError(f"{name}: no such bundled scenario (have: {', '.join(p.stem for p in BUNDLED_SCENARIOS.glob('*.toml'))})")
+        raise ScenarioError(f"{name}: {not_bundled(name, BUNDLED_SCENARIOS, 'scenario')}")
     return path
+
+
+def scenario_argument(text: str) -> Path:
+    """What a command line means by SCENARIO: a file (a path that exists, or any name ending
+    in .toml), else the name of a bundled scenario (``cdc2019``)."""
+    path = Path(text)
+    if path.suffix == ".toml" or path.exists():
+        return path
+    if not (BUNDLED_SCENARIOS / f"{text}.toml").is_file():
+        raise ScenarioError(f"{text}: no such file, and {not_bundled(text, BUNDLED_SCENARIOS, 'scenario')}")
+    return bundled_scenario(text)
 
 
 def load_scenario(path: str | Path) -> _core.Scenario:
@@ -68,7 +82,7 @@ class _Reader:
 
     def table(self, data: dict, key: str) -> dict:
         if key not in data:
-            self.fail(key, "missing (required)")
+            self.fail(key, missing_key(key, data, SECTIONS))
         value = data[key]
         if not isinstance(value, dict):
             self.fail(key, "must be a table")
@@ -85,9 +99,10 @@ class _Reader:
             self.fail(key, f"must be finite, got {value}")
         return as_float
 
-    def required(self, table: dict, section: str, name: str) -> Any:
+    def required(self, table: dict, section: str, name: str, known: Iterable[str]) -> Any:
+        """table[name], or an error naming the key and any given key that looks like it."""
         if name not in table:
-            self.fail(f"{section}.{name}", "missing (required)")
+            self.fail(f"{section}.{name}", missing_key(name, table, known))
         return table[name]
 
     def point(self, value: Any, key: str) -> list[float]:
@@ -109,7 +124,7 @@ class _Reader:
             if name in skip:
                 continue
             if name not in fields:
-                self.fail(key, f"unknown key (known: {', '.join(sorted(set(fields) | skip))})")
+                self.fail(key, unknown_key(name, set(fields) | skip))
             current = getattr(target, name)
             if hasattr(type(current), "fields"):
                 if not isinstance(value, dict):
@@ -141,7 +156,7 @@ def scenario_from_dict(data: dict, source: str = "<scenario>") -> _core.Scenario
     rd = _Reader(source)
     for key in data:
         if key not in SECTIONS:
-            rd.fail(key, f"unknown section (known: {', '.join(sorted(SECTIONS))})")
+            rd.fail(key, unknown_key(key, SECTIONS, "unknown section"))
     for key in ("name", "description"):
         if key in data and not isinstance(data[key], str):
             rd.fail(key, "must be a string")
@@ -149,23 +164,24 @@ def scenario_from_dict(data: dict, source: str = "<scenario>") -> _core.Scenario
     params = _core.StringNetParams()
 
     sim = rd.table(data, "simulation")
-    for name in ("dt", "duration"):
-        rd.required(sim, "simulation", name)
     simulation = _core.SimulationParams()
+    for name in ("dt", "duration"):
+        rd.required(sim, "simulation", name, type(simulation).fields)
     rd.fill(simulation, sim, "simulation")
     s.simulation = simulation
 
     env = rd.table(data, "environment")
-    rd.required(env, "environment", "drag")
+    rd.required(env, "environment", "drag", type(params.environment).fields)
     rd.fill(params.environment, env, "environment")
 
     for area in ("protected_area", "safe_area"):
         table = rd.table(data, area)
+        for name in ("center", "radius"):  # a misspelt required key is named as such first
+            rd.required(table, area, name, ("center", "radius"))
         for key in table:
             if key not in ("center", "radius"):
-                rd.fail(f"{area}.{key}", "unknown key (known: center, radius)")
-        disc = _core.Disc(rd.point(rd.required(table, area, "center"), f"{area}.center"),
-                          rd.number(rd.required(table, area, "radius"), f"{area}.radius"))
+                rd.fail(f"{area}.{key}", unknown_key(key, ("center", "radius")))
+        disc = _core.Disc(rd.point(table["center"], f"{area}.center"), rd.number(table["radius"], f"{area}.radius"))
         setattr(s, area, disc)
 
     obstacles = data.get("obstacles", [])
@@ -174,11 +190,13 @@ def scenario_from_dict(data: dict, source: str = "<scenario>") -> _core.Scenario
     rects = []
     for k, ob in enumerate(obstacles):
         key = f"obstacles[{k}]"
+        for name in ("center", "size"):
+            rd.required(ob, key, name, ("center", "size"))
         for name in ob:
             if name not in ("center", "size"):
-                rd.fail(f"{key}.{name}", "unknown key (known: center, size)")
-        center = rd.point(rd.required(ob, key, "center"), f"{key}.center")
-        w, h = rd.point(rd.required(ob, key, "size"), f"{key}.size")
+                rd.fail(f"{key}.{name}", unknown_key(name, ("center", "size")))
+        center = rd.point(ob["center"], f"{key}.center")
+        w, h = rd.point(ob["size"], f"{key}.size")
         for i, v in enumerate((w, h)):
             if v <= 0:
                 rd.fail(f"{key}.size[{i}]", f"must be positive, got {v:g}")
@@ -188,8 +206,9 @@ def scenario_from_dict(data: dict, source: str = "<scenario>") -> _core.Scenario
     agents = {}
     for side, struct, extra in (("attackers", params.attackers, ()), ("defenders", params.defenders, ("sensing_radius",))):
         table = rd.table(data, side)
+        known = {*type(struct).fields, "positions", "velocities", *extra}
         for name in ("positions", "radius", "max_accel", *extra):
-            rd.required(table, side, name)
+            rd.required(table, side, name, known)
         positions = rd.points(table["positions"], f"{side}.positions")
         velocities = rd.points(table["velocities"], f"{side}.velocities") if "velocities" in table else np.zeros_like(positions)
         if len(velocities) != len(positions):

@@ -18,9 +18,10 @@ from .. import __version__, _core, limits
 from ..fields import FieldError, check_field_keys, field_dict
 from ..inputs import read_toml
 from ..lattice import swarm
+from ..names import bundled_folder, missing_key, not_bundled, unknown_key
 from ..scenario import ScenarioError, bundled_scenario, scenario_from_dict
 
-BUNDLED_CAMPAIGNS = Path(__file__).parents[1] / "campaigns"
+BUNDLED_CAMPAIGNS = bundled_folder("campaigns")
 SPECIAL = {"n_attackers", "n_defenders", "speed_ratio", "noise"}
 PERTURB_KEYS = {"acom_radius", "heading_deg", "speed", "rotate", "swarm_scale", "defender_jitter", "obstacle_jitter"}
 
@@ -32,7 +33,7 @@ class CampaignError(ValueError):
 def bundled_campaign(name: str = "frontier") -> Path:
     path = BUNDLED_CAMPAIGNS / f"{name}.toml"
     if not path.is_file():
-        raise CampaignError(f"{name}: no such bundled campaign")
+        raise CampaignError(f"{name}: {not_bundled(name, BUNDLED_CAMPAIGNS, 'campaign')}")
     return path
 
 
@@ -107,18 +108,19 @@ def load_campaign(path: str | Path, force: bool = False) -> Campaign:
     data = read_toml(path, CampaignError)
     for key in data:
         if key not in ("campaign", "overrides", "perturb", "grid", "field"):
-            fail(key, "unknown section (known: campaign, field, grid, overrides, perturb)")
+            fail(key, unknown_key(key, ("campaign", "field", "grid", "overrides", "perturb"), "unknown section"))
     head = data.get("campaign")
     if head is None:
-        fail("campaign", "missing (required)")
+        fail("campaign", missing_key("campaign", data, ("campaign", "field", "grid", "overrides", "perturb")))
     if not isinstance(head, dict):
         fail("campaign", f"must be a table ([campaign]), got {head!r}")
-    for key in head:
-        if key not in ("name", "base", "runs_per_cell", "master_seed"):
-            fail(f"campaign.{key}", "unknown key (known: base, master_seed, name, runs_per_cell)")
-    for key in ("base", "runs_per_cell", "master_seed"):
+    head_keys = ("name", "base", "runs_per_cell", "master_seed")
+    for key in ("base", "runs_per_cell", "master_seed"):  # a misspelt required key is named as such first
         if key not in head:
-            fail(f"campaign.{key}", "missing (required)")
+            fail(f"campaign.{key}", missing_key(key, head, head_keys))
+    for key in head:
+        if key not in head_keys:
+            fail(f"campaign.{key}", unknown_key(key, head_keys))
     for key in ("runs_per_cell", "master_seed"):
         v = head[key]
         if not isinstance(v, int) or isinstance(v, bool):
@@ -169,7 +171,7 @@ def load_campaign(path: str | Path, force: bool = False) -> Campaign:
     for key, value in perturb.items():
         k = f"perturb.{key}"
         if key not in PERTURB_KEYS:
-            fail(k, f"unknown key (known: {', '.join(sorted(PERTURB_KEYS))})")
+            fail(k, unknown_key(key, PERTURB_KEYS))
         if key == "rotate":
             if not isinstance(value, bool):
                 fail(k, "must be true or false")
