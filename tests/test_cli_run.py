@@ -51,9 +51,25 @@ def test_params_prints_the_plan(capsys):
 
 
 def test_bench_prints_figures(capsys):
-    assert main(["bench", "--seconds", "0.5", "--sizes", "16", "--campaign-runs", "8"]) == 0
+    # The paper scenario to its end (0.2-0.3 s) 24 times: enough work to measure the pool.
+    assert main(["bench", "--sizes", "16", "--campaign-runs", "24"]) == 0
     out = capsys.readouterr().out
     assert "steps/s" in out and "16 attackers" in out and "parallel efficiency" in out
+    assert "not measured" not in out and "too short" not in out
+
+
+def test_bench_says_when_a_case_is_too_short_to_measure(capsys):
+    """--seconds 2: a few milliseconds a case, whose rates and parallel efficiency would be
+    the set-up's: said beside each, and no efficiency given."""
+    from stringnet.bench import SHORTEST
+    from stringnet.bench import run_benchmarks
+
+    rows = run_benchmarks(seconds=2, sizes=[16], campaign_runs=8)
+    out = capsys.readouterr().out
+    assert all(r["wall"] < SHORTEST and r["too_short"] for r in rows)
+    lines = [line for line in out.splitlines() if line.startswith(("cdc2019", "16 attackers"))]
+    assert len(lines) == 2 and all("too short to measure" in line for line in lines)
+    assert "parallel efficiency: not measured" in out and "% (cores busy" not in out
 
 
 @pytest.mark.parametrize("n", [16, 100_000, 1_000_000])

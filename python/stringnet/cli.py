@@ -410,7 +410,7 @@ def _parser() -> argparse.ArgumentParser:
     listing.set_defaults(run=_list)
     bench = sub.add_parser("bench", help="steps per second for the paper scenario and for large swarms")
     bench.add_argument("--seconds", type=POSITIVE, default=None,
-                       help="simulated seconds of every case (default: the paper scenario to its end, 20 s of each swarm)")
+                       help="simulated seconds of every case (default: the paper scenario to its end, 60 s of each swarm)")
     bench.add_argument("--sizes", type=SWARM_SIZE, nargs="*", default=[16, 64, 256, 1024], help="swarm sizes")
     bench.add_argument("--campaign-runs", type=COUNT_OR_ZERO, default=64, help="runs for the campaign throughput figure (0: skip)")
     bench.set_defaults(run=_bench)
