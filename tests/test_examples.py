@@ -1,12 +1,10 @@
 """The examples a new user starts from: the commented minimal scenario, the script and the
 notebook all run and herd."""
 
-import json
 import subprocess
 import sys
 from pathlib import Path
 
-import matplotlib.figure
 import pytest
 
 import stringnet as sn
@@ -32,19 +30,25 @@ def test_the_script_runs_and_writes_its_figures(tmp_path):
     assert {p.name for p in (tmp_path / "out").iterdir()} == {"paths.png", "metrics.png", "trajectory.npz"}
 
 
-def test_the_notebook_runs_cell_by_cell(monkeypatch):
-    """Its code cells, executed in order as a kernel would, from the notebook's folder."""
-    notebook = json.loads((EXAMPLES / "first_run.ipynb").read_text())
-    code = [c for c in notebook["cells"] if c["cell_type"] == "code"]
-    assert code and all(not c["outputs"] and c["execution_count"] is None for c in code)  # committed clean
-    monkeypatch.chdir(EXAMPLES)
-    namespace: dict = {}
-    for cell in code:
-        exec(compile("".join(cell["source"]), "first_run.ipynb", "exec"), namespace)
-    assert namespace["summary"]["outcome"] == "herded"
-    assert isinstance(namespace["fig"], matplotlib.figure.Figure)
-    assert namespace["metrics"].axes[0].get_xlim()[1] == pytest.approx(namespace["summary"]["phase_times"]["net_closed"] + 60)
-    assert len(namespace["variants"]) == 3
-    import matplotlib.pyplot as plt
+def test_the_notebook_runs_in_a_kernel_and_shows_each_figure_once():
+    """Executed as `jupyter execute` does (nbclient, an IPython kernel, from the notebook's
+    folder): it runs clean, shows each of its two figures once, and prints plain numbers."""
+    import nbclient
+    import nbformat
 
-    plt.close("all")
+    notebook = nbformat.read(EXAMPLES / "first_run.ipynb", as_version=4)
+    code = [c for c in notebook.cells if c.cell_type == "code"]
+    assert code and all(not c.outputs and c.execution_count is None for c in code)  # committed clean
+    client = nbclient.NotebookClient(notebook, timeout=300, kernel_name="python3",
+                                     resources={"metadata": {"path": str(EXAMPLES)}})
+    before = sorted(EXAMPLES.iterdir())
+    client.execute()
+    outputs = [o for c in notebook.cells if c.cell_type == "code" for o in c.outputs]
+    assert not [o for o in outputs if o.output_type == "error"]
+    images = [c for c in notebook.cells if c.cell_type == "code"
+              for o in c.outputs if "image/png" in o.get("data", {})]
+    assert len(images) == 2 and len({id(c) for c in images}) == 2  # paths and metrics, each once
+    text = "\n".join(o.get("text", "") + o.get("data", {}).get("text/plain", "") for o in outputs)
+    assert "herded - the net is closed" in text
+    assert "np.float64" not in text and "np.int64" not in text
+    assert sorted(EXAMPLES.iterdir()) == before  # it writes no file
