@@ -384,3 +384,22 @@ def test_run_writes_an_mp4_beside_the_gif_where_ffmpeg_is(tmp_path, monkeypatch,
     assert saved == ["animation.gif", "animation.mp4"]
     assert "paths.png, overview.png, metrics.png, animation.gif, animation.mp4" in capsys.readouterr().out
     assert plt.get_fignums() == open_before
+
+
+def test_the_end_of_a_run_that_did_not_herd_is_framed_on_where_it_ended():
+    """S frames the end only of a herded run: an escape is shown where it happened."""
+    from scenario_helpers import modified
+
+    scenario = modified(lambda d: (d.update(strings={"model": "sensed"}),
+                                   d["attackers"].update(string={"potential": {"mu": 0.05}})))
+    result = sn.simulate(scenario)
+    assert result.summary["outcome"] == "escaped"
+    fig = plot.plot_paths(result, scenario)
+    end = [ax for ax in fig.axes if ax.get_visible()][-1]
+    assert end.get_title(loc="left").startswith(f"({'abcd'[len(plot.snapshot_moments(result)) - 1]}) end: escaped")
+    (x0, x1), (y0, y1) = end.get_xlim(), end.get_ylim()
+    (sx, sy) = scenario.safe_area.center
+    assert not (x0 < sx < x1 and y0 < sy < y1)
+    agents = np.concatenate([result.attacker_positions[-1], result.defender_positions[-1]])
+    assert (np.ptp(agents, axis=0).max()) >= 0.2 * max(x1 - x0, y1 - y0)
+    plt.close(fig)

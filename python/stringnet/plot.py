@@ -255,15 +255,15 @@ def _tail_start(result: SimulationResult, k: int, tail: float) -> int:
 def _panel_frame(result: SimulationResult, scenario: _core.Scenario, name: str, k: int, tail: float,
                  aspect: float = 1.0, margin: float = 0.12):
     """Limits round what happens at step k: every agent and its tail, the gathering
-    formation while gathering, S at the end; at least a few safety distances across, with
-    width / height = aspect."""
+    formation while gathering, S at the end of a herded run; at least a few safety
+    distances across, with width / height = aspect."""
     first = _tail_start(result, k, tail)
     points = [result.attacker_positions[first:k + 1].reshape(-1, 2), result.defender_positions[first:k + 1].reshape(-1, 2)]
     if name == "gathering":
         plan = _gathering_arc(result)
         if plan is not None:
             points.append(plan[0])
-    if name == "end":
+    if name == "end" and result.summary["outcome"] == "herded":  # S is where it ended
         s = scenario.safe_area
         points.append(np.asarray(s.center) + s.radius * np.array([[-1, -1], [1, 1]]))
     points = np.concatenate(points)
