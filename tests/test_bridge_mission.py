@@ -110,8 +110,7 @@ def check_safe_stop(tlog, lost_sysid=None, final_mode=5):
 
 
 HERDED = "the net is closed and every attacker and defender is inside the safe area"
-THIN = ("defender {k} ({url}): WPNAV_ACCEL gives 2.5 m/s^2, within 10% of the scenario's defenders.max_accel "
-        "= 2.5 m/s^2: a thin margin")
+THIN = "WPNAV_ACCEL gives 2.4 m/s^2, within 10% of the scenario's defenders.max_accel = 2.25 m/s^2: a thin margin"
 FELL_BEHIND = "the loop fell behind: "
 
 
@@ -147,10 +146,10 @@ def check_summary(summary, out):
     scenario = sn.load_scenario(COPTER)
     derived = sn.derive(scenario)
     assert summary["derived"] == pytest.approx(derived.as_dict()) and summary["derived"]["n_d_min"] == 4
-    thin = [THIN.format(k=k, url=links[f"defender {k}"]["url"]) for k in range(4)]
+    # The bundled scenario keeps the 10 % margin below the emulators' WPNAV_ACCEL: no warning of it.
     assumptions = list(sn.broken_assumptions(scenario, derived))
-    assert summary["warnings"][:len(assumptions) + 4] == assumptions + thin
-    assert all(w.startswith(FELL_BEHIND) for w in summary["warnings"][len(assumptions) + 4:])
+    assert summary["warnings"][:len(assumptions)] == assumptions
+    assert all(w.startswith(FELL_BEHIND) for w in summary["warnings"][len(assumptions):])
     assert summary["scenario"] == COPTER
     assert sorted(summary["telemetry_max_age"]) == sorted(links) == [f"defender {k}" for k in range(4)]
 
@@ -553,13 +552,14 @@ def test_a_vehicle_that_gives_less_than_the_scenario_needs_exits_2_before_anythi
     code, out, err = run(bridge_cmd(*emulators("", "--param WPNAV_ACCEL=200")), timeout=60)
     assert code == 2, out + err
     assert err.count("\n") == 1 and "defender 1 (udpout:127.0.0.1:" in err
-    assert "WPNAV_ACCEL gives 2 m/s^2, below the scenario's defenders.max_accel = 2.5 m/s^2" in err
+    assert "WPNAV_ACCEL gives 2 m/s^2, below the scenario's defenders.max_accel = 2.25 m/s^2" in err
     assert "armed" not in out
 
 
 def test_a_thin_margin_is_a_warning():
-    code, out, err = run(bridge_cmd(*emulators(warmup=43), "--arm-deadline", "1"), timeout=60)
-    assert "WPNAV_ACCEL gives 2.5 m/s^2, within 10% of the scenario's defenders.max_accel" in out
+    code, out, err = run(bridge_cmd(*emulators("--param WPNAV_ACCEL=240", warmup=43), "--arm-deadline", "1"), timeout=60)
+    lines = [line for line in out.splitlines() if "a thin margin" in line]
+    assert len(lines) == 1 and lines[0].startswith("warning: defender 0 (") and lines[0].endswith(THIN)
 
 
 @pytest.mark.parametrize("value", ["nan", "0"])
