@@ -69,6 +69,10 @@ def test_a_campaign_key_misspelt_is_named_with_what_was_meant(tmp_path):
         head + "[perturb]\nheading = 3.0\n[grid]\nn_defenders = [5]\n")
     assert "grid: unknown section" not in refused(head + "[grdi]\nn_defenders = [5]\n")
     assert "grdi: unknown section (did you mean grid?" in refused(head + "[grdi]\nn_defenders = [5]\n")
+    assert 'grid.formation.c1: unknown parameter (did you mean formation.c0 or ' in refused(
+        head + '[grid]\n"formation.c1" = [0.8]\n')
+    assert "grid.speed_ration: unknown parameter (did you mean speed_ratio or " in refused(
+        head + "[grid]\nspeed_ration = [1.0]\n")
     assert "field.n_attacker: unknown key (did you mean n_attackers" in refused(
         head + "[field]\nn_attacker = [3, 4]\n[grid]\nn_defenders = [5]\n")
 

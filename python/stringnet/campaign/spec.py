@@ -18,7 +18,7 @@ from .. import __version__, _core, limits
 from ..fields import FieldError, check_field_keys, field_dict
 from ..inputs import read_toml
 from ..lattice import swarm
-from ..names import bundled_folder, missing_key, not_bundled, unknown_key
+from ..names import bundled_folder, close_matches, missing_key, not_bundled, unknown_key
 from ..scenario import ScenarioError, bundled_scenario, scenario_from_dict
 
 BUNDLED_CAMPAIGNS = bundled_folder("campaigns")
@@ -211,7 +211,11 @@ def load_campaign(path: str | Path, force: bool = False) -> Campaign:
                 except FieldError as exc:
                     raise CampaignError(f"{src}: {exc}") from None
         elif key not in SPECIAL and _is_unknown_key(base, key, values[0], src):
-            fail(k, f"unknown parameter (neither one of {', '.join(sorted(SPECIAL))} nor a scenario key)")
+            from ..scenario_keys import scenario_keys
+
+            guess = close_matches(key, [*SPECIAL, *(entry.key for entry in scenario_keys())])
+            hint = f"did you mean {' or '.join(guess)}? " if guess else ""
+            fail(k, f"unknown parameter ({hint}neither one of {', '.join(sorted(SPECIAL))} nor a scenario key)")
 
     field_keys = data.get("field")
     if field_keys is not None:
