@@ -30,7 +30,6 @@ root_doc = "index"
 exclude_patterns = ["_build", "_generated", "results", "Thumbs.db", ".DS_Store"]
 myst_enable_extensions = ["dollarmath", "deflist"]
 myst_heading_anchors = 3
-suppress_warnings = ["myst.header"]  # the included changelog starts at a level-two heading
 
 autodoc_default_options = {"members": True, "undoc-members": False, "show-inheritance": False}
 autodoc_member_order = "bysource"
