@@ -1,7 +1,6 @@
 """The run figures as a reader sees them: what paths.png, metrics.png and the animation
 frame, label and say, asserted on the returned Figures rather than on the files."""
 
-import itertools
 
 import matplotlib
 
@@ -22,13 +21,22 @@ def paper():
     return scenario, sn.simulate(scenario)
 
 
-@pytest.fixture(scope="module")
-def paper_paths(paper):
-    scenario, result = paper
-    fig = plot.plot_paths(result, scenario)
+def _drawn(draw, scenario, result):
+    """A figure drawn (its layout final), closed after the tests that use it."""
+    fig = draw(result, scenario)
     fig.canvas.draw()
     yield fig
     plt.close(fig)
+
+
+@pytest.fixture(scope="module")
+def paper_paths(paper):
+    yield from _drawn(plot.plot_paths, *paper)
+
+
+@pytest.fixture(scope="module")
+def paper_overview(paper):
+    yield from _drawn(plot.plot_overview, *paper)
 
 
 @pytest.fixture(scope="module", params=["paper", "clutter"])
@@ -41,10 +49,8 @@ def paths(request, paper):
         return
     scenario = sn.load_scenario(sn.bundled_scenario("clutter"))
     result = sn.simulate(scenario)
-    fig = plot.plot_paths(result, scenario)
-    fig.canvas.draw()
-    yield scenario, result, fig
-    plt.close(fig)
+    for fig in _drawn(plot.plot_paths, scenario, result):
+        yield scenario, result, fig
 
 
 def _legends(fig) -> list[Legend]:
@@ -57,19 +63,6 @@ def _legend_labels(fig) -> list[str]:
 
 def _track_points(result):
     return np.concatenate([result.attacker_positions.reshape(-1, 2), result.defender_positions.reshape(-1, 2)])
-
-
-def _time_labels(ax):
-    return [text for text in ax.texts if text.get_text().startswith("t = ")]
-
-
-@pytest.fixture(scope="module")
-def paper_overview(paper):
-    scenario, result = paper
-    fig = plot.plot_overview(result, scenario)
-    fig.canvas.draw()
-    yield fig
-    plt.close(fig)
 
 
 def _string_lines(ax):
