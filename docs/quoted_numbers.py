@@ -51,13 +51,15 @@ RESULTS = DOCS / "results"
 NUMBER = re.compile(r"<!--n:([\w.\-]+)-->(.*?)<!--/n-->", re.S)
 TABLE = re.compile(r"<!--table:([\w.\-]+)-->\n(.*?)<!--/table-->", re.S)
 # The columns a recorded result keeps: what the docs quote, nothing of the host (wall time).
-RECORDED = ["run_id", "cell", "outcome", "t_final", "herding_time", "max_dd", "max_ad", "max_aa", "max_ao", "max_do",
-            "max_as", "tracking_formation", "tracking_herding", "contacts"]
+RECORDED = ["run_id", "cell", "outcome", "collision", "t_final", "herding_time", "max_dd", "max_ad", "max_aa", "max_ao",
+             "max_do", "max_as", "tracking_formation", "tracking_herding", "contacts"]
+NUMBERS_FROM = 4  # the recorded columns from t_final on are numbers
 
 
 def documents() -> list[Path]:
     """The files whose numbers are checked: the README and every page of docs/."""
-    return [ROOT / "README.md", *sorted(DOCS.rglob("*.md"))]
+    pages = [p for p in sorted(DOCS.rglob("*.md")) if not {"_build", "_generated"} & set(p.relative_to(DOCS).parts)]
+    return [ROOT / "README.md", *pages]
 
 
 # --- what the quantities are computed from -------------------------------------------------
@@ -79,7 +81,7 @@ def results(name: str) -> list[dict]:
     with open(RESULTS / f"{name}.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     for row in rows:
-        for key in RECORDED[3:]:
+        for key in RECORDED[NUMBERS_FROM:]:
             row[key] = float(row[key]) if row[key] != "" else None
         row["cell"] = int(row["cell"])
     return rows
@@ -196,21 +198,37 @@ QUANTITIES = {
     "obstacle_fields.p90_tracking_formation": lambda: f"{percentile([r['tracking_formation'] for r in herded_rows('obstacle_fields')], 90):.1f}",
     "obstacle_fields.above_b_d_peak": lambda: f"{sum(r['tracking_formation'] > derived('cdc2019')['b_d_peak'] for r in herded_rows('obstacle_fields'))}",
     "obstacle_fields.largest_tracking_formation": lambda: f"{max(r['tracking_formation'] for r in herded_rows('obstacle_fields')):.1f}",
-    "obstacle_fields.defender_obstacle_collisions": lambda: f"{sum(r['max_do'] is not None and r['max_do'] >= 1 for r in results('obstacle_fields'))}",
+    "obstacle_fields.defender_obstacle_collisions": lambda: f"{sum(r['collision'] == 'q' for r in results('obstacle_fields'))}",
 }
 
 
 # --- campaign tables ------------------------------------------------------------------------
 
-LETTERS = {"breached": "b", "collision": "c", "escaped": "e", "timeout": "t", "error": "x"}
+LETTERS = {"breached": "b", "escaped": "e", "timeout": "t", "error": "x"}
+
+
+def _letter(row: dict) -> str:
+    """The letter of a run that did not herd; a collision's is recorded with it."""
+    return row["collision"] if row["outcome"] == "collision" else LETTERS[row["outcome"]]
+
+
+def collision_kind(reason: str) -> str:
+    """A collision by what met (the core's reason): d an attacker and a defender, o an
+    attacker and an obstacle, q a defender and an obstacle, c any other."""
+    words = reason.split()
+    if words[:1] == ["attacker"] and "defender" in words[:4]:
+        return "d"
+    if "obstacle" in words[:6]:
+        return {"attacker": "o", "defender": "q"}.get(words[0], "c")
+    return "c"
 
 
 def _cell_text(rows: list[dict]) -> str:
-    """'8 (4b)': herded, and the other outcomes by their letters."""
-    counts = {}
+    """'8 (4b)': herded, and the other outcomes by their letters, most first."""
+    counts: dict[str, int] = {}
     for r in rows:
         if r["outcome"] != "herded":
-            counts[LETTERS[r["outcome"]]] = counts.get(LETTERS[r["outcome"]], 0) + 1
+            counts[_letter(r)] = counts.get(_letter(r), 0) + 1
     rest = " ".join(f"{n}{letter}" for letter, n in sorted(counts.items(), key=lambda kv: (-kv[1], kv[0])))
     k = sum(r["outcome"] == "herded" for r in rows)
     return f"{k} ({rest})" if rest else f"{k}"
@@ -225,8 +243,9 @@ def _by_cell(name: str) -> tuple[object, dict[int, list[dict]]]:
 
 
 def table(name: str) -> str:
-    """A campaign's table: the last grid key across, the others down, each cell its herded
-    runs and the other outcomes (b breached, c collision, e escaped, t timeout, x error)."""
+    """A campaign's table: the last grid key across (named in a line above it), the others
+    down, each cell its herded runs and the other outcomes by letter (b breached, e escaped,
+    d, o or c a collision, t timeout, x error)."""
     campaign, cells = _by_cell(name)
     keys = list(campaign.grid)
     across, down = keys[-1], keys[:-1]
@@ -234,7 +253,8 @@ def table(name: str) -> str:
     rows: dict[tuple, dict] = {}
     for c, values in enumerate(campaign.cells):
         rows.setdefault(tuple(values[k] for k in down), {})[values[across]] = _cell_text(cells.get(c, []))
-    lines = ["| " + " | ".join([*down, *(f"{across} = {v}" for v in columns)]) + " |",
+    lines = [f"Across: `{across}`.", "",
+             "| " + " | ".join([*down, *(f"{v}" for v in columns)]) + " |",
              "|" + "---|" * (len(down) + len(columns))]
     for head, row in rows.items():
         lines.append("| " + " | ".join([*(str(v) for v in head), *(row.get(v, "") for v in columns)]) + " |")
@@ -264,9 +284,16 @@ TABLES = {**{name: functools.partial(table, name) for name in ("frontier", "bold
 
 # --- checking and writing -------------------------------------------------------------------
 
+# A line that starts with a marker starts an HTML block in Markdown: it would end the
+# paragraph it is in. A marker goes after a word.
+MARKER_AT_LINE_START = re.compile(r"^[ \t]*<!--n:", re.M)
+
+
 def stale(text: str, path: str = "") -> list[str]:
-    """Every marked number or table of `text` that is not what QUANTITIES or TABLES give."""
-    found = []
+    """Every marked number or table of `text` that is not what QUANTITIES or TABLES give,
+    and every marker at the start of a line."""
+    found = [f"{path}:{text.count(chr(10), 0, m.start()) + 1}: a line starts with a marker: join it to the line before"
+             for m in MARKER_AT_LINE_START.finditer(text)]
     for match in NUMBER.finditer(text):
         name, quoted = match.groups()
         if name not in QUANTITIES:
@@ -303,6 +330,7 @@ def record(out: Path) -> Path:
         writer = csv.DictWriter(f, RECORDED, extrasaction="ignore", lineterminator="\n")
         writer.writeheader()
         for row in rows:
+            row["collision"] = collision_kind(row["reason"]) if row["outcome"] == "collision" else ""
             writer.writerow({k: _short(row[k]) for k in RECORDED})
     (RESULTS / f"{name}.json").write_text(json.dumps(
         {"campaign": name, "fingerprint": campaign.fingerprint, "runs": len(rows),

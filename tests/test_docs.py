@@ -128,6 +128,9 @@ def test_a_number_that_drifted_is_caught(documents):
     table = documents["docs/campaigns.md"].replace("| 4 | 0 (12b) | 8 (4b) |", "| 4 | 0 (12b) | 12 |")
     assert any("table frontier" in p for p in quoted_numbers.stale(table))
     assert quoted_numbers.rewrite(drifted) == readme  # --write puts it back
+    # A marker that starts a line would end its paragraph (an HTML block): caught too.
+    broken = readme.replace(" <!--n:cdc2019.t_final-->", "\n<!--n:cdc2019.t_final-->", 1)
+    assert broken != readme and any("a line starts with a marker" in p for p in quoted_numbers.stale(broken))
 
 
 def _recorded(name: str) -> list[dict]:
