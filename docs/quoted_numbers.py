@@ -278,7 +278,8 @@ def run_output(name: str) -> str:
     return "```text\n" + "\n".join(lines) + "\n```\n"
 
 
-TABLES = {**{name: functools.partial(table, name) for name in ("frontier", "boldness", "obstacle_fields")},
+# A table for every recorded campaign (a test asks that each is on a page), and the run.
+TABLES = {**{p.stem: functools.partial(table, p.stem) for p in sorted(RESULTS.glob("*.json"))},
           "run.cdc2019": functools.partial(run_output, "cdc2019")}
 
 

@@ -86,9 +86,9 @@ def test_help_gives_the_defaults(capsys, command, shown):
 
 def test_bench_seconds_shortens_every_case(capsys):
     assert main(["bench", "--seconds", "0.5", "--sizes", "16", "--campaign-runs", "0"]) == 0
-    rows = [line.split() for line in capsys.readouterr().out.splitlines()[1:]]
-    # 0.5 s at dt = 0.01: 50 steps for the paper scenario and the swarm alike
-    assert [r[-3] for r in rows] == ["50", "50"]
+    rows = [line[38:].split() for line in capsys.readouterr().out.splitlines()[1:]]  # after the case's name
+    # 0.5 s at dt = 0.01: 50 steps for the paper scenario and the swarm alike (each too short to measure)
+    assert [r[0] for r in rows] == ["50", "50"] and all("short" in r for r in rows)
 
 
 def test_params_gives_every_derived_quantity_a_unit_and_a_meaning(capsys):
