@@ -38,6 +38,7 @@ add_library(stringnet_core STATIC
   cpp/src/flocking.cpp
   cpp/src/safety.cpp
   cpp/src/defense.cpp
+  cpp/src/supervision.cpp
   cpp/src/metrics.cpp
   cpp/src/simulator.cpp
 )

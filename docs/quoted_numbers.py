@@ -204,7 +204,7 @@ QUANTITIES = {
 
 # --- campaign tables ------------------------------------------------------------------------
 
-LETTERS = {"breached": "b", "escaped": "e", "timeout": "t", "error": "x"}
+LETTERS = {"contained": "k", "breached": "b", "escaped": "e", "timeout": "t", "error": "x"}
 
 
 def _letter(row: dict) -> str:

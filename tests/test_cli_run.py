@@ -17,7 +17,7 @@ def test_run_writes_the_summary_arrays_and_figures(tmp_path, capsys):
     for key in ("outcome", "t_final", "phase_times", "max_ratios", "attackers_in_safe_area", "defenders_in_safe_area",
                 "contacts", "saturation", "steps", "wall_seconds", "warnings", "derived"):
         assert key in summary
-    assert set(summary["phase_times"]) == {"detected", "gathered", "net_closed", "herded"}
+    assert set(summary["phase_times"]) == {"detected", "in_place", "gathered", "net_closed", "herded"}
     assert set(summary["max_ratios"]) == {"dd", "ad", "aa", "ao", "do", "as"}
     assert all(v < 1 for v in summary["max_ratios"].values())
     assert summary["attackers_in_safe_area"] == 4 and summary["defenders_in_safe_area"] == 5

@@ -116,8 +116,8 @@ def run_record(lines, k):
     (lambda r: {**r, "n_defenders": 4}, "c000-r001: n_defenders = 4, this campaign's run has 3"),
     (lambda r: {**r, "cell": True}, "c000-r001: cell = True, this campaign's run has 0"),
     (lambda r: {k: v for k, v in r.items() if k != "steps"}, "c000-r001: no steps"),
-    (lambda r: {**r, "outcome": "won"}, "c000-r001: outcome 'won' is not one of herded, collision, escaped, "
-                                         "breached, timeout, error"),
+    (lambda r: {**r, "outcome": "won"}, "c000-r001: outcome 'won' is not one of herded, contained, collision, "
+                                         "escaped, breached, timeout, error"),
     (lambda r: {**r, "t_final": "soon"}, "c000-r001: t_final must be a number or null, got 'soon'"),
     (lambda r: {**r, "max_dd": float("nan")}, "c000-r001: max_dd must be a number or null, got nan"),
     (lambda r: {**r, "steps": -3}, "c000-r001: steps must be a count or null, got -3"),

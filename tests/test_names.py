@@ -116,9 +116,13 @@ def test_running_a_bundled_scenario_prints_no_warning(name, capsys):
     scenario = sn.load_scenario(sn.bundled_scenario(name))
     derived = sn.derive(scenario)
     given_below_peak = scenario.strategy.tracking_bound is not None and derived.b_d < derived.b_d_peak
-    assert len(notes) == given_below_peak
-    if notes:
+    # The authors' own 16 s gathering lead (authors.toml) is more than their world gives.
+    lead_short = name == "authors"
+    assert len(notes) == given_below_peak + lead_short
+    if given_below_peak:
         assert f"({derived.b_d:g} m)" in notes[0] and 'tracking_bound = "peak"' in notes[0]
+    if lead_short:
+        assert "gathering_lead this scenario asks (16 s)" in notes[-1]
 
 
 def test_other_broken_assumptions_stay_warnings():

@@ -183,11 +183,12 @@ def test_a_scenario_chooses_the_tracking_bound_by_rule_or_by_value():
     assert by_rule["peak"].b_d == pytest.approx(d.b_d_peak) and by_rule["theorem"].b_d == pytest.approx(d.b_d_theorem)
     # rho_sn and N_d^min follow the bound in use; both bounds stay reported. With 19.8 m the
     # rule's 42 + 19.8 + 20 = 81.8 m exceeds rho_sn_max - b_d = 94.5 - 19.8 = 74.7 m and
-    # shrinks to it; with 106 m no net fits (N_d^min = 0) and the rule's value stays.
+    # shrinks to it; with 106 m no net fits (N_d^min = 0): the tightest net that holds the
+    # swarm, rho_ac + b_d + b_close.
     peak, theorem = by_rule["peak"], by_rule["theorem"]
     assert peak.rho_sn == pytest.approx(peak.rho_sn_max - peak.b_d) == pytest.approx(74.696, abs=1e-3)
     assert peak.n_d_min == sn.minimum_defenders(peak.rho_ac, peak.b_d, peak.rho_sn_max)
-    assert theorem.rho_sn == pytest.approx(theorem.rho_ac + theorem.b_d + 20.0) and theorem.n_d_min == 0
+    assert theorem.rho_sn == pytest.approx(theorem.rho_ac + theorem.b_d + theorem.b_close) and theorem.n_d_min == 0
     for dd in by_rule.values():
         assert (dd.b_d_peak, dd.b_d_theorem) == pytest.approx((d.b_d_peak, d.b_d_theorem))
     s = modified(by())
@@ -212,14 +213,22 @@ def test_a_derived_net_too_wide_for_the_route_shrinks_within_the_papers_interval
     assert d.rho_ac + d.b_d < d.rho_sn <= d.rho_sn_max - d.b_d + 1e-9
     assert d.rho_df_s == d.rho_sn and d.epsilon == pytest.approx(69.5 - 8.4)
     assert not any("exceeds rho_sn_max - b_d" in w for w in sn.broken_assumptions(small, d))
-    # 70 m: 69.5 - 15 = 54.5 < 57, no net fits; the rule's 77 m stays, and is said.
+    # 70 m: 69.5 - 15 = 54.5 < 57, no net fits: the tightest net that holds the swarm,
+    # 42 + 15 + 5 = 62 m, and what that gives up is said; S cannot hold even that net with
+    # b_d to spare (62 + 15 + 0.5 > 70): the run's goal is contained.
     tiny = modified(lambda d: d["safe_area"].update(radius=70.0))
     d = sn.derive(tiny)
-    assert d.rho_sn == pytest.approx(77.0) and d.n_d_min == 0
+    assert d.rho_sn == pytest.approx(62.0) and d.n_d_min == 0
     assert any("exceeds rho_sn_max - b_d" in w for w in sn.broken_assumptions(tiny, d))
-    # A given rho_sn is never changed (it is checked instead).
+    given_up = sn.given_up(tiny, d)
+    assert len(given_up) == 2 and given_up[0].startswith("no rho_sn fits") and "contained" in given_up[1]
+    assert not sn.safe_area_holds_net(tiny, d) and sn.safe_area_holds_net(small, sn.derive(small))
+    # A given rho_sn is never changed: beyond rho_sn_max - b_d it is a guarantee given up,
+    # said; against a given rho_sn_max too, an error.
+    wide = modified(lambda d: (d["safe_area"].update(radius=85.0), d["strategy"].update(rho_sn=77.0)))
+    assert sn.derive(wide).rho_sn == 77.0 and "wider than rho_sn_max - b_d" in sn.given_up(wide, sn.derive(wide))[0]
     with pytest.raises(ValueError, match=r"strategy\.rho_sn = 77: must be at most rho_sn_max - b_d"):
-        modified(lambda d: (d["safe_area"].update(radius=85.0), d["strategy"].update(rho_sn=77.0)))
+        modified(lambda d: d["strategy"].update(rho_sn=77.0, rho_sn_max=80.0))
 
 
 def test_derived_parameters_follow_their_documented_rules():

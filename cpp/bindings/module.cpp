@@ -629,6 +629,7 @@ py::dict summary_dict(const RunSummary& s) {
   py::dict times;
   auto opt = [](const std::optional<double>& v) { return v ? py::cast(*v) : py::none(); };
   times["detected"] = opt(s.phase_times.detected);
+  times["in_place"] = opt(s.phase_times.in_place);
   times["gathered"] = opt(s.phase_times.gathered);
   times["net_closed"] = opt(s.phase_times.net_closed);
   times["herded"] = opt(s.phase_times.herded);
@@ -669,6 +670,15 @@ py::dict summary_dict(const RunSummary& s) {
   filter["first_infeasible"] = opt(s.safety_filter.first_time);
   filter["first_hazards"] = s.safety_filter.first.empty() ? py::none() : py::cast(s.safety_filter.first);
   d["safety_filter"] = filter;
+  py::list replans;
+  for (const PlanEvent& e : s.replans) {
+    py::dict event;
+    event["t"] = e.t;
+    event["why"] = e.why;
+    event["what"] = e.what;
+    replans.append(event);
+  }
+  d["replans"] = replans;
   d["wall_seconds"] = s.wall_seconds;
   py::dict recording;
   recording["every"] = s.recording.every;
@@ -679,6 +689,8 @@ py::dict summary_dict(const RunSummary& s) {
   d["gathering_center"] = std::vector<double>{s.gathering_center.x(), s.gathering_center.y()};
   py::dict gathering;
   gathering["found"] = s.gathering.found;
+  gathering["degraded"] = s.gathering.degraded;
+  gathering["broken"] = s.gathering.broken;
   gathering["distance_from_p"] = s.gathering.from_p;
   gathering["lead_time"] = s.gathering.lead;
   d["gathering"] = gathering;
@@ -785,6 +797,10 @@ void bind_simulation(py::module_& m) {
       .field("formation_route", &StrategyParams::formation_route, "arcs (round the ACoM) or direct (straight at the places)")
       .field("formation_split", &StrategyParams::formation_split, "paper (D_N goes round one side) or both_ends (D_1 and D_N meet behind)")
       .field("herding_route", &StrategyParams::herding_route, "planned (a route around the obstacles) or direct (the paper's law)")
+      .field("supervise", &StrategyParams::supervise, "watch every phase against its prediction and re-plan (off: the paper's phases)")
+      .field("late_margin", &StrategyParams::late_margin, "a defender or the closing net this late is replanned for [s]")
+      .field("stall_time", &StrategyParams::stall_time, "a swarm or net that comes no nearer for this long has stalled [s]")
+      .field("stall_distance", &StrategyParams::stall_distance, "... by this much [m]")
       .finish();
   py::enum_<StringModel>(m, "StringModel", "What a closed string is to the attackers.")
       .value("barrier", StringModel::Barrier)
@@ -797,6 +813,7 @@ void bind_simulation(py::module_& m) {
       .field("rate", &SafetyParams::rate, "alpha of h' >= -alpha h [1/s]")
       .field("margin", &SafetyParams::margin, "beyond every safety distance R_hat [m]")
       .field("braking", &SafetyParams::braking, "the share of u_md the barriers count on for braking [-]")
+      .field("sensing_radius", &SafetyParams::sensing_radius, "each defender's own sensing of the attackers near it, for its barriers [m]")
       .finish();
   StructBinder<SensingParams>(m, "SensingParams", "Gaussian errors on the attacker states the defenders sense.")
       .field("position_noise", &SensingParams::position_noise, "standard deviation [m]")
@@ -854,6 +871,10 @@ void bind_simulation(py::module_& m) {
         return out;
       });
   m.def("derive", &derive, "scenario"_a, "The plan's quantities (given or by the documented rules).");
+  m.def("given_up", &given_up, "scenario"_a, "derived"_a,
+        "Which guarantee of the paper each rule that stands in for a broken inequality gives up, one sentence each.");
+  m.def("safe_area_holds_net", &safe_area_holds_net, "scenario"_a, "derived"_a,
+        "Can S hold the closed net with b_d to spare? Else the run's goal is contained.");
   m.def("broken_assumptions", &broken_assumptions, "scenario"_a, "derived"_a,
         "Every assumption of the paper that the scenario breaks, one sentence each.");
   m.def(

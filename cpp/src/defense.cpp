@@ -157,10 +157,10 @@ void Defense::plan_closing(const SwarmState& s, double t) {
   }
 }
 
-void Defense::plan_herding(double t) {
+void Defense::plan_herding(double t, const Vec2& from, const Vec2& velocity) {
   herd_reference_.reset();
   if (scenario_.strategy.herding_route != HerdingRoute::Planned) return;
-  const HerdRoute plan = stringnet::herd_route(r_ac_, scenario_, derived_);
+  const HerdRoute plan = stringnet::herd_route(from, scenario_, derived_);
   if (!plan.found) return;  // the paper's law alone (the summary's herding_route: found = false)
   const StrategyParams& st = scenario_.strategy;
   const HerdingParams& h = scenario_.params.herding;
@@ -172,7 +172,7 @@ void Defense::plan_herding(double t) {
   profile.corner_cut = st.path_corner_cut;
   profile.braking = h.route_braking;
   const Vec2 first = plan.path.size() > 1 ? Vec2(plan.path[1] - plan.path[0]) : Vec2::Zero();
-  const double along = first.norm() > 0.0 ? v_ac_.dot(first.normalized()) : 0.0;
+  const double along = first.norm() > 0.0 ? velocity.dot(first.normalized()) : 0.0;
   herd_reference_ = PathReference(plan.path, profile, t, std::clamp(along, 0.0, profile.environment().top_speed(profile.input)));
 }
 
@@ -199,8 +199,6 @@ void Defense::sense(const SwarmState& s) {
   const SensingParams& noise = scenario_.sensing;
   const bool noisy = noise.position_noise > 0.0 || noise.velocity_noise > 0.0;
   sensed_r_.clear();
-  sensed_v_.clear();
-  sensed_index_.clear();
   Vec2 sum_r = Vec2::Zero(), sum_v = Vec2::Zero();
   for (Eigen::Index i = 0; i < s.attacker_r.rows(); ++i) {
     Vec2 r = s.attacker_r.row(i).transpose(), v = s.attacker_v.row(i).transpose();
@@ -210,8 +208,6 @@ void Defense::sense(const SwarmState& s) {
       v += noise.velocity_noise * Vec2(gaussian(), gaussian());
     }
     sensed_r_.push_back(r);
-    sensed_v_.push_back(v);
-    sensed_index_.push_back(static_cast<int>(i));
     sum_r += r;
     sum_v += v;
   }
@@ -255,15 +251,20 @@ void Defense::plan_path(const SwarmState& s) {
     if (choice_.found) return;
     gathering_farthest_ = derived_.rho_df_g;  // the paper's place from now on, never back out
   }
-  const PathPoint entry = last_entry(path_, r_p, derived_.rho_df_g);
+  // The paper's place, rho_df^g from P; nearer once the supervisor has moved it inward
+  // (never so near that the semicircle reaches P).
+  const double at = std::max(std::min(derived_.rho_df_g, gathering_farthest_), gathering_rules_.nearest);
+  const PathPoint entry = last_entry(path_, r_p, at);
   if (entry.found) {
     r_df_g_ = entry.point;
     theta_ac_ = std::atan2(entry.direction.y(), entry.direction.x());
-  } else {  // the ACoM is already within rho_df^g: gather on the line toward it
+  } else {  // the ACoM is already within that: gather on the line toward it
     const Vec2 away = (r_ac_ - r_p).norm() > 0 ? Vec2((r_ac_ - r_p).normalized()) : Vec2(Vec2::UnitX());
-    r_df_g_ = r_p + derived_.rho_df_g * away;
+    r_df_g_ = r_p + at * away;
     theta_ac_ = std::atan2(-away.y(), -away.x());
   }
+  choice_.center = r_df_g_;
+  choice_.from_p = at;
 }
 
 void Defense::assign_slots(const SwarmState& s) {
@@ -283,7 +284,7 @@ void Defense::assign_slots(const SwarmState& s) {
 double Defense::angle(int role) const {
   const double theta_g = theta_ac_ - M_PI / 2;  // theta_df^{g*}; theta_df^{s*} = theta_df^{g*}
   if (phase_ == Phase::Gathering || phase_ == Phase::Idle) return theta_g + M_PI * role / (nd_ - 1);
-  return theta_g + polygon_offset(scenario_.strategy.formation_split, nd_) + M_PI * (2.0 * role + 1.0) / nd_;
+  return theta_g + polygon_offset(scenario_.strategy.formation_split, nd_) + turn_ + M_PI * (2.0 * role + 1.0) / nd_;
 }
 
 Vec2 Defense::place(int role, const Vec2& herd_r) const {
@@ -308,9 +309,10 @@ bool Defense::net_closed() const {
   return nd_ > 0;
 }
 
-void Defense::update(double t, const SwarmState& s, const Vec2& herd_r, const Vec2& /*herd_v*/, bool* herd_started) {
+void Defense::update(double t, const SwarmState& s, const Vec2& herd_r, const Vec2& herd_v, bool* herd_started) {
   *herd_started = false;
   now_ = t;
+  herd_v_ = herd_v;
   sense(s);
   if (phase_ == Phase::Idle && sensed_ever_) {
     times_.detected = t;
@@ -318,8 +320,10 @@ void Defense::update(double t, const SwarmState& s, const Vec2& herd_r, const Ve
     plan_path(s);
     assign_slots(s);
     plan_routes(s, t);
+    set_dues(s, t);
     first_routes_ = planned_routes();
     last_plan_ = t;
+    watch_since_ = t;
   } else if (phase_ == Phase::Gathering && t - last_plan_ >= scenario_.strategy.replan_period - 1e-9 &&
              (r_ac_ - r_df_g_).norm() > derived_.rho_df_s + derived_.rho_ac) {
     plan_path(s);  // roles stay: strings may already join them
@@ -331,9 +335,10 @@ void Defense::update(double t, const SwarmState& s, const Vec2& herd_r, const Ve
       const double off = (routes_[k].at(INFINITY).position - place(static_cast<int>(k), Vec2::Zero())).norm();
       moved = moved || off > 2.0 * derived_.b_close;
     }
-    if (moved) plan_routes(s, t);
+    if (moved) plan_routes(s, t), set_dues(s, t);
     last_plan_ = t;
   }
+  if (scenario_.strategy.supervise && phase_ != Phase::Idle) supervise(t, s, herd_r);
   if (phase_ == Phase::Herding)
     for (int k = 0; k < nd_; ++k) {
       const Vec2 r = s.defender_r.row(roles_[static_cast<std::size_t>(k)]).transpose();
@@ -349,16 +354,12 @@ void Defense::update(double t, const SwarmState& s, const Vec2& herd_r, const Ve
     all_close = all_close && close[static_cast<std::size_t>(k)];
   }
   if (phase_ == Phase::Gathering) {
+    if (all_close && !times_.in_place) times_.in_place = t;
     for (int k = 0; k + 1 < nd_; ++k)
       if (close[static_cast<std::size_t>(k)] && close[static_cast<std::size_t>(k + 1)]) edges_[static_cast<std::size_t>(k)] = true;
     // The paper's trigger, plus its standing assumption made a condition: every sensed
     // attacker within the connectivity region (a straggler would be left outside the net).
-    if (all_close && (r_df_g_ - r_ac_).norm() < derived_.epsilon && spread_ <= derived_.rho_ac) {
-      for (int k = 0; k + 1 < nd_; ++k) edges_[static_cast<std::size_t>(k)] = true;
-      times_.gathered = t;
-      phase_ = Phase::Formation;
-      plan_closing(s, t);
-    }
+    if (all_close && (r_df_g_ - r_ac_).norm() < derived_.epsilon && spread_ <= derived_.rho_ac) start_formation(s, t);
     return;
   }
   // Formation: the closing string, then herding once every defender is in place.
@@ -366,13 +367,19 @@ void Defense::update(double t, const SwarmState& s, const Vec2& herd_r, const Ve
     const Vec2 r = s.defender_r.row(roles_[static_cast<std::size_t>(k)]).transpose();
     tracking_errors_.formation = std::max(tracking_errors_.formation, (r - formation_reference(k, herd_r).position).norm());
   }
-  if (close[static_cast<std::size_t>(nd_ - 1)] && close[0] && !edges_[static_cast<std::size_t>(nd_ - 1)]) {
-    edges_[static_cast<std::size_t>(nd_ - 1)] = true;
-    times_.net_closed = t;
-  }
+  // The closing string, and any open-net string that did not form while gathering (a
+  // formation the supervisor started early): each once both its ends are in place.
+  for (int k = 0; k < nd_; ++k)
+    if (!edges_[static_cast<std::size_t>(k)] && close[static_cast<std::size_t>(k)] &&
+        close[static_cast<std::size_t>((k + 1) % nd_)]) {
+      edges_[static_cast<std::size_t>(k)] = true;
+      if (net_closed()) times_.net_closed = t;
+    }
   if (net_closed() && all_close) {
     phase_ = Phase::Herding;
-    plan_herding(t);
+    plan_herding(t, r_ac_, v_ac_);
+    watch_since_ = t;
+    watch_best_ = INFINITY;
     *herd_started = true;  // the caller sets r_df = r_ac, v_df = v_ac
   }
 }
@@ -412,7 +419,14 @@ Vec2 Defense::collision_avoidance(int j, const SwarmState& s, std::vector<Barrie
   }
   if (barriers) {
     const double R_ad = scenario_.params.attackers.defender.potential.R_hat;
-    for (std::size_t i = 0; i < sensed_r_.size(); ++i) hazards.attacker({sensed_r_[i], sensed_v_[i]}, R_ad, sensed_index_[i]);
+    // The defender's own sensing, not the defence's zone Z_d^s round P: a defender chasing
+    // a straggler out of the zone must still see it.
+    const double seen = scenario_.safety.sensing_radius;
+    for (Eigen::Index i = 0; i < s.attacker_r.rows(); ++i) {
+      const Vec2 r = s.attacker_r.row(i).transpose();
+      if ((r - self.position).squaredNorm() <= seen * seen)
+        hazards.attacker({r, s.attacker_v.row(i).transpose()}, R_ad, static_cast<int>(i));
+    }
     *barriers = std::move(hazards.barriers());
   }
   return u;

@@ -37,11 +37,14 @@ GatheringChoice choose_gathering(const std::vector<Vec2>& path, const std::vecto
   };
   const double room = rules.rho_sn + rules.b_d + rules.rho_d + rules.string_margin;
   GatheringChoice best_short;  // the fitting formation with the most lead below `lead`
-  for (double from_p = std::min(total - rules.rho_df_s, rules.farthest); from_p >= rules.rho_df_g; from_p -= rules.step) {
+  GatheringChoice least_broken;
+  double best_score = -INFINITY;
+  const double from = std::min(total - rules.rho_df_s, rules.farthest);
+  const double inward_to = std::min(rules.rho_df_g, std::max(rules.nearest, 0.0));
+  for (double from_p = from; from_p >= inward_to; from_p -= rules.step) {
     Vec2 center, direction;
     point_at(from_p, &center, &direction);
     const std::vector<Vec2> slots = gathering_slots(center, direction, rules.rho_df_s, rules.defenders);
-    bool fits = true;
     // (c) round the centre and the path's points every `step` up to epsilon before it.
     // No farther than the path goes: a huge epsilon adds nothing past its start.
     std::vector<Vec2> net_centers{center};
@@ -51,15 +54,16 @@ GatheringChoice choose_gathering(const std::vector<Vec2>& path, const std::vecto
       point_at(std::min(from_p + std::min(back, reach), total), &point, &unused);
       net_centers.push_back(point);
     }
+    // Each condition's slack in metres (>= 0: met).
+    double slot_slack = INFINITY, room_slack = INFINITY;
     for (const Rectangle& r : obstacles) {
-      for (const Vec2& point : net_centers) fits = fits && rectangle_distance(r, point) >= room;  // (c)
-      for (std::size_t k = 0; fits && k < slots.size(); ++k) {
-        fits = rectangle_distance(r, slots[k]) >= rules.slot_margin;  // (a)
-        if (fits && k + 1 < slots.size()) fits = segment_rectangle_distance(slots[k], slots[k + 1], r) >= rules.string_margin;
+      for (const Vec2& point : net_centers) room_slack = std::min(room_slack, rectangle_distance(r, point) - room);
+      for (std::size_t k = 0; k < slots.size(); ++k) {
+        slot_slack = std::min(slot_slack, rectangle_distance(r, slots[k]) - rules.slot_margin);
+        if (k + 1 < slots.size())
+          slot_slack = std::min(slot_slack, segment_rectangle_distance(slots[k], slots[k + 1], r) - rules.string_margin);
       }
-      if (!fits) break;
     }
-    if (!fits) continue;
     // (b): the attackers' time to the formation against the last defender's, each going
     // straight to the slot the least-total-distance assignment gives it (as the slots
     // are assigned, distance standing in for travel time).
@@ -73,19 +77,29 @@ GatheringChoice choose_gathering(const std::vector<Vec2>& path, const std::vecto
     for (Eigen::Index j = 0; j < n; ++j)
       t_defenders = std::max(t_defenders, distance(j, slot_of[static_cast<std::size_t>(j)]) / rules.defender_speed);
     const double lead = t_attackers - t_defenders;
-    if (lead < rules.lead) {
-      // Short of the asked lead: remembered if the defenders still get there first.
-      if (lead >= 0.0 && (!best_short.found || lead > best_short.lead)) best_short = {true, center, direction, from_p, lead};
-      continue;
+    const bool fits = slot_slack >= 0.0 && room_slack >= 0.0 && from_p >= rules.rho_df_g;
+    if (fits && lead >= rules.lead) return {true, false, center, direction, from_p, lead, ""};
+    // Short of the asked lead: remembered if the defenders still get there first.
+    if (fits && lead >= 0.0 && (!best_short.found || lead > best_short.lead))
+      best_short = {true, false, center, direction, from_p, lead, ""};
+    if (best_short.found) continue;
+    // The lead in metres: how far the swarm still is when the defenders are in place.
+    const double lead_slack = (lead - rules.lead) * rules.v_ma;
+    const double score = std::min({slot_slack, room_slack, lead_slack, from_p - rules.rho_df_g});
+    if (score > best_score) {
+      best_score = score;
+      std::string broken;
+      auto add = [&](bool bad, const char* what) {
+        if (bad) broken += (broken.empty() ? "" : ", ") + std::string(what);
+      };
+      add(slot_slack < 0.0, "slots or strings within their margin of an obstacle (a)");
+      add(lead < rules.lead, lead < 0.0 ? "the attackers there before the defenders (b)" : "less lead than asked (b)");
+      add(room_slack < 0.0, "no room to close the net round it (c)");
+      add(from_p < rules.rho_df_g, "nearer P than rho_df^g");
+      least_broken = {true, true, center, direction, from_p, lead, broken};
     }
-    out.found = true;
-    out.center = center;
-    out.direction = direction;
-    out.from_p = from_p;
-    out.lead = lead;
-    return out;
   }
-  return best_short;
+  return best_short.found ? best_short : least_broken;
 }
 
 GatheringRules gathering_rules(const Scenario& s, const Derived& d) {
@@ -110,6 +124,8 @@ GatheringRules gathering_rules(const Scenario& s, const Derived& d) {
   g.string_margin = widest + p.defenders.obstacle.potential.R_hat;
   g.slot_margin = g.string_margin + s.strategy.path_clearance;
   g.lead = s.strategy.gathering_lead;
+  // A degraded semicircle may come no nearer P than where it would reach P's body.
+  g.nearest = s.protected_area.radius + d.rho_df_s + p.defenders.radius + p.defenders.defender.potential.R_hat;
   g.step = s.strategy.gathering_step;
   g.defenders = static_cast<int>(s.defender_positions.rows());
   return g;

@@ -1,6 +1,7 @@
 #include "stringnet/metrics.hpp"
 
 #include <cmath>
+#include <sstream>
 
 #include "stringnet/barrier.hpp"
 #include "stringnet/virtual_agent.hpp"
@@ -50,7 +51,19 @@ Safety assess(const StringNetParams& p, const World& world, const SwarmState& s,
     for (Eigen::Index j = 0; j < nd; ++j) {
       const double ratio = p.attackers.defender.potential.R_hat / (s.attacker_r.row(i) - s.defender_r.row(j)).norm();
       out.ratios[kAD] = std::max(out.ratios[kAD], std::min(ratio, kRatioCap));
-      if (ratio >= 1.0) flag(out, "attacker " + std::to_string(i) + " and defender " + std::to_string(j));
+      if (ratio >= 1.0 && !out.collision) {
+        // Which of the two was closing on the other, for telling who caused it.
+        const Vec2 apart = s.defender_r.row(j).transpose() - s.attacker_r.row(i).transpose();
+        const Vec2 n = apart.norm() > 0.0 ? Vec2(apart.normalized()) : Vec2(Vec2::UnitX());
+        const double defender_closing = -n.dot(s.defender_v.row(j).transpose());
+        const double attacker_closing = n.dot(s.attacker_v.row(i).transpose());
+        std::ostringstream why;
+        why.setf(std::ios::fixed);
+        why.precision(2);
+        why << "attacker " << i << " and defender " << j << " (the defender closing at " << defender_closing
+            << " m/s, the attacker at " << attacker_closing << " m/s)";
+        flag(out, why.str());
+      }
     }
   // Attacker-attacker: each attacker's nearest neighbour through the grid; a lone
   // attacker (none within the cell) falls back to all pairs.

@@ -15,6 +15,7 @@ void SafetyParams::validate(std::string_view name) const {
   check::non_negative(join(name, "margin"), margin);
   check::positive(join(name, "braking"), braking);
   check::less_equal(join(name, "braking"), braking, "1 (all of u_md)", 1.0);
+  check::positive(join(name, "sensing_radius"), sensing_radius);
 }
 
 std::string Barrier::name() const {

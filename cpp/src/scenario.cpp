@@ -74,6 +74,9 @@ void StrategyParams::validate(std::string_view name) const {
   check::positive(check::join(name, "path_corner_cut"), path_corner_cut);
   check::non_negative(check::join(name, "gathering_lead"), gathering_lead);
   check::positive(check::join(name, "gathering_step"), gathering_step);
+  check::positive(check::join(name, "late_margin"), late_margin);
+  check::positive(check::join(name, "stall_time"), stall_time);
+  check::positive(check::join(name, "stall_distance"), stall_distance);
   // Each step is a candidate formation checked against every obstacle: finer than 0.1 m
   // changes nothing but the time it takes (1e-9 m would never finish).
   check::greater_equal(check::join(name, "gathering_step"), gathering_step, "0.1 m", 0.1);
@@ -158,7 +161,9 @@ void Scenario::validate() const {
   auto given = [](const std::optional<double>& v) { return v.has_value(); };
   if (given(strategy.rho_sn) || given(strategy.rho_ac) || given(strategy.tracking_bound))
     check::greater("strategy.rho_sn", d.rho_sn, "rho_ac + b_d", d.rho_ac + d.b_d);
-  if (given(strategy.rho_sn) || given(strategy.rho_sn_max))
+  // A derived rho_sn_max is what the obstacles leave: a net wider than it with b_d to
+  // spare is a guarantee given up (given_up), not an input error; both given, they must agree.
+  if (given(strategy.rho_sn) && given(strategy.rho_sn_max))
     check::less_equal("strategy.rho_sn", d.rho_sn, "rho_sn_max - b_d", d.rho_sn_max - d.b_d);
   if (given(strategy.rho_ac) && given(strategy.rho_sn_max))
     check::less("strategy.rho_ac", d.rho_ac, "strategy.rho_sn_max", d.rho_sn_max);
@@ -254,6 +259,11 @@ Derived derive(const Scenario& s) {
   // rho_sn_max is derived again (broken_assumptions says if it no longer holds).
   if (!s.strategy.rho_sn && d.rho_sn > d.rho_sn_max - d.b_d && d.rho_sn_max - d.b_d > d.rho_ac + d.b_d)
     size_net(s, d, d.rho_sn_max - d.b_d);
+  // No net in the paper's interval rho_ac + b_d < rho_sn <= rho_sn_max - b_d: the tightest
+  // that holds the swarm, rho_ac + b_d + b_close (a defender within b_close of its place
+  // counts as there), which leaves the obstacles the most room (given_up says what it costs).
+  else if (!s.strategy.rho_sn && d.rho_sn > d.rho_sn_max - d.b_d)
+    size_net(s, d, d.rho_ac + d.b_d + s.strategy.b_close);
   d.b_close = s.strategy.b_close;
   d.n_d_min = d.rho_sn_max > d.rho_ac + 2 * d.b_d && d.rho_ac > 0 ? minimum_defenders(d.rho_ac, d.b_d, d.rho_sn_max) : 0;
   return d;
@@ -327,8 +337,12 @@ std::vector<std::string> broken_assumptions(const Scenario& s, const Derived& d)
     }
     const GatheringChoice c = choose_gathering(seen, s.obstacles, s.defender_positions, gathering_rules(s, d));
     if (!c.found)
+      say("no gathering formation along the attackers' expected path: the defenders gather where the paper's rule "
+          "puts them");
+    else if (c.degraded)
       say("no gathering formation fits along the attackers' expected path (clear of the obstacles, room to close "
-          "the net, the defenders there before the attackers): the defenders gather where the paper's rule puts them");
+          "the net, the defenders there before the attackers): the defenders gather at the least broken one, " +
+          num(c.from_p) + " m from P, where " + c.broken);
     else if (c.lead < s.strategy.gathering_lead)
       say("the gathering formation that fits gives the defenders only " + num(c.lead) + " s of the " +
           num(s.strategy.gathering_lead) + " s lead asked (strategy.gathering_lead)");
@@ -356,6 +370,35 @@ std::vector<std::string> broken_assumptions(const Scenario& s, const Derived& d)
       say("the defenders may not gather before the attackers come within rho_df_g + rho_sn of P: about " +
           num(defender_time) + " s needed, " + num(attacker_time) + " s available (Remark 1)");
   }
+  return out;
+}
+
+bool safe_area_holds_net(const Scenario& s, const Derived& d) {
+  return s.safe_area.radius >= d.rho_sn + d.b_d + s.params.defenders.radius;
+}
+
+std::vector<std::string> given_up(const Scenario& s, const Derived& d) {
+  std::vector<std::string> out;
+  auto num = [](double x) {
+    std::ostringstream o;
+    o.precision(4);
+    o << x;
+    return o.str();
+  };
+  if (!(d.rho_sn <= d.rho_sn_max - d.b_d)) {
+    const bool tightest = !s.strategy.rho_sn && std::abs(d.rho_sn - (d.rho_ac + d.b_d + s.strategy.b_close)) < 1e-9;
+    out.push_back(std::string(tightest ? "no rho_sn fits rho_ac + b_d < rho_sn <= rho_sn_max - b_d: the net is the "
+                                         "tightest that holds the swarm, rho_ac + b_d + b_close = "
+                                       : "the net (rho_sn = ") +
+                  num(d.rho_sn) + (tightest ? " m" : " m) is wider than rho_sn_max - b_d = " + num(d.rho_sn_max - d.b_d) + " m") +
+                  "; this gives up Theorem 2's clear passage (the net's footprint may meet the narrowest gap on the way "
+                  "to S, where the safety filter keeps the defenders off the obstacles and the net gives way)");
+  }
+  if (!safe_area_holds_net(s, d))
+    out.push_back("the safe area (radius " + num(s.safe_area.radius) + " m) cannot hold the net (rho_sn + b_d + rho_d = " +
+                  num(d.rho_sn + d.b_d + s.params.defenders.radius) +
+                  " m): the run ends contained once every attacker is inside S with the net closed round them; this gives "
+                  "up Theorem 2's whole formation inside S");
   return out;
 }
 

@@ -18,6 +18,7 @@ const char* outcome_name(Outcome o) {
     case Outcome::Breached: return "breached";
     case Outcome::Herded: return "herded";
     case Outcome::Timeout: return "timeout";
+    case Outcome::Contained: return "contained";
     default: return "running";
   }
 }
@@ -35,7 +36,8 @@ Simulator::Simulator(Scenario scenario)
     : scenario_(validated(std::move(scenario))),
       derived_(derive(scenario_)),
       world_(World::build(scenario_, derived_)),
-      defense_(scenario_, derived_, world_) {
+      defense_(scenario_, derived_, world_),
+      holds_net_(safe_area_holds_net(scenario_, derived_)) {
   state_.attacker_r = scenario_.attacker_positions;
   state_.attacker_v = scenario_.attacker_velocities;
   state_.defender_r = scenario_.defender_positions;
@@ -174,6 +176,9 @@ void Simulator::judge(const SwarmState& before, const std::vector<StringEdge>& s
   if (summary_.attackers_in_safe_area == na && summary_.defenders_in_safe_area == nd && defense_.net_closed()) {
     summary_.outcome = Outcome::Herded;
     summary_.reason = "the net is closed and every attacker and defender is inside the safe area";
+  } else if (!holds_net_ && summary_.attackers_in_safe_area == na && defense_.net_closed()) {
+    summary_.outcome = Outcome::Contained;
+    summary_.reason = "the net is closed and every attacker is inside the safe area, which cannot hold the net";
   }
 }
 
@@ -235,7 +240,8 @@ bool Simulator::step() {
       summary_.reason = "the duration ran out";
     }
   }
-  if (summary_.outcome == Outcome::Herded) summary_.phase_times = defense_.times(), summary_.phase_times.herded = t_;
+  if (summary_.outcome == Outcome::Herded || summary_.outcome == Outcome::Contained)
+    summary_.phase_times = defense_.times(), summary_.phase_times.herded = t_;
   return summary_.outcome == Outcome::Running;
 }
 
@@ -354,7 +360,7 @@ RunSummary Simulator::run(Recording* rec) {
   summary_.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   summary_.t_final = t_;
   summary_.steps = step_index_;
-  if (summary_.outcome != Outcome::Herded) summary_.phase_times = defense_.times();
+  if (summary_.outcome != Outcome::Herded && summary_.outcome != Outcome::Contained) summary_.phase_times = defense_.times();
   plan_into(summary_);
   return summary_;
 }
@@ -367,6 +373,7 @@ void Simulator::plan_into(RunSummary& out) const {
   out.expected_path = defense_.expected_path();
   out.defender_routes = defense_.first_routes();
   out.tracking_errors = defense_.tracking_errors();
+  out.replans = defense_.events();
   const std::optional<PathReference>& herd = defense_.herd_reference();
   out.herding_route.planned = defense_.phase() == Phase::Herding && scenario_.strategy.herding_route == HerdingRoute::Planned;
   out.herding_route.found = herd.has_value();

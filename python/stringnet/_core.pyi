@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Circle', 'DefenderParams', 'Derived', 'Disc', 'Doublet', 'DragModel', 'EnvironmentParams', 'FiniteTimeParams', 'FlockingParams', 'FormationParams', 'FormationRoute', 'FormationSplit', 'GatheringRoute', 'HerdingParams', 'HerdingRoute', 'Integrator', 'ObstacleAvoidance', 'ObstacleBlend', 'PairAvoidance', 'ParameterError', 'Phase', 'Potential', 'RecordOverflow', 'Rectangle', 'SafetyParams', 'Scenario', 'SensingParams', 'SimulationParams', 'Simulator', 'StrategyParams', 'StringModel', 'StringNetParams', 'StringsParams', 'Superellipse', 'TrackingBound', 'TrackingRule', 'blend', 'blend_coefficients', 'blend_derivative', 'blended_avoidance', 'broken_assumptions', 'circle_agents', 'contour_agents', 'crosses_string', 'derive', 'herding_overshoot', 'integrate', 'min_cost_assignment', 'minimum_defenders', 'peak_tracking_error', 'potential_control', 'potential_derivative', 'potential_gradient', 'potential_value', 'run', 'run_batch', 'saturate', 'shortest_path', 'sig', 'solve_lyapunov', 'string_agents', 'tracking_error_bound']
+__all__: list[str] = ['Circle', 'DefenderParams', 'Derived', 'Disc', 'Doublet', 'DragModel', 'EnvironmentParams', 'FiniteTimeParams', 'FlockingParams', 'FormationParams', 'FormationRoute', 'FormationSplit', 'GatheringRoute', 'HerdingParams', 'HerdingRoute', 'Integrator', 'ObstacleAvoidance', 'ObstacleBlend', 'PairAvoidance', 'ParameterError', 'Phase', 'Potential', 'RecordOverflow', 'Rectangle', 'SafetyParams', 'Scenario', 'SensingParams', 'SimulationParams', 'Simulator', 'StrategyParams', 'StringModel', 'StringNetParams', 'StringsParams', 'Superellipse', 'TrackingBound', 'TrackingRule', 'blend', 'blend_coefficients', 'blend_derivative', 'blended_avoidance', 'broken_assumptions', 'circle_agents', 'contour_agents', 'crosses_string', 'derive', 'given_up', 'herding_overshoot', 'integrate', 'min_cost_assignment', 'minimum_defenders', 'peak_tracking_error', 'potential_control', 'potential_derivative', 'potential_gradient', 'potential_value', 'run', 'run_batch', 'safe_area_holds_net', 'saturate', 'shortest_path', 'sig', 'solve_lyapunov', 'string_agents', 'tracking_error_bound']
 class ParameterError(ValueError):
     pass
 class Doublet:
@@ -1398,7 +1398,7 @@ class StrategyParams:
     """
     The defenders' plan; None: derived.
     """
-    fields: typing.ClassVar[tuple] = ('rho_ac', 'tracking_bound', 'tracking_rule', 'rho_sn', 'rho_sn_max', 'rho_df_s', 'rho_df_g', 'd_ac_max', 'epsilon', 'b_close', 'replan_period', 'gathering_route', 'path_clearance', 'path_input', 'path_fillet', 'path_corner_cut', 'gathering_lead', 'gathering_step', 'formation_route', 'formation_split', 'herding_route')
+    fields: typing.ClassVar[tuple] = ('rho_ac', 'tracking_bound', 'tracking_rule', 'rho_sn', 'rho_sn_max', 'rho_df_s', 'rho_df_g', 'd_ac_max', 'epsilon', 'b_close', 'replan_period', 'gathering_route', 'path_clearance', 'path_input', 'path_fillet', 'path_corner_cut', 'gathering_lead', 'gathering_step', 'formation_route', 'formation_split', 'herding_route', 'supervise', 'late_margin', 'stall_time', 'stall_distance')
     def __copy__(self) -> StrategyParams:
         ...
     def __deepcopy__(self, memo: dict) -> StrategyParams:
@@ -1490,6 +1490,14 @@ class StrategyParams:
     def herding_route(self, arg0: HerdingRoute) -> None:
         ...
     @property
+    def late_margin(self) -> float:
+        """
+        a defender or the closing net this late is replanned for [s]
+        """
+    @late_margin.setter
+    def late_margin(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def path_clearance(self) -> float:
         """
         planned paths' margin beyond the obstacle's R_hat [m]
@@ -1568,6 +1576,30 @@ class StrategyParams:
         """
     @rho_sn_max.setter
     def rho_sn_max(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def stall_distance(self) -> float:
+        """
+        ... by this much [m]
+        """
+    @stall_distance.setter
+    def stall_distance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def stall_time(self) -> float:
+        """
+        a swarm or net that comes no nearer for this long has stalled [s]
+        """
+    @stall_time.setter
+    def stall_time(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def supervise(self) -> bool:
+        """
+        watch every phase against its prediction and re-plan (off: the paper's phases)
+        """
+    @supervise.setter
+    def supervise(self, arg0: bool) -> None:
         ...
     @property
     def tracking_bound(self) -> float | None:
@@ -1667,7 +1699,7 @@ class SafetyParams:
     """
     The safety filter on the defenders' inputs (control barrier functions).
     """
-    fields: typing.ClassVar[tuple] = ('filter', 'rate', 'margin', 'braking')
+    fields: typing.ClassVar[tuple] = ('filter', 'rate', 'margin', 'braking', 'sensing_radius')
     def __copy__(self) -> SafetyParams:
         ...
     def __deepcopy__(self, memo: dict) -> SafetyParams:
@@ -1717,6 +1749,14 @@ class SafetyParams:
         """
     @rate.setter
     def rate(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def sensing_radius(self) -> float:
+        """
+        each defender's own sensing of the attackers near it, for its barriers [m]
+        """
+    @sensing_radius.setter
+    def sensing_radius(self, arg1: typing.Any) -> None:
         ...
 class SensingParams:
     """
@@ -2005,6 +2045,10 @@ def derive(scenario: Scenario) -> Derived:
     """
     The plan's quantities (given or by the documented rules).
     """
+def given_up(scenario: Scenario, derived: Derived) -> list[str]:
+    """
+    Which guarantee of the paper each rule that stands in for a broken inequality gives up, one sentence each.
+    """
 @typing.overload
 def herding_overshoot(max_accel_herd: typing.SupportsFloat | typing.SupportsIndex, drag: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """
@@ -2054,6 +2098,10 @@ def run(scenario: Scenario, record: bool = True) -> tuple[dict, typing.Any]:
 def run_batch(scenarios: collections.abc.Sequence[Scenario], threads: typing.SupportsInt | typing.SupportsIndex = 1) -> list:
     """
     Run many scenarios in one call on `threads` threads with the GIL released; a run that raises gives {'outcome': None, 'error': message}.
+    """
+def safe_area_holds_net(scenario: Scenario, derived: Derived) -> bool:
+    """
+    Can S hold the closed net with b_d to spare? Else the run's goal is contained.
     """
 def saturate(u: typing.Any, u_max: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
     """

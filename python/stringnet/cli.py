@@ -25,7 +25,10 @@ import numpy as np
 from . import __version__, StringNetParams, herding_overshoot, minimum_defenders, peak_tracking_error, tracking_error_bound
 from .limits import check_run
 from .outdir import prepare_output_dir
-from .scenario import BUNDLED_SCENARIOS, ScenarioError, bundled_scenario, load_scenario, scenario_argument
+from . import _core
+from .inputs import read_toml
+from .scenario import (BUNDLED_SCENARIOS, ScenarioError, bundled_scenario, load_scenario, published_timeline,
+                       scenario_argument, scenario_from_dict)
 
 # Example geometry for `stringnet bounds`: the attackers' connectivity radius of
 # REFERENCE_VALUES.md and a 300 m formation footprint.
@@ -104,7 +107,13 @@ GIVEN_ON_PURPOSE = {
                                  'the net is sized with the b_d this scenario gives in [strategy] tracking_bound '
                                  '({b_d:g} m), below the worst case of the formation\'s tracking error '
                                  '({b_d_peak:.1f} m); tracking_bound = "peak" sizes it for the worst case'),
+    "the gathering formation that fits gives the defenders only": (
+        "strategy.gathering_lead", "the gathering formation that fits gives the defenders less lead than the "
+        "[strategy] gathering_lead this scenario asks ({lead:g} s); a smaller gathering_lead lets them gather farther out"),
 }
+# Broken inequalities that a rule stands in for: the run says the rule once ("given up:"),
+# `stringnet params` and the summary's warnings keep the inequality.
+SAID_BY_GIVEN_UP = ("no StringNet fits:", "rho_sn = ", "the safe area (radius")
 
 
 def _split_warnings(scenario, summary: dict) -> tuple[list[str], list[str]]:
@@ -112,11 +121,16 @@ def _split_warnings(scenario, summary: dict) -> tuple[list[str], list[str]]:
     value the scenario gives on purpose is a note that says what to change (`stringnet
     params` lists it with the others); everything else is a warning."""
     notes, warnings = [], []
+    values = dict(summary["derived"], lead=scenario.strategy.gathering_lead)
     for warning in summary["warnings"]:
+        if summary["given_up"] and warning.startswith(SAID_BY_GIVEN_UP):
+            continue
         for start, (key, note) in GIVEN_ON_PURPOSE.items():
             section, name = key.split(".")
-            if warning.startswith(start) and getattr(getattr(scenario, section), name) is not None:
-                notes.append(note.format(**summary["derived"]))
+            given = getattr(getattr(scenario, section), name)
+            default = getattr(getattr(_core, type(getattr(scenario, section)).__name__)(), name)
+            if warning.startswith(start) and given is not None and given != default:
+                notes.append(note.format(**values))
                 break
         else:
             warnings.append(warning)
@@ -124,14 +138,16 @@ def _split_warnings(scenario, summary: dict) -> tuple[list[str], list[str]]:
 
 
 def _fmt(t):
-    return "-" if t is None else f"{t:8.2f} s"
+    return f"{'-':>8s}  " if t is None else f"{t:8.2f} s"
 
 
 def _run(args: argparse.Namespace) -> int:
     from .sim import saturation_notes, simulate
 
     path = _scenario_path(args.scenario)
-    scenario = load_scenario(path)
+    data = read_toml(path, ScenarioError)
+    scenario = scenario_from_dict(data, str(path))
+    published = published_timeline(data, str(path))
     check_run(scenario, str(path), args.force)
     if args.out:
         prepare_output_dir(args.out)  # before the run, not after it
@@ -144,11 +160,17 @@ def _run(args: argparse.Namespace) -> int:
     for warning in warnings:
         print(f"warning: {warning}")
     times = s["phase_times"]
-    print("phase timeline:")
-    print(f"  attackers detected, gathering  {_fmt(times['detected'])}")
-    print(f"  gathered, StringNet formation  {_fmt(times['gathered'])}")
-    print(f"  net closed, herding            {_fmt(times['net_closed'])}")
-    print(f"  herded into the safe area      {_fmt(times['herded'])}")
+    rows = [("attackers detected, gathering", "detected"), ("defenders in their slots", "in_place"),
+            ("gathered, StringNet formation", "gathered"), ("net closed, herding", "net_closed"),
+            ("contained in the safe area" if s["outcome"] == "contained" else "herded into the safe area", "herded")]
+    print("phase timeline:" + (f"{'':19s}published ({published['source']})" if published else ""))
+    for label, key in rows:
+        theirs = f"   {_fmt(published.get(key))}" if published else ""
+        print(f"  {label:30s} {_fmt(times[key])}{theirs}")
+    for event in s["replans"]:
+        print(f"  replanned at t = {event['t']:.2f} s: {event['why']}: {event['what']}")
+    for rule in s["given_up"]:
+        print(f"given up: {rule}")
     ratios = ", ".join(f"{k} {v:.3f}" for k, v in s["max_ratios"].items())
     print(f"max critical ratios: {ratios}")
     contacts = s["contacts"]
@@ -230,6 +252,8 @@ def _params(args: argparse.Namespace) -> int:
         print("no broken assumptions: the scenario meets every assumption of the paper that is checked")
     for warning in warnings:
         print(f"warning: {warning}")
+    for rule in _core.given_up(scenario, derived):
+        print(f"given up: {rule}")
     return 0
 
 
@@ -297,8 +321,11 @@ def _sweep(args: argparse.Namespace) -> int:
         values = ", ".join(f"{k} = {cell[k]}" for k in campaign.grid)
         rate = "-" if cell["success_rate"] is None else f"{cell['success_rate']:.2f}"
         errors = f"; {cell['errors']} error(s), not counted" if cell["errors"] else ""
+        contained = cell["outcomes"]["contained"]
+        held = (f"; herded or contained {cell['held']}/{cell['judged']} = {cell['held_rate']:.2f} "
+                f"[{cell['held_low']:.2f}, {cell['held_high']:.2f}]") if contained else ""
         print(f"  {values}: herded {cell['herded']}/{cell['judged']} = {rate} "
-              f"[{cell['wilson_low']:.2f}, {cell['wilson_high']:.2f}]{errors}")
+              f"[{cell['wilson_low']:.2f}, {cell['wilson_high']:.2f}]{held}{errors}")
     figures = ", ".join(path.name for path in res["figures"].values())
     print(f"wrote results.csv, cells.csv, summary.json, {figures} to {out}")
     return 0

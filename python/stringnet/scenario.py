@@ -24,6 +24,7 @@ file, the key and the rule.
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 from collections.abc import Iterable
@@ -35,8 +36,8 @@ from . import _core
 from .inputs import read_toml
 from .names import bundled_folder, missing_key, not_bundled, unknown_key
 
-__all__ = ["ScenarioError", "load_scenario", "scenario_from_dict", "BUNDLED_SCENARIOS", "bundled_scenario",
-           "scenario_argument"]
+__all__ = ["ScenarioError", "load_scenario", "scenario_from_dict", "scenario_toml", "published_timeline",
+           "BUNDLED_SCENARIOS", "bundled_scenario", "scenario_argument"]
 
 BUNDLED_SCENARIOS = bundled_folder("scenarios")
 
@@ -62,6 +63,50 @@ def scenario_argument(text: str) -> Path:
     if not (BUNDLED_SCENARIOS / f"{text}.toml").is_file():
         raise ScenarioError(f"{text}: no such file, and {not_bundled(text, BUNDLED_SCENARIOS, 'scenario')}")
     return bundled_scenario(text)
+
+
+def scenario_toml(data: dict) -> str:
+    """A parsed scenario (or campaign) dict as TOML that reads back to the same dict:
+    each table's plain keys first, then its sub-tables and arrays of tables."""
+    def value(v: Any) -> str:
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, float):
+            if not math.isfinite(v):
+                raise ValueError(f"scenario_toml: {v!r} has no TOML form a scenario accepts")
+            return repr(v)
+        if isinstance(v, int):
+            return str(v)
+        if isinstance(v, str):
+            return json.dumps(v)  # a TOML basic string: JSON's escapes are TOML's
+        if isinstance(v, (list, tuple)):
+            return "[" + ", ".join(value(x) for x in v) + "]"
+        raise TypeError(f"scenario_toml: cannot write {type(v).__name__} {v!r}")
+
+    def key(k: str) -> str:
+        return k if k and all(c.isalnum() or c in "_-" for c in k) else json.dumps(k)
+
+    lines: list[str] = []
+
+    def table(node: dict, prefix: list[str]) -> None:
+        later = []
+        for k, v in node.items():
+            if isinstance(v, dict) or (isinstance(v, list) and v and all(isinstance(x, dict) for x in v)):
+                later.append((k, v))
+            else:
+                lines.append(f"{key(k)} = {value(v)}")
+        for k, v in later:
+            name = ".".join(key(part) for part in [*prefix, k])
+            if isinstance(v, dict):
+                lines.append(f"\n[{name}]")
+                table(v, [*prefix, k])
+            else:
+                for item in v:
+                    lines.append(f"\n[[{name}]]")
+                    table(item, [*prefix, k])
+
+    table(data, [])
+    return "\n".join(lines).lstrip("\n") + "\n"
 
 
 def load_scenario(path: str | Path) -> _core.Scenario:
@@ -153,7 +198,32 @@ class _Reader:
 
 
 SECTIONS = {"simulation", "environment", "protected_area", "safe_area", "obstacles", "attackers", "defenders",
-            "finite_time", "formation", "herding", "strategy", "sensing", "strings", "safety", "name", "description"}
+            "finite_time", "formation", "herding", "strategy", "sensing", "strings", "safety", "published", "name",
+            "description"}
+# [published]: a run of the same world published elsewhere, its phase times [s] printed
+# beside this run's by `stringnet run` (`source` says where they are from).
+PUBLISHED_TIMES = ("in_place", "gathered", "net_closed", "herded")
+
+
+def published_timeline(data: dict, source: str = "<scenario>") -> dict | None:
+    """The scenario's [published] phase times and their source, checked; None without one."""
+    if "published" not in data:
+        return None
+    rd = _Reader(source)
+    table = rd.table(data, "published")
+    out: dict = {"source": None}
+    for key, value in table.items():
+        if key == "source":
+            if not isinstance(value, str):
+                rd.fail("published.source", "must be a string")
+            out["source"] = value
+        elif key in PUBLISHED_TIMES:
+            out[key] = rd.number(value, f"published.{key}")
+        else:
+            rd.fail(f"published.{key}", unknown_key(key, ("source", *PUBLISHED_TIMES)))
+    if out["source"] is None:
+        rd.fail("published.source", "missing (required): where the published times are from")
+    return out
 
 
 def scenario_from_dict(data: dict, source: str = "<scenario>") -> _core.Scenario:
@@ -165,6 +235,7 @@ def scenario_from_dict(data: dict, source: str = "<scenario>") -> _core.Scenario
     for key in ("name", "description"):
         if key in data and not isinstance(data[key], str):
             rd.fail(key, "must be a string")
+    published_timeline(data, source)
     s = _core.Scenario()
     params = _core.StringNetParams()
 

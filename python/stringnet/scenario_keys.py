@@ -37,7 +37,8 @@ GEOMETRY = [
     ("protected_area", "center", None, "m", "[x, y] of P, the area the defenders protect"),
     ("protected_area", "radius", None, "m", "its radius"),
     ("safe_area", "center", None, "m", "[x, y] of S, where the attackers are herded"),
-    ("safe_area", "radius", None, "m", "its radius (it must hold the net: rho_s >= rho_sn + b_d + rho_d)"),
+    ("safe_area", "radius", None, "m", "its radius: holding the net (rho_s >= rho_sn + b_d + rho_d) a run can end "
+     "herded, else contained"),
     ("obstacles", "center", None, "m", "[x, y] of a rectangle; [[obstacles]] repeats, zero or more times"),
     ("obstacles", "size", None, "m", "[width, height] of that rectangle"),
     ("attackers", "positions", None, "m", "[[x, y], ...]: one row per attacker"),
@@ -45,6 +46,11 @@ GEOMETRY = [
     ("defenders", "positions", None, "m", "[[x, y], ...]: one row per defender"),
     ("defenders", "velocities", "at rest", "m/s", "[[vx, vy], ...] at the start, one row per defender"),
     ("defenders", "sensing_radius", None, "m", "the defenders sense the attackers within this distance of P (Z_d^s)"),
+    ("published", "source", "none", "", "[published] (optional): where a published run of the same world is from (text)"),
+    ("published", "in_place", "none", "s", "its defenders in their gathering slots; `stringnet run` prints it beside this run's"),
+    ("published", "gathered", "none", "s", "its formation starting"),
+    ("published", "net_closed", "none", "s", "its net closed"),
+    ("published", "herded", "none", "s", "its swarm herded"),
 ]
 # Fields whose docstring gives a unit and no meaning.
 MEANING = {"simulation.duration": "the run stops at this time if nothing has ended it"}
@@ -92,7 +98,7 @@ def _structs() -> list[tuple[str, Any]]:
     return [("simulation", _core.SimulationParams()), ("environment", params.environment),
             ("attackers", params.attackers), ("defenders", params.defenders), ("finite_time", params.finite_time),
             ("formation", params.formation), ("herding", params.herding), ("strategy", _core.StrategyParams()),
-            ("sensing", _core.SensingParams()), ("strings", _core.StringsParams())]
+            ("sensing", _core.SensingParams()), ("strings", _core.StringsParams()), ("safety", _core.SafetyParams())]
 
 
 def scenario_keys() -> list[ScenarioKey]:
@@ -111,5 +117,6 @@ def scenario_keys() -> list[ScenarioKey]:
                                     "b_d, the tracking bound the net is sized with: metres, or the rule that derives "
                                     'it: "peak" (the formation error\'s worst case) or "theorem" (Theorem 1)')
             keys.append(entry)
+    keys += geometry.pop("published")
     assert not geometry, geometry
     return keys

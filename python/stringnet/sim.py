@@ -92,6 +92,7 @@ def simulate(scenario: _core.Scenario, record: bool = True) -> SimulationResult:
                         f"{kept['decimations']} times to stay within simulation.record_budget = "
                         f"{scenario.simulation.record_budget:g} MiB")
     summary["warnings"] = warnings
+    summary["given_up"] = list(_core.given_up(scenario, derived))
     summary["derived"] = derived.as_dict()
     if arrays is None:
         arrays = {name: np.empty(0) for name in SimulationResult.ARRAYS}

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <optional>
 #include <cstdint>
 #include <random>
@@ -25,14 +26,17 @@
 #include "stringnet/reference.hpp"
 #include "stringnet/safety.hpp"
 #include "stringnet/scenario.hpp"
+#include "stringnet/supervision.hpp"
 #include "stringnet/world.hpp"
 
 namespace stringnet {
 
 enum class Phase { Idle = 0, Gathering = 1, Formation = 2, Herding = 3 };
 
+// in_place: every defender first within b_close of its gathering slot (the authors'
+// "gathered"); gathered: the formation starts.
 struct PhaseTimes {
-  std::optional<double> detected, gathered, net_closed, herded;
+  std::optional<double> detected, in_place, gathered, net_closed, herded;
 };
 
 // The largest distance of a defender from its reference so far [m]: in the StringNet
@@ -86,6 +90,8 @@ class Defense {
 
   // Where role k should be now (slot, polygon place or herding place) and how it moves.
   Vec2 place(int role, const Vec2& herd_r) const;
+  // The supervisor's changes of plan so far (supervision.hpp).
+  const std::vector<PlanEvent>& events() const { return events_; }
 
  private:
   void sense(const SwarmState& s);
@@ -100,8 +106,18 @@ class Defense {
   // Formation along arcs: each role's reference relative to the ACoM, from where its
   // defender is at time t to its polygon place.
   void plan_closing(const SwarmState& s, double t);
-  // The herding route from r_ac at time t (herd_route.hpp), tracked from v_ac.
-  void plan_herding(double t);
+  // The herding route from `from` at time t (herd_route.hpp), tracked from `velocity`.
+  void plan_herding(double t, const Vec2& from, const Vec2& velocity);
+  // The supervisor (supervision.cpp): watch the phase, re-plan, say so.
+  void supervise(double t, const SwarmState& s, const Vec2& herd_r);
+  void record(double t, const std::string& why, const std::string& what);
+  // Start the formation at time t round the ACoM, from where the defenders are.
+  void start_formation(const SwarmState& s, double t);
+  // Gather again: the formation chosen afresh no farther than `farthest` from P along the
+  // path, the slots assigned again if no string has formed, new routes; the choice in words.
+  std::string regather(const SwarmState& s, double t, double farthest);
+  // When each role should be in its slot, from its route (or straight-line travel).
+  void set_dues(const SwarmState& s, double t);
   double angle(int role) const;
   // Role k's reference in the formation phase: its arc's place round the ACoM while the
   // arc lasts, then its polygon place (position, velocity, acceleration).
@@ -123,8 +139,7 @@ class Defense {
   bool sensed_ever_ = false;
   double spread_ = 0.0;  // largest distance of a sensed attacker from r_ac
   std::mt19937_64 noise_;
-  std::vector<Vec2> sensed_r_, sensed_v_;  // this step's sensed attacker states
-  std::vector<int> sensed_index_;          // and which attackers they are
+  std::vector<Vec2> sensed_r_;  // this step's sensed attacker positions
   Vec2 r_df_g_ = Vec2::Zero();
   double theta_ac_ = 0.0;
   double last_plan_ = 0.0;
@@ -139,6 +154,16 @@ class Defense {
   double route_margin_ = 0.0;          // obstacles grown by this for the defenders' paths [m]
   PathProfile route_profile_;
   double now_ = 0.0;                   // time of the state the last update saw
+  // The supervisor's watch.
+  std::vector<double> due_;            // by role: in its slot by then [s]
+  double watch_since_ = 0.0;           // the progress watched since then [s]
+  double watch_best_ = INFINITY;       // the least distance watched so far [m]
+  bool watch_pressing_ = false;        // gathering: the swarm pressing on the semicircle (else on its way)
+  Vec2 herd_v_ = Vec2::Zero();         // the virtual agent's velocity at the last update
+  double formation_due_ = INFINITY;    // the net closed by then [s]
+  int closing_plans_ = 0;              // closings planned in this formation
+  double turn_ = 0.0;                  // the polygon turned from its planned angles [rad]
+  std::vector<PlanEvent> events_;
 };
 
 }  // namespace stringnet

@@ -17,10 +17,18 @@
 //      path up to epsilon before it (the net closes round the ACoM, which starts the
 //      formation anywhere within epsilon of the centre, coming along the path).
 // With none, the fitting formation that the defenders reach first with the most lead
-// short of `lead` (its lead reported); with none either, the formation stays where the
-// paper's rule puts it (found = false).
+// short of `lead` (its lead reported). With none either, the formation whose worst
+// condition is least broken (degraded): each condition's slack in metres (a: the slots'
+// and strings' distance from the obstacles beyond their margins; b: the lead beyond
+// `lead` times v_ma, how much farther the swarm is when the defenders are in place; c:
+// the room round the centres beyond the room asked; and the distance from P beyond the
+// paper's rho_df^g), the candidates running on inward to where the semicircle would
+// reach P; the least slack is the candidate's score, the highest score wins (ties: the
+// farther from P), and `broken` names the conditions it breaks. found = false only where
+// the path gives no candidate at all (the ACoM already that close to P).
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "stringnet/scenario.hpp"
@@ -38,15 +46,18 @@ struct GatheringRules {
   double lead = 10.0;          // [s]
   double step = 10.0;          // [m] between candidates
   double farthest = 1e300;     // no candidate farther from P along the path [m]
+  double nearest = 0.0;        // no degraded candidate nearer P along the path [m] (the semicircle clear of P)
   int defenders = 2;
 };
 
 struct GatheringChoice {
   bool found = false;
+  bool degraded = false;           // no candidate meets (a)-(c) with some lead: the least broken
   Vec2 center = Vec2::Zero();
   Vec2 direction = Vec2::UnitX();  // the path's direction of travel there (theta_ac*)
   double from_p = 0.0;             // its distance from P along the path [m]
   double lead = 0.0;               // how long before the attackers the defenders are in place [s]
+  std::string broken;              // degraded: the conditions it breaks, in words
 };
 
 // The slot angles of the semicircle for a path direction: theta_df^{g*} + pi k / (N_d - 1).

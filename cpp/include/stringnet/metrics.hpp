@@ -35,6 +35,8 @@ struct Safety {
   std::string reason;  // the first collision found, in words
 };
 
+// An attacker-defender collision says how fast each was closing on the other along the
+// line between them (negative: moving apart), for telling which one caused it.
 // A collision is any of the paper's five ratios >= 1, or an agent within its obstacle
 // potential's R^ of its beta/delta-agent (where that potential is active): the
 // potentials are only ever evaluated on states that pass this test. `as` >= 1 is not a

@@ -67,6 +67,9 @@ struct SafetyParams {
   // The share of u_md the barriers count on for braking. Below 1 so that two hazards at
   // right angles can be braked from at once (0.7 < 1 / sqrt 2).
   double braking = 0.7;  // [-]
+  // Each defender's own sensing of the attackers near it, for its barriers (exact states:
+  // the defence's zone Z_d^s round P and its noise are for the plan) [m].
+  double sensing_radius = 150.0;
 
   void validate(std::string_view name = "safety") const;
 };

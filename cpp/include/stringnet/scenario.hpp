@@ -118,6 +118,14 @@ struct StrategyParams {
   FormationRoute formation_route = FormationRoute::Arcs;
   FormationSplit formation_split = FormationSplit::BothEnds;
   HerdingRoute herding_route = HerdingRoute::Planned;
+  // The supervisor (supervision.hpp): off, the paper's phases run as planned whatever
+  // happens. A defender late for its slot by late_margin (or a quarter of its travel,
+  // whichever is more) and a closing net late by it (or half its duration); a swarm, or
+  // the herded net, that comes no nearer by stall_distance in stall_time.
+  bool supervise = true;
+  double late_margin = 15.0;    // [s]
+  double stall_time = 30.0;     // [s]
+  double stall_distance = 10.0; // [m]
 
   // Each given quantity positive and finite (the paper's inequalities: Scenario::validate).
   void validate(std::string_view name = "strategy") const;
@@ -190,7 +198,9 @@ struct Derived {
 //   b_d        = by strategy.tracking_rule: peak_tracking_error (default) or Theorem 1, with
 //                the formation gains (c0 for Theorem 1) and disturbance bound
 //   rho_sn     = rho_ac + b_d + formation.connectivity.blend.hi, or rho_sn_max - b_d if
-//                that is smaller and still above rho_ac + b_d (rho_sn_max derived again)
+//                that is smaller and still above rho_ac + b_d (rho_sn_max derived again);
+//                where no rho_sn fits the paper's interval, rho_ac + b_d + b_close, the
+//                tightest net that holds the swarm
 //   rho_sn_max = min(rho_s, the widest disc that passes from the expected gathering
 //                center to r_s around the obstacles and P - rho_bar - herding.obstacle.clearance)
 //                - rho_d (the widest net any herding route carries, herd_route.hpp)
@@ -210,5 +220,13 @@ std::vector<Vec2> expected_path(const Scenario& s, const Vec2& from);
 
 // Every assumption of the paper that the scenario breaks, one sentence each.
 std::vector<std::string> broken_assumptions(const Scenario& s, const Derived& d);
+
+// Can S hold the closed net with b_d to spare (rho_s >= rho_sn + b_d + rho_d)? Else the
+// run's goal is `contained`: every attacker inside S with the net closed round them.
+bool safe_area_holds_net(const Scenario& s, const Derived& d);
+
+// Which guarantee of the paper each rule that stands in for a broken inequality gives up,
+// one sentence each (the summary's `given_up`, `stringnet params`).
+std::vector<std::string> given_up(const Scenario& s, const Derived& d);
 
 }  // namespace stringnet

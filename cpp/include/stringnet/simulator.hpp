@@ -13,6 +13,8 @@
 // with either model, once the net is closed an attacker is outside its polygon.
 // herded: the net is closed and every attacker and every defender is wholly inside S
 // (Theorem 2 brings the whole formation into S, rho_s > rho_sn^max).
+// contained: where S cannot hold the net (safe_area_holds_net), the net is closed and
+// every attacker is wholly inside S: Theorem 2's stronger claim is given up.
 #pragma once
 
 #include <array>
@@ -29,7 +31,7 @@
 
 namespace stringnet {
 
-enum class Outcome { Running = -1, Collision = 0, Escaped = 1, Breached = 2, Herded = 3, Timeout = 4 };
+enum class Outcome { Running = -1, Collision = 0, Escaped = 1, Breached = 2, Herded = 3, Timeout = 4, Contained = 5 };
 
 const char* outcome_name(Outcome o);
 
@@ -109,6 +111,7 @@ struct RunSummary {
   double closest_string = INFINITY;  // the closest an attacker's centre came to a string [m]
   SaturationCounts saturation;
   FilterReport safety_filter;
+  std::vector<PlanEvent> replans;  // the supervisor's changes of plan, in time order
   // The recording's final stride (record_every doubled `decimations` times to stay
   // within simulation.record_budget) and its steps; zeros when nothing was recorded.
   struct RecordingStats {
@@ -169,6 +172,7 @@ class Simulator {
   NeighborGrid grid_;
   Ratios ratios_{};
   BarrierContacts contacts_;
+  bool holds_net_ = true;  // S can hold the net: herded is the goal, else contained
   bool net_was_closed_ = false, state_set_ = false;
   double t_ = 0.0;
   long step_index_ = 0, total_steps_ = 0;

@@ -18,7 +18,7 @@ import numpy as np
 from .journal import OUTCOMES
 from .spec import Campaign
 
-OUTCOME_COLOURS = {"herded": "#2e9e44", "escaped": "#f0a030", "breached": "#d62728", "collision": "#8e44ad",
+OUTCOME_COLOURS = {"herded": "#2e9e44", "contained": "#8fd18f", "escaped": "#f0a030", "breached": "#d62728", "collision": "#8e44ad",
                    "timeout": "#9e9e9e", "error": "#222222"}
 
 

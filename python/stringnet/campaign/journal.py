@@ -18,7 +18,7 @@ import os
 from pathlib import Path
 from typing import Iterable
 
-OUTCOMES = ("herded", "collision", "escaped", "breached", "timeout", "error")
+OUTCOMES = ("herded", "contained", "collision", "escaped", "breached", "timeout", "error")
 # Outcome columns and the types a record may hold in each (None: not reached / not run).
 TEXT_COLUMNS = ("outcome", "reason", "error")
 INT_COLUMNS = ("contacts", "steps")

@@ -52,12 +52,17 @@ def cell_summaries(campaign: Campaign, table: list[dict]) -> list[dict]:
         judged = n - errors
         herded = sum(r["outcome"] == "herded" for r in rows)
         lo, hi = wilson_interval(herded, judged)
+        # Held: herded, or contained where S cannot hold the net (every attacker in S, the
+        # net closed round them): the defence's goal met either way.
+        held = herded + sum(r["outcome"] == "contained" for r in rows)
+        held_lo, held_hi = wilson_interval(held, judged)
         times = sorted(r["herding_time"] for r in rows if r["outcome"] == "herded" and r["herding_time"] is not None)
         derived = _core.derive(build_scenario(campaign.spec(), values, seed=None))
         out.append({
             "cell": c, **values, "runs": n, "judged": judged, "errors": errors, "herded": herded,
             "success_rate": herded / judged if judged else None,
             "wilson_low": lo, "wilson_high": hi,
+            "held": held, "held_rate": held / judged if judged else None, "held_low": held_lo, "held_high": held_hi,
             "outcomes": {o: sum(r["outcome"] == o for r in rows) for o in OUTCOMES},
             "herding_time_median": float(np.median(times)) if times else None,
             "herding_time_p90": float(np.percentile(times, 90)) if times else None,
@@ -84,7 +89,7 @@ def write_results(campaign: Campaign, out: Path) -> dict:
     flat_cells = [{**{k: v for k, v in c.items() if k != "outcomes"}, **{f"n_{o}": c["outcomes"][o] for o in OUTCOMES}}
                   for c in cells]
     cell_columns = ["cell", *campaign.grid, "runs", "judged", "errors", "herded", "success_rate", "wilson_low", "wilson_high",
-                    *[f"n_{o}" for o in OUTCOMES], "herding_time_median", "herding_time_p90", "n_d_min"]
+                    "held", "held_rate", "held_low", "held_high", *[f"n_{o}" for o in OUTCOMES], "herding_time_median", "herding_time_p90", "n_d_min"]
     _write_csv(out / "cells.csv", flat_cells, cell_columns)
     (out / "summary.json").write_text(json.dumps({"campaign": campaign.name, "runs": len(table),
                                                   "expected_runs": len(campaign.cells) * campaign.runs_per_cell,

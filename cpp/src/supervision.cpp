@@ -1,0 +1,181 @@
+// The defence's supervisor (supervision.hpp): Defense's watch over its own plan.
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "stringnet/defense.hpp"
+
+namespace stringnet {
+namespace {
+
+std::string num(double x, int digits = 1) {
+  std::ostringstream o;
+  o.setf(std::ios::fixed);
+  o.precision(digits);
+  o << x;
+  return o.str();
+}
+
+double path_length(const std::vector<Vec2>& path) {
+  double L = 0.0;
+  for (std::size_t k = 1; k < path.size(); ++k) L += (path[k] - path[k - 1]).norm();
+  return L;
+}
+
+}  // namespace
+
+void Defense::record(double t, const std::string& why, const std::string& what) { events_.push_back({t, why, what}); }
+
+void Defense::set_dues(const SwarmState& s, double t) {
+  const StrategyParams& st = scenario_.strategy;
+  due_.assign(static_cast<std::size_t>(nd_), INFINITY);
+  for (int k = 0; k < nd_; ++k) {
+    double arrival;
+    if (!routes_.empty()) {
+      const PathReference& r = routes_[static_cast<std::size_t>(k)];
+      arrival = r.start_time() + r.duration();
+    } else {  // straight at the slot, at the planning speed
+      const Vec2 from = s.defender_r.row(roles_[static_cast<std::size_t>(k)]).transpose();
+      arrival = t + (from - place(k, Vec2::Zero())).norm() / gathering_rules_.defender_speed;
+    }
+    due_[static_cast<std::size_t>(k)] = arrival + std::max(st.late_margin, 0.25 * (arrival - t));
+  }
+}
+
+void Defense::start_formation(const SwarmState& s, double t) {
+  // The open net's strings: between neighbours both in their slots (the paper's trigger
+  // has them all); the rest form once both ends are in their places round the swarm.
+  for (int k = 0; k + 1 < nd_; ++k) {
+    const Vec2 a = s.defender_r.row(roles_[static_cast<std::size_t>(k)]).transpose();
+    const Vec2 b = s.defender_r.row(roles_[static_cast<std::size_t>(k + 1)]).transpose();
+    if ((a - place(k, Vec2::Zero())).norm() <= derived_.b_close && (b - place(k + 1, Vec2::Zero())).norm() <= derived_.b_close)
+      edges_[static_cast<std::size_t>(k)] = true;
+  }
+  times_.gathered = t;
+  phase_ = Phase::Formation;
+  turn_ = 0.0;
+  closing_plans_ = 1;
+  plan_closing(s, t);
+  // The closing's predicted end: its arcs, or the time the paper budgets (d_ac_max at v_ma).
+  double duration = derived_.d_ac_max / std::max(derived_.v_ma, 1e-9);
+  if (!closing_.empty()) {
+    duration = 0.0;
+    for (const PathReference& r : closing_) duration = std::max(duration, r.duration());
+  }
+  formation_due_ = t + duration + std::max(scenario_.strategy.late_margin, 0.5 * duration);
+}
+
+std::string Defense::regather(const SwarmState& s, double t, double farthest) {
+  const Vec2 before = r_df_g_;
+  gathering_farthest_ = farthest;
+  choice_ = GatheringChoice{};
+  plan_path(s);
+  // Roles stay once a string joins two of them.
+  if (std::none_of(edges_.begin(), edges_.end(), [](bool e) { return e; })) assign_slots(s);
+  plan_routes(s, t);
+  set_dues(s, t);
+  last_plan_ = t;
+  std::string what = "the gathering moved " + num((r_df_g_ - before).norm()) + " m, to " +
+                     num((r_df_g_ - world_.protected_area.center).norm()) + " m from P";
+  if (choice_.degraded) what += " (the least broken formation there: " + choice_.broken + ")";
+  else if (!choice_.found) what += " (the paper's place)";
+  return what;
+}
+
+void Defense::supervise(double t, const SwarmState& s, const Vec2& herd_r) {
+  const StrategyParams& st = scenario_.strategy;
+  const Vec2 r_p = world_.protected_area.center;
+  // Stalled: d has not come stall_distance below its value at the watch's start (or at
+  // the last time it did) for stall_time.
+  auto stalled = [&](double d) {
+    if (d < watch_best_ - st.stall_distance) {
+      watch_best_ = d;
+      watch_since_ = t;
+      return false;
+    }
+    return t - watch_since_ >= st.stall_time;
+  };
+  auto rewatch = [&](double d) {
+    watch_since_ = t;
+    watch_best_ = d;
+  };
+  if (phase_ == Phase::Gathering) {
+    for (int k = 0; k < nd_; ++k) {
+      const int j = roles_[static_cast<std::size_t>(k)];
+      const double off = (s.defender_r.row(j).transpose() - place(k, Vec2::Zero())).norm();
+      if (k < static_cast<int>(due_.size()) && t > due_[static_cast<std::size_t>(k)] && off > derived_.b_close) {
+        const std::string why = "defender " + std::to_string(j) + " is late for its slot (due by t = " +
+                                num(due_[static_cast<std::size_t>(k)]) + " s, still " + num(off) + " m from it)";
+        record(t, why, regather(s, t, choice_.from_p - st.gathering_step));
+        return;
+      }
+    }
+    if ((r_ac_ - r_p).norm() < (r_df_g_ - r_p).norm() - derived_.rho_df_s) {
+      record(t, "the swarm got past the semicircle", "the net closes round it from where the defenders are");
+      start_formation(s, t);
+      return;
+    }
+    // Watched: the swarm's way to P while it is on its way, its distance from the
+    // semicircle once it presses on it (the two are not compared).
+    const double from_centre = (r_ac_ - r_df_g_).norm();
+    const bool pressing = from_centre <= derived_.rho_df_s + derived_.rho_ac;
+    const double d = pressing ? from_centre : path_length(path_);
+    if (pressing != watch_pressing_) {
+      watch_pressing_ = pressing;
+      rewatch(d);
+      return;
+    }
+    if (!stalled(d)) return;
+    if (pressing) {
+      record(t, "the swarm stalled at the semicircle (its centre " + num(from_centre) + " m from the semicircle's for " +
+                    num(t - watch_since_) + " s)",
+             "the net closes round it from where the defenders are");
+      start_formation(s, t);
+    } else {
+      const std::string why = "the swarm came no nearer P for " + num(t - watch_since_) + " s (" + num(d) +
+                              " m from it along its path)";
+      record(t, why, regather(s, t, INFINITY) + ", to meet it");
+    }
+    rewatch(d);
+    return;
+  }
+  if (phase_ == Phase::Formation) {
+    if (t <= formation_due_) return;
+    int worst = 0;
+    double off = 0.0;
+    for (int k = 0; k < nd_; ++k) {
+      const double e = (s.defender_r.row(roles_[static_cast<std::size_t>(k)]).transpose() - place(k, herd_r)).norm();
+      if (e > off) off = e, worst = roles_[static_cast<std::size_t>(k)];
+    }
+    ++closing_plans_;
+    // From the second re-plan on, the polygon turns by half a string each time (the
+    // other way each time): other places beside whatever holds a defender off its own.
+    std::string what = "the closing planned again from where the defenders are";
+    if (closing_plans_ >= 3) {
+      turn_ += (closing_plans_ % 2 ? 1.0 : -1.0) * (closing_plans_ - 2) * M_PI / nd_;
+      what = "the polygon turned by half a string and " + what;
+    }
+    const std::string why = "the net did not close by t = " + num(formation_due_) + " s (defender " +
+                            std::to_string(worst) + " still " + num(off) + " m from its place)";
+    plan_closing(s, t);
+    double duration = derived_.d_ac_max / std::max(derived_.v_ma, 1e-9);
+    if (!closing_.empty()) {
+      duration = 0.0;
+      for (const PathReference& r : closing_) duration = std::max(duration, r.duration());
+    }
+    formation_due_ = t + duration + std::max(st.late_margin, 0.5 * duration);
+    record(t, why, what);
+    return;
+  }
+  if (phase_ == Phase::Herding) {
+    const double d = (herd_r - world_.safe_area.center).norm();
+    // Settled on S already: what holds the outcome back is not the route.
+    if (d <= derived_.b_close || !stalled(d)) return;
+    plan_herding(t, herd_r, herd_v_);
+    record(t, "herding stalled (the net's centre " + num(d) + " m from S for " + num(t - watch_since_) + " s)",
+           herd_reference_ ? "the herding route planned again from there" : "no herding route from there: the paper's law");
+    rewatch(d);
+  }
+}
+
+}  // namespace stringnet

@@ -1,0 +1,125 @@
+"""The supervisor (cpp/include/stringnet/supervision.hpp): a plan that is failing is
+replaced, and the run's timeline says so; the outcomes that stand in for broken
+inequalities (given_up, contained)."""
+
+import copy
+import math
+
+import numpy as np
+import pytest
+
+import stringnet as sn
+from stringnet.cli import main
+from stringnet.inputs import read_toml
+from stringnet.scenario import ScenarioError, scenario_from_dict, scenario_toml
+
+
+def read_toml_text(text: str) -> dict:
+    import tomllib
+
+    return tomllib.loads(text)
+
+
+def paper() -> dict:
+    return read_toml(sn.bundled_scenario("cdc2019"), ScenarioError)
+
+
+def summary_of(data: dict) -> dict:
+    return sn.simulate(scenario_from_dict(data), record=False).summary
+
+
+def middle_slot_blocked(supervise: bool) -> dict:
+    """The paper's gathering (its place, straight at the slots) with a 30 m block on the
+    middle slot: Assumption 1a broken on purpose."""
+    d = paper()
+    d["strategy"]["gathering_route"] = "direct"
+    sim = sn.Simulator(scenario_from_dict(copy.deepcopy(d)))
+    while sim.phase != sn.Phase.gathering:
+        sim.step()
+    plan = sim.summary()
+    theta = plan["path_heading"]  # the middle of the semicircle's five slots: theta_df^{g*} + pi / 2
+    middle = np.asarray(plan["gathering_center"]) + sn.derive(sim_scenario(d)).rho_df_s * np.array(
+        [math.cos(theta), math.sin(theta)])
+    d["obstacles"].append({"center": middle.tolist(), "size": [30.0, 30.0]})
+    d["strategy"]["supervise"] = supervise
+    return d
+
+
+def sim_scenario(d: dict):
+    return scenario_from_dict(copy.deepcopy(d))
+
+
+def test_the_paper_scenario_runs_to_its_plan_without_a_replan():
+    s = summary_of(paper())
+    assert s["outcome"] == "herded" and s["replans"] == []
+    assert s["phase_times"]["in_place"] < s["phase_times"]["gathered"]  # in their slots before the swarm came
+
+
+def test_a_slot_inside_an_obstacle_moves_the_gathering_and_the_swarm_is_herded():
+    off = summary_of(middle_slot_blocked(supervise=False))
+    assert off["outcome"] == "timeout" and off["phase_times"]["in_place"] is None and off["replans"] == []
+    on = summary_of(middle_slot_blocked(supervise=True))
+    assert on["outcome"] == "herded", on["reason"]
+    late = [e for e in on["replans"] if "is late for its slot" in e["why"]]
+    assert late and all(e["what"].startswith("the gathering moved") for e in late)
+    assert on["phase_times"]["in_place"] > late[0]["t"]  # in place only after the move
+    assert [e["t"] for e in on["replans"]] == sorted(e["t"] for e in on["replans"])
+
+
+def test_a_swarm_held_at_the_semicircle_is_enclosed_where_it_is():
+    # epsilon = 1 m: the paper's trigger (the ACoM within epsilon of the semicircle's
+    # centre) never fires, the swarm pressing on the open net short of it.
+    d = paper()
+    d["strategy"].update(epsilon=1.0, supervise=False)
+    assert summary_of(copy.deepcopy(d))["outcome"] == "timeout"
+    d["strategy"]["supervise"] = True
+    s = summary_of(d)
+    assert s["outcome"] == "herded", s["reason"]
+    (event,) = s["replans"]
+    assert event["why"].startswith("the swarm stalled at the semicircle") and "for 30.0 s" in event["why"]
+    assert event["what"] == "the net closes round it from where the defenders are"
+    assert s["phase_times"]["gathered"] == pytest.approx(event["t"])
+
+
+def test_run_prints_each_replan_in_the_timeline(tmp_path, capsys):
+    path = tmp_path / "blocked.toml"
+    path.write_text(scenario_toml(middle_slot_blocked(supervise=True)))
+    assert main(["run", str(path)]) == 0
+    out = capsys.readouterr().out
+    replans = [line for line in out.splitlines() if line.startswith("  replanned at t = ")]
+    assert replans and all("is late for its slot" in line and ": the gathering moved" in line for line in replans)
+
+
+def test_a_scenario_written_as_toml_reads_back_the_same():
+    d = middle_slot_blocked(supervise=True)
+    d["description"] = 'quotes " and \\ and a tab\t'
+    assert read_toml_text(scenario_toml(d)) == d
+    with pytest.raises(ValueError, match="no TOML form"):
+        scenario_toml({"x": math.nan})
+
+
+def test_the_parameters_are_checked_and_the_supervisor_can_be_turned_off():
+    p = sn.StrategyParams()
+    assert (p.supervise, p.late_margin, p.stall_time, p.stall_distance) == (True, 15.0, 30.0, 10.0)
+    with pytest.raises(ValueError, match=r"StrategyParams\.stall_time = 0: must be positive"):
+        sn.StrategyParams(stall_time=0.0)
+    d = paper()
+    d["strategy"]["supervise"] = "yes"
+    with pytest.raises(ScenarioError, match=r"strategy\.supervise: must be true or false, got 'yes'"):
+        scenario_from_dict(d)
+
+
+def test_a_safe_area_too_small_for_the_net_ends_contained():
+    # S of 70 m: no net fits the paper's interval (the tightest that holds the swarm,
+    # 42 + 15 + 5 = 62 m) and S cannot hold it with b_d to spare (62 + 15 + 0.5 m).
+    d = paper()
+    d["safe_area"]["radius"] = 70.0
+    scenario = scenario_from_dict(copy.deepcopy(d))
+    derived = sn.derive(scenario)
+    assert not sn.safe_area_holds_net(scenario, derived)
+    s = summary_of(d)
+    assert (s["outcome"], s["reason"]) == (
+        "contained", "the net is closed and every attacker is inside the safe area, which cannot hold the net")
+    assert s["attackers_in_safe_area"] == 4 and s["defenders_in_safe_area"] < 5
+    assert s["phase_times"]["herded"] == pytest.approx(s["t_final"])
+    assert s["given_up"] == list(sn.given_up(scenario, derived)) and "contained" in s["given_up"][1]
