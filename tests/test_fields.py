@@ -56,6 +56,23 @@ def test_a_field_keeps_its_keys_and_its_clearances(seed, start):
     assert "the start state is a collision" not in " ".join(sn.broken_assumptions(s, d))
 
 
+@pytest.mark.parametrize("seed", range(8))
+def test_near_p_obstacles_stand_across_the_approach_and_spread_defenders_keep_clear_of_the_swarm(seed):
+    keys = {"n_obstacles": 0, "n_near_p": 2, "near_p_distance": [120.0, 190.0], "defender_start": "spread",
+            "clearance": 40.0, "net_fits": False, "swarm_holds": False}
+    s = field_scenario(paper_dict(), keys, seed)
+    assert len(s.obstacles) == 2
+    attackers = np.asarray(s.attacker_positions)
+    toward = attackers.mean(axis=0) / np.linalg.norm(attackers.mean(axis=0))
+    for o in s.obstacles:
+        c = np.asarray(o.center)
+        along, across = c @ toward, abs(c[0] * toward[1] - c[1] * toward[0])
+        assert 120.0 - 1e-9 <= along <= 190.0 + 1e-9  # on the swarm's side of P, that far out
+        assert across <= max(o.width, o.height) + 1e-9  # offset by at most one obstacle size
+    for d in np.asarray(s.defender_positions):
+        assert np.linalg.norm(attackers - d, axis=1).min() > 40.0
+
+
 def test_only_worlds_where_a_stringnet_fits_unless_asked_otherwise():
     # Six to eight obstacles on the approach and the route to S: most draws close every
     # passage wide enough for a net (rho_sn_max <= rho_ac + 2 b_d, so N_d^min = 0).

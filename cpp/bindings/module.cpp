@@ -811,7 +811,8 @@ void bind_simulation(py::module_& m) {
   StructBinder<SafetyParams>(m, "SafetyParams", "The safety filter on the defenders' inputs (control barrier functions).")
       .field("filter", &SafetyParams::filter, "on (default) or off: the paper's law alone")
       .field("rate", &SafetyParams::rate, "alpha of h' >= -alpha h [1/s]")
-      .field("margin", &SafetyParams::margin, "beyond every safety distance R_hat [m]")
+      .field("margin", &SafetyParams::margin, "beyond the obstacles' and the other defenders' R_hat [m]")
+      .field("attacker_margin", &SafetyParams::attacker_margin, "beyond the attackers' R_hat [m]")
       .field("braking", &SafetyParams::braking, "the share of u_md the barriers count on for braking [-]")
       .field("sensing_radius", &SafetyParams::sensing_radius, "each defender's own sensing of the attackers near it, for its barriers [m]")
       .finish();

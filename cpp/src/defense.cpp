@@ -425,7 +425,7 @@ Vec2 Defense::collision_avoidance(int j, const SwarmState& s, std::vector<Barrie
     for (Eigen::Index i = 0; i < s.attacker_r.rows(); ++i) {
       const Vec2 r = s.attacker_r.row(i).transpose();
       if ((r - self.position).squaredNorm() <= seen * seen)
-        hazards.attacker({r, s.attacker_v.row(i).transpose()}, R_ad, static_cast<int>(i));
+        hazards.attacker({r, s.attacker_v.row(i).transpose()}, R_ad, static_cast<int>(i), phase_ == Phase::Herding);
     }
     *barriers = std::move(hazards.barriers());
   }

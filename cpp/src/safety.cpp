@@ -16,6 +16,7 @@ void SafetyParams::validate(std::string_view name) const {
   check::positive(join(name, "braking"), braking);
   check::less_equal(join(name, "braking"), braking, "1 (all of u_md)", 1.0);
   check::positive(join(name, "sensing_radius"), sensing_radius);
+  check::non_negative(join(name, "attacker_margin"), attacker_margin);
 }
 
 std::string Barrier::name() const {
@@ -95,15 +96,19 @@ void HazardBarriers::defender(const MovingPoint& other, double R_hat, int index)
       HazardKind::Defender, index);
 }
 
-void HazardBarriers::attacker(const MovingPoint& attacker, double R_hat, int index) {
+void HazardBarriers::attacker(const MovingPoint& attacker, double R_hat, int index, bool herding) {
   const Vec2 apart = self_.position - attacker.position;
   const double R = apart.norm();
   if (R == 0.0) return;
-  const double gap = R - R_hat;  // no margin: R_hat is already well beyond the bodies
+  const double gap = R - R_hat - (herding ? 0.0 : safety_.attacker_margin);
   const double speeds = self_.velocity.norm() + attacker.velocity.norm();
   if (gap > reach(speeds, braking_, 1.0, drag_self_.norm())) return;
   const Vec2 n = apart / R;
-  add(gap, n, -n.dot(self_.velocity - attacker.velocity), braking_, 1.0, n.dot(drag_self_), HazardKind::Attacker, index);
+  // Keeping its course; and, but for a herding net's corner, also standing where it is
+  // (the defender's own closing: an attacker that brakes ahead is not run into).
+  double closing = -n.dot(self_.velocity - attacker.velocity);
+  if (!herding) closing = std::max(closing, -n.dot(self_.velocity));
+  add(gap, n, closing, braking_, 1.0, n.dot(drag_self_), HazardKind::Attacker, index);
 }
 
 namespace {

@@ -96,9 +96,14 @@ TEST(ChooseGathering, AnObstacleOnThePathPushesTheFormationToItsNearSide) {
 }
 
 TEST(ChooseGathering, NoneFitsWhenTheDefendersAreTooSlow) {
+  // Too slow for any lead: the least broken formation stands in, saying what it breaks.
   GatheringRules slow = rules();
   slow.defender_speed = 1.0;
-  EXPECT_FALSE(choose_gathering(kPath, {}, defenders(), slow).found);
+  const GatheringChoice late = choose_gathering(kPath, {}, defenders(), slow);
+  ASSERT_TRUE(late.found);
+  EXPECT_TRUE(late.degraded);
+  EXPECT_LT(late.lead, slow.lead);
+  EXPECT_NE(late.broken.find("(b)"), std::string::npos) << late.broken;
   // Nor does a formation ever start beyond `farthest`.
   GatheringRules capped = rules();
   capped.farthest = 600.0;

@@ -294,7 +294,7 @@ TEST(HazardBarriers, ADefenderMayPressSlowlyOnAnAttackerThatMovesWithIt) {
   f.env = {1.5, DragModel::Linear};
   const Vec2 v(0, 3);
   HazardBarriers pushing(f.safety, f.env, f.u_md, 0.01, {Vec2(0, -8.45), v});
-  pushing.attacker({Vec2::Zero(), v}, 8.4, 3);
+  pushing.attacker({Vec2::Zero(), v}, 8.4, 3, /*herding=*/true);
   ASSERT_EQ(pushing.barriers().size(), 1u);
   const Barrier& b = pushing.barriers()[0];
   EXPECT_EQ(b.name(), "attacker 3");
@@ -304,6 +304,12 @@ TEST(HazardBarriers, ADefenderMayPressSlowlyOnAnAttackerThatMovesWithIt) {
   const double drag_along = b.normal.dot(f.env.accel(v));  // -4.5: the input that only holds the speed
   EXPECT_LT(b.bound, drag_along);                          // some closing allowed
   EXPECT_GT(b.bound, drag_along - f.u_md);                 // not all of u_md
+  // Outside herding the attacker may also brake where it is: the defender, closing at
+  // 3 m/s inside the attacker's margin, has to brake (more than its drag does).
+  HazardBarriers closing_in(f.safety, f.env, f.u_md, 0.01, {Vec2(0, -8.45), v});
+  closing_in.attacker({Vec2::Zero(), v}, 8.4, 3);
+  ASSERT_EQ(closing_in.barriers().size(), 1u);
+  EXPECT_GT(closing_in.barriers()[0].bound, drag_along);
   // Opening at 1 m/s, half a metre out: nothing asked.
   HazardBarriers opening(f.safety, f.env, f.u_md, 0.01, {Vec2(0, -8.9), Vec2(0, -1)});
   opening.attacker({Vec2::Zero(), Vec2::Zero()}, 8.4, 3);

@@ -11,11 +11,15 @@ parsed scenario file) and draws the world from `seed`:
   the smallest multiple of 5 m that holds the net with b_d to spare
   (rho_sn + b_d + rho_d, the rule of the bundled scenarios);
 - ``n_defenders`` starting ``near_p`` (on a ring 60-100 m around P), ``spread`` (uniform
-  over the disc of ``field_radius`` around P, outside P) or ``mixed`` (half each);
+  over the disc of ``field_radius`` around P, outside P, ``clearance`` from every attacker)
+  or ``mixed`` (half each);
 - ``n_obstacles`` rectangles with sides in ``obstacle_size``: a share ``on_route`` of
   them centred on the swarm's approach to P or on the route from P's side to S (with a
   lateral offset of up to one obstacle size), the rest scattered over the field; none
   within ``clearance`` of P, S, an agent's start or another obstacle;
+- ``n_near_p`` more obstacles (none by default) across the swarm's approach close to P:
+  centred ``near_p_distance`` from P's centre on its line to the swarm, with a lateral
+  offset of up to one obstacle size (the same ``clearance`` rules);
 - the defenders' sensing zone reaching 150 m beyond the swarm;
 - with ``net_fits`` (the default), only worlds where the paper's standing assumption on
   the net can hold: some rho_sn with rho_ac + b_d < rho_sn <= rho_sn_max - b_d (the
@@ -64,15 +68,17 @@ FIELD_DEFAULTS: dict[str, Any] = {
     "field_radius": 1000.0,             # where `spread` defenders and scattered obstacles go [m]
     "defender_start": "near_p",         # near_p | spread | mixed
     "on_route": 0.6,                    # share of obstacles on the approach or the route to S
+    "n_near_p": 0,                      # more obstacles across the approach close to P
+    "near_p_distance": [120.0, 190.0],  # their centres' distance from P's centre [m]
     "clearance": 40.0,                  # obstacles' free margin around P, S, starts, each other [m]
     "net_fits": True,                   # redraw worlds where no StringNet fits (rho_sn_max <= rho_ac + 2 b_d)
     "swarm_holds": True,                # redraw worlds that split the undefended swarm for good
 }
 SWITCH_KEYS = ("net_fits", "swarm_holds")
-COUNT_KEYS = ("n_attackers", "n_defenders", "n_obstacles")
+COUNT_KEYS = ("n_attackers", "n_defenders", "n_obstacles", "n_near_p")
 # The most a field draws of each, far past the defence's scale (the core runs 1,024
 # attackers at about 3,000 steps/s; each obstacle is placed by trial against the others).
-COUNT_LIMITS = {"n_attackers": 1000, "n_defenders": 100, "n_obstacles": 100}
+COUNT_LIMITS = {"n_attackers": 1000, "n_defenders": 100, "n_obstacles": 100, "n_near_p": 100}
 DEFENDER_STARTS = ("near_p", "spread", "mixed")
 MAX_DRAWS = 200
 
@@ -109,7 +115,7 @@ def check_field_keys(keys: dict, where: str = "field") -> dict:
                 raise FieldError(f"{name}: must be whole numbers, got {value!r}")
             if key in COUNT_KEYS and pair[1] > COUNT_LIMITS[key]:
                 raise FieldError(f"{name}: must be at most {COUNT_LIMITS[key]}, got {value!r}")
-            low = {"n_attackers": 1, "n_defenders": 2, "n_obstacles": 0}.get(key, 0.0)
+            low = {"n_attackers": 1, "n_defenders": 2, "n_obstacles": 0, "n_near_p": 0}.get(key, 0.0)
             if pair[0] < low or (key not in COUNT_KEYS and key not in ("on_route", "clearance") and pair[0] <= 0):
                 raise FieldError(f"{name}: must be {'at least ' + str(low) if key in COUNT_KEYS else 'positive'}, got {value!r}")
             if key == "on_route" and pair[1] > 1:
@@ -173,8 +179,10 @@ def _try_draw(base: dict, spec: dict, rng: np.random.Generator) -> dict | None:
     s_angle = approach + rng.uniform(math.pi / 3, 5 * math.pi / 3)
     s_center = _draw(rng, spec["safe_distance"]) * _unit(s_angle)
     data["safe_area"]["center"] = s_center.tolist()
-    # The defenders.
+    # The defenders (clear of the swarm: the field's obstacle clearance, drawn at its
+    # lower end here, before the obstacles draw theirs).
     field_radius = _draw(rng, spec["field_radius"])
+    apart = min(spec["clearance"]) if isinstance(spec["clearance"], list) else spec["clearance"]
     start = spec["defender_start"]
     near = n_d if start == "near_p" else (0 if start == "spread" else n_d // 2)
     ring = rng.uniform(0.0, 2 * math.pi) + 2 * math.pi * np.arange(near) / max(near, 1)
@@ -182,7 +190,8 @@ def _try_draw(base: dict, spec: dict, rng: np.random.Generator) -> dict | None:
     while len(defenders) < n_d:
         r = field_radius * math.sqrt(rng.uniform())
         p = r * _unit(rng.uniform(0.0, 2 * math.pi))
-        if r > p_radius + 60.0 and all(np.linalg.norm(p - q) > 20.0 for q in defenders):
+        if r > p_radius + 60.0 and all(np.linalg.norm(p - q) > 20.0 for q in defenders) and \
+                all(np.linalg.norm(p - a) > apart for a in attackers):
             defenders.append(p)
     defenders = np.array(defenders)
     data["defenders"]["positions"] = defenders.tolist()
@@ -205,10 +214,16 @@ def _try_draw(base: dict, spec: dict, rng: np.random.Generator) -> dict | None:
     keep_clear = [(np.zeros(2), p_radius + clearance), (s_center, s_radius + clearance)]
     keep_clear += [(a, clearance) for a in attackers] + [(d, clearance) for d in defenders]
     obstacles: list[tuple[np.ndarray, np.ndarray]] = []
-    for _k in range(n_o):
+    # Drawn only when asked for, so that a field without them draws what it always did.
+    n_near = _draw(rng, spec["n_near_p"], integer=True) if spec["n_near_p"] != 0 else 0
+    for k in range(n_o + n_near):
         for _attempt in range(50):
             size = np.array([_draw(rng, spec["obstacle_size"]), _draw(rng, spec["obstacle_size"])])
-            if rng.uniform() < share:
+            if k >= n_o:  # across the approach, close to P
+                toward = acom / np.linalg.norm(acom)
+                lateral = rng.uniform(-1.0, 1.0) * float(size.max())
+                center = _draw(rng, spec["near_p_distance"]) * toward + lateral * np.array([-toward[1], toward[0]])
+            elif rng.uniform() < share:
                 # On the approach (swarm to P) or on the route (P's side to S).
                 a, b = (acom, np.zeros(2)) if rng.uniform() < 0.5 else (np.zeros(2), s_center)
                 along = a + rng.uniform(0.2, 0.8) * (b - a)

@@ -24,16 +24,18 @@
 //     relative deceleration b = 2 braking u_md and half of their drags' difference
 //     (reciprocal avoidance; the linear drags' difference only ever helps: -C_d s).
 //   - an attacker: the filter answers for what the defender does, not for what an
-//     adversary may do: the attacker is taken to hold its course (its velocity, its
-//     input balancing its drag), b = braking u_md, and no margin (R_hat = 8.4 m is
-//     already 7.4 m beyond the bodies' contact). A defender never closes on an attacker
-//     that holds its course, hovering or cruising, from any side, and gives way to one
-//     that flies at it; it may still press slowly on one, which the attacker's own
-//     potential then moves off (how the net's corners push a herded swarm). An attacker
-//     that brakes, turns or accelerates into a defender shares the blame: the referee
-//     says which of the two was closing. (Taking the attacker also as standing still,
-//     the stricter of the two, stops a corner from pressing at all: a swarm pinned on a
-//     string at a defender then holds the whole net back.)
+//     adversary may do. The attacker is taken to hold its course (its velocity, its input
+//     balancing its drag) and also to stand where it is (the defender's own closing
+//     speed), the stricter of the two, with b = braking u_md and a margin of its own,
+//     attacker_margin (small: R_hat = 8.4 m is already 7.4 m beyond the bodies' contact).
+//     A defender never closes on an attacker that holds its course, hovering or cruising,
+//     from any side, stops short of one that brakes ahead of it, and gives way to one that
+//     flies at it. An attacker that turns or accelerates into a defender is the one that
+//     collides (the referee says which of the two was closing). While herding, the net's
+//     corners press on the swarm they hold, slowly, as the paper's herding does (the
+//     attackers' own potential moves them off): there the attacker is taken to hold its
+//     course only, with no margin; standing still as well, a swarm pinned on a string
+//     at a defender would hold the whole net back.
 //
 // Where h < 0 already (a step overshot, or a state set from outside), an obstacle's and
 // a defender's barrier win the room back at (1 - alpha dt) per step; an attacker's only
@@ -64,6 +66,9 @@ struct SafetyParams {
   bool filter = true;    // off: the paper's law alone (for comparison)
   double rate = 2.0;     // alpha of h(t + dt) >= (1 - alpha dt) h(t) [1/s]
   double margin = 1.0;   // beyond the obstacles' and defenders' R_hat (sensing, the drag's change over a step) [m]
+  // Beyond the attackers' R_hat (8.4 m, already 7.4 m beyond the bodies' contact): what
+  // a step may overshoot (that barrier wins no room back) [m].
+  double attacker_margin = 0.25;
   // The share of u_md the barriers count on for braking. Below 1 so that two hazards at
   // right angles can be braked from at once (0.7 < 1 / sqrt 2).
   double braking = 0.7;  // [-]
@@ -117,7 +122,8 @@ class HazardBarriers {
   // The distance from the contour beyond which an obstacle adds no barrier [m].
   double obstacle_reach(double R_hat) const;
   void defender(const MovingPoint& other, double R_hat, int index);
-  void attacker(const MovingPoint& attacker, double R_hat, int index);
+  // herding: the defender holds a closed net round the swarm (see above).
+  void attacker(const MovingPoint& attacker, double R_hat, int index, bool herding = false);
 
   std::vector<Barrier>& barriers() { return barriers_; }
 
