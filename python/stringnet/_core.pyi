@@ -1699,7 +1699,7 @@ class SafetyParams:
     """
     The safety filter on the defenders' inputs (control barrier functions).
     """
-    fields: typing.ClassVar[tuple] = ('filter', 'rate', 'margin', 'braking', 'sensing_radius')
+    fields: typing.ClassVar[tuple] = ('filter', 'rate', 'margin', 'attacker_margin', 'braking', 'sensing_radius')
     def __copy__(self) -> SafetyParams:
         ...
     def __deepcopy__(self, memo: dict) -> SafetyParams:
@@ -1719,6 +1719,14 @@ class SafetyParams:
         Raise ValueError naming the first field that breaks its rule.
         """
     @property
+    def attacker_margin(self) -> float:
+        """
+        beyond the attackers' R_hat [m]
+        """
+    @attacker_margin.setter
+    def attacker_margin(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def braking(self) -> float:
         """
         the share of u_md the barriers count on for braking [-]
@@ -1737,7 +1745,7 @@ class SafetyParams:
     @property
     def margin(self) -> float:
         """
-        beyond every safety distance R_hat [m]
+        beyond the obstacles' and the other defenders' R_hat [m]
         """
     @margin.setter
     def margin(self, arg1: typing.Any) -> None:
