@@ -48,6 +48,12 @@ struct PointsArg {
   PointsIn view;
 };
 
+// A point argument: both coordinates finite (ParameterError naming it).
+void check_point(const std::string& name, const Vec2& p) {
+  check::finite(name + "[0]", p.x());
+  check::finite(name + "[1]", p.y());
+}
+
 PointsArg points(const char* name, const py::handle& obj) {
   const py::array any = py::array::ensure(obj);
   if (!any) throw py::type_error(std::string(name) + ": expected an (N, 2) array of real numbers");
@@ -829,9 +835,22 @@ void bind_simulation(py::module_& m) {
         out["herd_clearance"] = d.herd_clearance, out["n_d_min"] = d.n_d_min;
         return out;
       });
-  m.def("derive", &derive, "scenario"_a, "The plan's quantities (given or by the documented rules).");
-  m.def("broken_assumptions", &broken_assumptions, "scenario"_a, "derived"_a,
-        "Every assumption of the paper that the scenario breaks, one sentence each.");
+  // A Scenario edited from Python is validated at the boundary, as a file is: a NaN or a
+  // coordinate past the world's extent is the ParameterError naming it, not a failure far inside.
+  m.def(
+      "derive",
+      [](const Scenario& s) {
+        s.validate();
+        return derive(s);
+      },
+      "scenario"_a, "The plan's quantities (given or by the documented rules); ValueError for an invalid scenario.");
+  m.def(
+      "broken_assumptions",
+      [](const Scenario& s, const Derived& d) {
+        s.validate();
+        return broken_assumptions(s, d);
+      },
+      "scenario"_a, "derived"_a, "Every assumption of the paper that the scenario breaks, one sentence each.");
   m.def(
       "integrate",
       [](Integrator method, double drag, double dt, const py::object& r_obj, const py::object& v_obj,
@@ -851,6 +870,10 @@ void bind_simulation(py::module_& m) {
   m.def(
       "crosses_string",
       [](const Vec2& a0, const Vec2& a1, const Vec2& p0, const Vec2& p1, const Vec2& q0, const Vec2& q1) {
+        const std::pair<const char*, const Vec2*> points[] = {{"attacker_start", &a0}, {"attacker_end", &a1},
+                                                              {"end0_start", &p0},     {"end0_end", &p1},
+                                                              {"end1_start", &q0},     {"end1_end", &q1}};
+        for (const auto& [name, p] : points) check_point(name, *p);
         return crosses_string(a0, a1, p0, p1, q0, q1);
       },
       "attacker_start"_a, "attacker_end"_a, "end0_start"_a, "end0_end"_a, "end1_start"_a, "end1_end"_a,
@@ -859,14 +882,23 @@ void bind_simulation(py::module_& m) {
   m.def(
       "shortest_path",
       [](const Vec2& start, const Vec2& goal, const std::vector<Rectangle>& obstacles, double margin) {
+        check_point("start", start);
+        check_point("goal", goal);
         check::non_negative("margin", margin);
+        check::finite("margin", margin);
+        for (const auto& r : obstacles) r.validate();
         Points out;
-        const auto path = shortest_path(start, goal, obstacles, margin);
+        bool found = false;
+        const auto path = shortest_path(start, goal, obstacles, margin, &found);
+        if (!found)
+          throw DomainError("shortest_path: the goal cannot be reached from the start: the obstacles, grown by "
+                            "margin, close it in");
         out.resize(static_cast<Eigen::Index>(path.size()), 2);
         for (std::size_t k = 0; k < path.size(); ++k) out.row(static_cast<Eigen::Index>(k)) = path[k].transpose();
         return out;
       },
-      "start"_a, "goal"_a, "obstacles"_a, "margin"_a, "Shortest path around the rectangles grown by margin, (K, 2).");
+      "start"_a, "goal"_a, "obstacles"_a, "margin"_a,
+      "Shortest path around the rectangles grown by margin, (K, 2); ValueError when the goal cannot be reached.");
   m.def(
       "run",
       [](const Scenario& scenario, bool record) {

@@ -1880,7 +1880,7 @@ def crosses_string(attacker_start: typing.Annotated[numpy.typing.ArrayLike, nump
     """
 def derive(scenario: Scenario) -> Derived:
     """
-    The plan's quantities (given or by the documented rules).
+    The plan's quantities (given or by the documented rules); ValueError for an invalid scenario.
     """
 def herding_overshoot(max_accel_herd: typing.SupportsFloat | typing.SupportsIndex, drag: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """
@@ -1932,7 +1932,7 @@ def saturate(u: typing.Any, u_max: typing.SupportsFloat | typing.SupportsIndex) 
     """
 def shortest_path(start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], goal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], obstacles: collections.abc.Sequence[Rectangle], margin: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
     """
-    Shortest path around the rectangles grown by margin, (K, 2).
+    Shortest path around the rectangles grown by margin, (K, 2); ValueError when the goal cannot be reached.
     """
 def sig(x: typing.Any, alpha: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
     """

@@ -44,6 +44,13 @@ def _pyplot():
     return plt
 
 
+def _recorded(result: SimulationResult, what: str) -> None:
+    """A figure needs the run's steps: an unrecorded result (simulate(..., record=False),
+    a campaign's) has none, which is a ValueError saying so, not an IndexError."""
+    if len(result.time) == 0:
+        raise ValueError(f"{what}: the result has no recorded steps; run it with simulate(scenario, record=True)")
+
+
 def _write(fig, path: str | Path | None):
     """Save when asked, and release the figure from pyplot then (it stays drawable)."""
     if path is not None:
@@ -294,6 +301,7 @@ def plot_paths(result: SimulationResult, scenario: _core.Scenario, path: str | P
     """Obstacles, P, S, every trajectory, the plan (expected path, the defenders' routes,
     the gathering formation, the herding route) and the net at a few labelled instants,
     framed round the action. Returns the Figure; writes it to `path` if given."""
+    _recorded(result, "plot_paths")
     plt = _pyplot()
     fig, ax = plt.subplots(dpi=120, layout="constrained")
     frame = _action_frame(result, scenario)
@@ -363,6 +371,7 @@ def plot_metrics(result: SimulationResult, scenario: _core.Scenario, path: str |
     """Control norms and the six critical ratios over time, with the line at 1 and the
     phases shaded; the legends sit beside the axes. Returns the Figure; writes it to
     `path` if given."""
+    _recorded(result, "plot_metrics")
     from matplotlib.patches import Patch
 
     plt = _pyplot()
@@ -436,6 +445,7 @@ class RunAnimation:
 
     def __init__(self, result: SimulationResult, scenario: _core.Scenario, frames: int = 150, trail: float = 30.0,
                  hold: int = 15):
+        _recorded(result, "RunAnimation")
         plt = _pyplot()
         self.result = result
         count = min(frames, len(result.time))
