@@ -118,9 +118,18 @@ def run_record(lines, k):
     (lambda r: {k: v for k, v in r.items() if k != "steps"}, "c000-r001: no steps"),
     (lambda r: {**r, "outcome": "won"}, "c000-r001: outcome 'won' is not one of herded, collision, escaped, "
                                          "breached, timeout, error"),
-    (lambda r: {**r, "t_final": "soon"}, "c000-r001: t_final must be a number or null, got 'soon'"),
-    (lambda r: {**r, "max_dd": float("nan")}, "c000-r001: max_dd must be a number or null, got nan"),
+    (lambda r: {**r, "t_final": "soon"}, "c000-r001: t_final must be a finite number or null, got 'soon'"),
+    (lambda r: {**r, "max_dd": float("nan")}, "c000-r001: max_dd must be a finite number or null, got nan"),
+    # An infinity passed the type checks, then broke the report: the campaign could never resume.
+    (lambda r: {**r, "max_dd": float("inf")}, "c000-r001: max_dd must be a finite number or null, got inf"),
     (lambda r: {**r, "steps": -3}, "c000-r001: steps must be a count or null, got -3"),
+    (lambda r: {**r, "steps": 2 ** 64}, "c000-r001: steps must be a count or null, got 18446744073709551616"),
+    # Ids of other JSON types: a list or a dict raised TypeError (unhashable) and broke the resume.
+    (lambda r: {**r, "run_id": ["c000-r001"]}, "run_id ['c000-r001'] is not one of this campaign's runs"),
+    (lambda r: {**r, "run_id": {"c000-r001": 1}}, "run_id {{'c000-r001': 1}} is not one of this campaign's runs"),
+    (lambda r: {**r, "run_id": 1}, "run_id 1 is not one of this campaign's runs"),
+    (lambda r: {**r, "seed": float(r["seed"])}, "c000-r001: seed = {seedf}, this campaign's run has {seed}"),
+    (lambda r: {**r, "n_defenders": [3]}, "c000-r001: n_defenders = [3], this campaign's run has 3"),
     (lambda r: {**r, "error": "boom"}, "c000-r001: an error record needs its error, and only an error record has one"),
     (lambda r: {**r, "outcome": "error"}, "c000-r001: an error record needs its error, and only an error record has one"),
     (lambda r: {**r, "t_final": None}, "c000-r001: a judged run needs t_final and steps"),
@@ -132,7 +141,7 @@ def test_a_record_that_is_not_its_runs_is_named(finished, edit, reason):
     row = run_record(lines, 1)
     assert record_problem(row, campaign.fingerprint, campaign.expected()) is None
     assert set(OUTCOME_COLUMNS) <= set(row)
-    want = reason.format(seed=row["seed"], seed1=row["seed"] + 1)
+    want = reason.format(seed=row["seed"], seed1=row["seed"] + 1, seedf=float(row["seed"]))
     assert record_problem(edit(row), campaign.fingerprint, campaign.expected()) == want
 
 
@@ -171,3 +180,92 @@ def test_a_foreign_campaigns_lines_never_count(tmp_path, finished, capsys):
     assert res["ran"] == 4 and table(damaged) == table(out)
     assert {q["reason"] for q in quarantined(damaged)} == {"written by another campaign (its fingerprint differs)"}
     assert read_journal(load_campaign(other), damaged) == {}
+
+
+def sweep(path, out, timeout=60):
+    import subprocess
+    import sys
+
+    return subprocess.run([sys.executable, "-m", "stringnet", "sweep", str(path), "--out", str(out), "--quiet"],
+                          capture_output=True, text=True, timeout=timeout)
+
+
+@pytest.mark.parametrize("kind", ["fifo", "device", "directory"])
+def test_a_journal_that_is_no_regular_file_is_refused_naming_it(tmp_path, finished, kind):
+    # A FIFO hung the resume for ever, /dev/zero read until MemoryError (at 3.7 GB).
+    import os
+    import shutil
+
+    path, out, _ = finished
+    odd = tmp_path / "odd"
+    shutil.copytree(out, odd)
+    journal = odd / "journal.jsonl"
+    journal.unlink()
+    {"fifo": lambda: os.mkfifo(journal), "device": lambda: journal.symlink_to("/dev/zero"),
+     "directory": journal.mkdir}[kind]()
+    res = sweep(path, odd)
+    assert res.returncode == 2 and res.stdout == ""
+    assert res.stderr == (f"stringnet sweep: {journal}: not a regular file (a journal is one); move it away to "
+                          "resume\n")
+
+
+def test_a_line_nested_too_deeply_or_too_long_is_set_aside(tmp_path, finished, capsys):
+    from stringnet.campaign.journal import MAX_LINE
+
+    _, out, lines = finished
+    deep = b"[" * 30_000 + b"]" * 30_000  # (200,000 of them raised RecursionError through the resume)
+    long = b'{"run_id": "' + b"x" * (MAX_LINE + 10) + b'"}'
+    journal = lines[0] + deep + b"\n" + lines[1] + long + b"\n" + b"".join(lines[2:])
+    damaged, res, err = resume_with(tmp_path, finished, journal, capsys)
+    assert res["ran"] == 0 and table(damaged) == table(out)  # neither was a record of a run
+    entries = quarantined(damaged)
+    assert [(q["line"], q["reason"]) for q in entries] == [(2, "not JSON (nested too deeply)"),
+                                                           (4, f"longer than {MAX_LINE} bytes")]
+    assert len(entries[1]["text"]) == MAX_LINE  # what is kept of it
+
+
+def test_the_quarantine_says_which_runs_it_redoes(tmp_path, finished, capsys):
+    """Only a run left without a valid record is redone: a second record of a run that has
+    one is not (the notes said 'its run will be redone' of both)."""
+    _, out, lines = finished
+    wrong_seed = json.dumps({**run_record(lines, 1), "seed": 1}).encode() + b"\n"
+    journal = lines[0] + wrong_seed + b"".join(lines[2:]) + lines[0]
+    damaged, res, err = resume_with(tmp_path, finished, journal, capsys)
+    assert res["ran"] == 1 and table(damaged) == table(out)
+    j = damaged / "journal.jsonl"
+    seed = run_record(lines, 1)["seed"]
+    assert err == [f"{j}: line 2 set aside to quarantine.jsonl (c000-r001: seed = 1, this campaign's run has "
+                   f"{seed}); run c000-r001 will be redone",
+                   f"{j}: line 5 set aside to quarantine.jsonl (a second record of run c000-r000); run c000-r000 "
+                   "keeps its valid record"]
+
+
+def test_the_same_campaign_by_another_spelling_of_its_path_resumes(tmp_path, finished):
+    path, out, _ = finished
+    resumed = tmp_path / "resumed"
+    import shutil
+
+    shutil.copytree(out, resumed)
+    spelled = path.parent / ".." / path.parent.name / f"./{path.name}"  # the same file
+    assert spelled.resolve() == path.resolve() and str(spelled) != str(path)
+    res = sweep(spelled, resumed)
+    assert res.returncode == 0, res.stderr
+    assert "nothing to run: every run is in the journal" in res.stdout and res.stderr == ""
+
+
+def test_a_second_sweep_into_a_directory_in_use_is_refused(tmp_path, finished):
+    # Two at once ran every run twice, and the quarantine of one then set aside the other's lines.
+    from stringnet.campaign import claim_output
+    from stringnet.campaign.execute import release_output
+
+    path, out, _ = finished
+    busy = tmp_path / "busy"
+    claim_output(load_campaign(path), busy)  # this process holds it, as a running sweep would
+    try:
+        res = sweep(path, busy)
+        assert res.returncode == 2 and res.stdout == ""
+        assert res.stderr == (f"stringnet sweep: --out {busy}: another sweep is writing into it; wait for it to end, "
+                              "or use another --out\n")
+    finally:
+        release_output(busy)
+    assert sweep(path, busy).returncode == 0  # free again

@@ -4,6 +4,7 @@ finished run journalled at once; workers that die with the sweep; then the repor
 from __future__ import annotations
 
 import collections
+import fcntl
 import json
 import os
 import signal
@@ -18,6 +19,7 @@ from typing import Callable
 from tqdm import tqdm
 
 from .. import __version__, _core
+from ..inputs import read_input
 from .journal import OUTCOME_COLUMNS, JournalWriter, set_aside
 from .report import write_results
 from .spec import Campaign, CampaignError, build_scenario
@@ -163,11 +165,50 @@ def _run_local(spec: dict, tasks: list[list[dict]], threads: int, workers: int, 
                 record([_row(run, None, WORKER_DIED, 0.0) for run in chunk])
 
 
+_LOCKS: dict[Path, int] = {}  # output directories this process holds: an open descriptor each
+
+
+def lock_output(out: Path) -> bool:
+    """Hold `out` for this process (an exclusive flock on the directory itself, released
+    when the sweep ends or the process dies, however): two sweeps into one directory would
+    run everything twice. Another holder is a CampaignError naming the directory. True if
+    taken now, False if this process held it already."""
+    key = out.resolve()
+    if key in _LOCKS:
+        return False
+    fd = os.open(key, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        raise CampaignError(f"--out {out}: another sweep is writing into it; wait for it to end, or use another "
+                            "--out") from None
+    _LOCKS[key] = fd
+    return True
+
+
+def release_output(out: Path) -> None:
+    fd = _LOCKS.pop(out.resolve(), None)
+    if fd is not None:
+        os.close(fd)  # (the lock goes with it)
+
+
 def claim_output(campaign: Campaign, out: Path) -> dict[str, dict]:
     """Make `out` this campaign's (or check that it is: campaign.json names the same
-    fingerprint), set aside the journal's damaged or foreign lines (a note on stderr for
-    each), and return the finished runs. Everything a sweep must know before it starts."""
+    fingerprint), holding it against any other sweep (lock_output, until run_campaign ends),
+    set aside the journal's damaged or foreign lines (a note on stderr for each), and
+    return the finished runs. Everything a sweep must know before it starts."""
     out.mkdir(parents=True, exist_ok=True)
+    taken = lock_output(out)
+    try:
+        return _claim(campaign, out)
+    except BaseException:
+        if taken:
+            release_output(out)
+        raise
+
+
+def _claim(campaign: Campaign, out: Path) -> dict[str, dict]:
     meta_path = out / "campaign.json"
     meta = {"name": campaign.name, "source": campaign.source, "fingerprint": campaign.fingerprint,
             "runs": len(campaign.cells) * campaign.runs_per_cell, "grid": campaign.grid,
@@ -175,9 +216,10 @@ def claim_output(campaign: Campaign, out: Path) -> dict[str, dict]:
     journal_path = out / "journal.jsonl"
     if meta_path.exists():
         try:
-            old = json.loads(meta_path.read_text())
-        except (ValueError, UnicodeDecodeError):
-            raise CampaignError(f"{meta_path}: not a campaign record (not JSON); use another --out") from None
+            old = json.loads(read_input(meta_path, CampaignError, limit=1 << 20))
+        except (ValueError, UnicodeDecodeError, RecursionError) as exc:
+            why = str(exc) if isinstance(exc, CampaignError) else f"{meta_path}: not a campaign record (not JSON)"
+            raise CampaignError(f"{why}; use another --out") from None
         if not isinstance(old, dict) or old.get("fingerprint") != campaign.fingerprint:
             old = old if isinstance(old, dict) else {}
             changed = [f"{k} {old.get(k)!r} -> {meta[k]!r}" for k in ("name", "master_seed", "runs_per_cell", "grid", "source", "version")
@@ -200,9 +242,18 @@ def claim_output(campaign: Campaign, out: Path) -> dict[str, dict]:
 def run_campaign(campaign: Campaign, out: Path, workers: int | None = None, dask: str | None = None,
                  batch: int = 1, threads: int = 1, progress: bool = True, done: dict[str, dict] | None = None) -> dict:
     """Run what the journal in `out` lacks, then write the results. Returns the outputs' paths
-    and the timing figures. `done`: what claim_output(campaign, out) returned, if called."""
+    and the timing figures. `done`: what claim_output(campaign, out) returned, if called.
+    `out` is held against other sweeps until this returns (lock_output)."""
     if done is None:
         done = claim_output(campaign, out)
+    lock_output(out)  # (held already when claimed)
+    try:
+        return _run_claimed(campaign, out, workers, dask, batch, threads, progress, done)
+    finally:
+        release_output(out)
+
+
+def _run_claimed(campaign, out, workers, dask, batch, threads, progress, done) -> dict:
     journal_path = out / "journal.jsonl"
     runs = campaign.runs()
     todo = [r for r in runs if r["run_id"] not in done]

@@ -3,10 +3,13 @@
 Each line carries the campaign's fingerprint (its spec, runs per cell, master seed and the
 package version) and is checked against the run it claims to be before it counts: the
 run id must be one of the campaign's, its seed, cell and grid values those of that run,
-its outcome columns present with the right types. A line that fails (not UTF-8, not JSON,
-not a run record, another campaign's, a second record of a run, an unfinished last line
-left by a kill) is set aside: appended to ``quarantine.jsonl`` beside the journal with
-its line number and the reason, removed from the journal, and its run redone.
+its outcome columns present with the right types, field by field (ids text, counts
+integers, numbers finite). A line that fails (not UTF-8, not JSON or nested too deeply,
+longer than MAX_LINE, not a run record, another campaign's, a second record of a run, an
+unfinished last line left by a kill) is set aside: appended to ``quarantine.jsonl`` beside
+the journal with its line number and the reason, removed from the journal; a run without
+a valid record is then redone. The journal is read only if it is a regular file (a FIFO
+would block the reader, /dev/zero never end), a line at a time.
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ import datetime
 import json
 import math
 import os
+import stat
 from pathlib import Path
 from typing import Iterable
 
@@ -29,10 +33,27 @@ OUTCOME_COLUMNS = ["outcome", "reason", "t_detected", "t_gathered", "t_net_close
                    "herding_time", "max_dd", "max_ad", "max_aa", "max_ao", "max_do", "max_as", "tracking_formation",
                    "tracking_herding", "contacts", "steps", "error", "wall_seconds"]
 QUARANTINE = "quarantine.jsonl"
+MAX_LINE = 1 << 16  # bytes: a record is about 1 KB
+LARGEST_COUNT = 2 ** 63 - 1
+
+
+class JournalError(ValueError):
+    """A journal that cannot be read at all (not a regular file): names it."""
 
 
 def _is_number(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _same(value, want) -> bool:
+    """Equal and of the same JSON types all the way down (1, 1.0 and True are three values)."""
+    if type(value) is not type(want):
+        return False
+    if isinstance(want, list):
+        return len(value) == len(want) and all(map(_same, value, want))
+    if isinstance(want, dict):
+        return value.keys() == want.keys() and all(_same(value[k], want[k]) for k in want)
+    return value == want
 
 
 def record_problem(row, fingerprint: str, expected: dict[str, dict]) -> str | None:
@@ -42,11 +63,11 @@ def record_problem(row, fingerprint: str, expected: dict[str, dict]) -> str | No
     if row.get("campaign") != fingerprint:
         return "written by another campaign (its fingerprint differs)" if "campaign" in row else "no campaign fingerprint"
     run_id = row.get("run_id")
-    if run_id not in expected:
-        return f"run_id {run_id!r} is not one of this campaign's runs"
+    if not isinstance(run_id, str) or run_id not in expected:
+        return f"run_id {_short(run_id)} is not one of this campaign's runs"
     for key, want in expected[run_id].items():
-        if key not in row or row[key] != want or isinstance(row[key], bool) != isinstance(want, bool):
-            return f"{run_id}: {key} = {row.get(key)!r}, this campaign's run has {want!r}"
+        if key not in row or not _same(row[key], want):
+            return f"{run_id}: {key} = {_short(row.get(key))}, this campaign's run has {want!r}"
     missing = [k for k in OUTCOME_COLUMNS if k not in row]
     if missing:
         return f"{run_id}: no {', '.join(missing)}"
@@ -56,11 +77,12 @@ def record_problem(row, fingerprint: str, expected: dict[str, dict]) -> str | No
         if row[k] is not None and not isinstance(row[k], str):
             return f"{run_id}: {k} must be text or null, got {row[k]!r}"
     for k in INT_COLUMNS:
-        if row[k] is not None and not (isinstance(row[k], int) and not isinstance(row[k], bool) and row[k] >= 0):
-            return f"{run_id}: {k} must be a count or null, got {row[k]!r}"
+        if row[k] is not None and not (isinstance(row[k], int) and not isinstance(row[k], bool)
+                                       and 0 <= row[k] <= LARGEST_COUNT):
+            return f"{run_id}: {k} must be a count or null, got {_short(row[k])}"
     for k in NUMBER_COLUMNS:
-        if row[k] is not None and not (_is_number(row[k]) and not math.isnan(row[k])):
-            return f"{run_id}: {k} must be a number or null, got {row[k]!r}"
+        if row[k] is not None and not (_is_number(row[k]) and math.isfinite(row[k])):
+            return f"{run_id}: {k} must be a finite number or null, got {_short(row[k])}"
     if (row["outcome"] == "error") != isinstance(row["error"], str):
         return f"{run_id}: an error record needs its error, and only an error record has one"
     if row["outcome"] != "error" and (row["t_final"] is None or row["steps"] is None):
@@ -68,25 +90,56 @@ def record_problem(row, fingerprint: str, expected: dict[str, dict]) -> str | No
     return None
 
 
+def _short(value) -> str:
+    """A value as a reason quotes it: its repr, cut short."""
+    text = repr(value)
+    return text if len(text) <= 80 else text[:60] + f"... ({len(text)} characters)"
+
+
+def _lines(path: Path):
+    """(line number, line without its newline, whether it ended in one, whether it was cut at
+    MAX_LINE) of the journal at `path`, read a line at a time; a missing journal has none."""
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))  # a FIFO must not wait for a writer
+    except FileNotFoundError:
+        return
+    except OSError as exc:
+        raise JournalError(f"{path}: cannot read it ({exc.strerror})") from None
+    if not stat.S_ISREG(os.fstat(fd).st_mode):
+        os.close(fd)
+        raise JournalError(f"{path}: not a regular file (a journal is one); move it away to resume")
+    with os.fdopen(fd, "rb") as f:
+        n = 0
+        while line := f.readline(MAX_LINE + 1):
+            n += 1
+            cut = len(line) > MAX_LINE
+            while cut and line[-1:] != b"\n" and (rest := f.readline(MAX_LINE)):  # skip the rest of it
+                line = line[:MAX_LINE] + rest[-1:]
+            ended = line.endswith(b"\n")
+            yield n, line[:-1] if ended else line, ended, cut
+
+
 def _scan(path: Path, fingerprint: str, expected: dict[str, dict]):
-    """(good lines by run id, [(line number, reason, raw bytes)]) of the journal at path."""
+    """(good lines by run id, [(line number, reason, raw bytes, run id or None)]) of the journal at path."""
     good: dict[str, tuple[bytes, dict]] = {}
-    bad: list[tuple[int, str, bytes]] = []
-    if not path.exists():
-        return good, bad
-    data = path.read_bytes()
-    lines = data.split(b"\n")
-    unfinished = lines.pop()  # b"" when the file ends in a newline
-    for n, line in enumerate(lines, 1):
-        if not line.strip():
+    bad: list[tuple[int, str, bytes, str | None]] = []
+    for n, line, ended, cut in _lines(path):
+        if not line.strip() and ended:
             continue
-        reason = None
-        try:
-            row = json.loads(line.decode("utf-8"))
-        except UnicodeDecodeError:
-            reason = "not UTF-8"
-        except ValueError:
-            reason = "not JSON" if b"\x00" not in line else "not JSON (NUL bytes)"
+        reason, row = None, None
+        if cut:
+            reason, line = f"longer than {MAX_LINE} bytes", line[:MAX_LINE]
+        elif not ended:
+            reason = "an unfinished last line (an interrupted write)"
+        else:
+            try:
+                row = json.loads(line.decode("utf-8"))
+            except UnicodeDecodeError:
+                reason = "not UTF-8"
+            except RecursionError:
+                reason = "not JSON (nested too deeply)"
+            except ValueError:
+                reason = "not JSON" if b"\x00" not in line else "not JSON (NUL bytes)"
         if reason is None:
             reason = record_problem(row, fingerprint, expected)
         if reason is None and row["run_id"] in good:
@@ -94,9 +147,8 @@ def _scan(path: Path, fingerprint: str, expected: dict[str, dict]):
         if reason is None:
             good[row["run_id"]] = (line, row)
         else:
-            bad.append((n, reason, line))
-    if unfinished:
-        bad.append((len(lines) + 1, "an unfinished last line (an interrupted write)", unfinished))
+            named = isinstance(row, dict) and row.get("campaign") == fingerprint and row.get("run_id")
+            bad.append((n, reason, line, named if isinstance(named, str) and named in expected else None))
     return good, bad
 
 
@@ -119,22 +171,39 @@ def set_aside(path: Path, fingerprint: str, expected: dict[str, dict]) -> tuple[
         return {run_id: row for run_id, (_, row) in good.items()}, []
     quarantine = path.with_name(QUARANTINE)
     now = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
-    with quarantine.open("ab") as f:
-        for n, reason, raw in bad:
+    with _open_regular(quarantine, os.O_WRONLY | os.O_CREAT | os.O_APPEND) as f:
+        for n, reason, raw, _ in bad:
             entry = {"journal": path.name, "line": n, "reason": reason, "set_aside": now,
                      "text": raw.decode("utf-8", errors="backslashreplace")}
             f.write(json.dumps(entry, sort_keys=True).encode() + b"\n")
         f.flush()
         os.fsync(f.fileno())
     tmp = path.with_name(path.name + ".tmp")
-    with tmp.open("wb") as f:
+    tmp.unlink(missing_ok=True)  # (a leftover of an interrupted rewrite)
+    with _open_regular(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL) as f:
         f.write(b"".join(line + b"\n" for line, _ in good.values()))
         f.flush()
         os.fsync(f.fileno())
     os.replace(tmp, path)
-    notes = [f"{path}: line {n} set aside to {quarantine.name} ({reason}); its run will be redone"
-             for n, reason, _ in bad]
+    notes = [f"{path}: line {n} set aside to {quarantine.name} ({reason}); " +
+             ("its run will be redone" if run_id is None else
+              f"run {run_id} keeps its valid record" if run_id in good else f"run {run_id} will be redone")
+             for n, reason, _, run_id in bad]
     return {run_id: row for run_id, (_, row) in good.items()}, notes
+
+
+def _open_regular(path: Path, flags: int):
+    """A binary file object on `path`, refused (JournalError) unless it is a regular file:
+    opening a FIFO to write would wait for a reader."""
+    try:
+        fd = os.open(path, flags | getattr(os, "O_NONBLOCK", 0), 0o644)
+    except OSError as exc:
+        raise JournalError(f"{path}: cannot write it ({exc.strerror})") from None
+    if not stat.S_ISREG(os.fstat(fd).st_mode):
+        os.close(fd)
+        raise JournalError(f"{path}: not a regular file; move it away to resume")
+    os.set_blocking(fd, True)
+    return os.fdopen(fd, "ab" if flags & os.O_APPEND else "wb")
 
 
 class JournalWriter:
@@ -142,7 +211,7 @@ class JournalWriter:
 
     def __init__(self, path: Path, fingerprint: str):
         self.fingerprint = fingerprint
-        self.file = path.open("ab")
+        self.file = _open_regular(path, os.O_WRONLY | os.O_CREAT | os.O_APPEND)
 
     def append(self, rows: Iterable[dict]) -> None:
         self.file.write(b"".join(json.dumps({**r, "campaign": self.fingerprint}, sort_keys=True).encode() + b"\n"

@@ -227,10 +227,12 @@ def load_campaign(path: str | Path, force: bool = False) -> Campaign:
     keys = list(flat_grid)
     limits.check_campaign_counts(src, math.prod(len(v) for v in flat_grid.values()), campaign.runs_per_cell, force)
     campaign.cells = [dict(zip(keys, combo)) for combo in itertools.product(*(flat_grid[k] for k in keys))]
-    # What makes two journals comparable: the spec, the runs, the seed and the code that ran them.
-    campaign.fingerprint = hashlib.sha256(json.dumps({"spec": campaign.spec(), "runs": campaign.runs_per_cell,
+    # What makes two journals comparable: the spec's content (not the spelling of its path),
+    # the runs, the seed and the code that ran them.
+    content = {**{k: v for k, v in campaign.spec().items() if k != "source"}, "grid": campaign.grid}
+    campaign.fingerprint = hashlib.sha256(json.dumps({"spec": content, "runs": campaign.runs_per_cell,
                                                       "seed": campaign.master_seed, "version": __version__},
-                                                     sort_keys=True).encode()).hexdigest()
+                                                     sort_keys=True, default=str).encode()).hexdigest()
     spec = campaign.spec()
     work = largest = 0.0
     for c, values in enumerate(campaign.cells):  # every cell's scenario must build: errors now, not mid-campaign
