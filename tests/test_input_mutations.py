@@ -12,7 +12,16 @@ values swapped, a strange ``campaign.base``; or, on the text, a truncation at a 
 byte, random bytes / non-UTF-8 / NUL / a BOM inserted, a flipped byte, a duplicated
 line or table, two tables swapped, a table header of the other kind, CRLF or CR line
 ends, deep nesting (``[[[[...]]]]``, ``{a = {a = ...}}``, a 5,000-part dotted header), a
-number turned into an integer literal of up to 20,000 digits.
+number turned into an integer literal of up to 20,000 digits, a key of a shape the TOML
+parser itself chokes on (issue 22, family 8: up to 30,000 dotted parts, a million
+characters).
+
+Journals (issue 22, family 9) go through ``stringnet sweep`` on a copy of a bundled
+campaign whose output directory holds its campaign.json and a journal of synthetic
+records, mutated: fields of other JSON types (ids that are lists or dicts, infinities,
+huge integers, nesting), lines that are junk, truncated, nested 200,000 deep or longer
+than a record may be, the journal, its quarantine or campaign.json a FIFO, a directory or
+/dev/zero. The sweep must resume (setting bad lines aside) or exit 2 naming the file.
 
 Scenarios go through ``stringnet params FILE`` (the same load and validation as
 ``run``, which adds the size check, the output directory and the simulation); half of
@@ -496,7 +505,29 @@ def t_long_literal(rng, data: bytes):
     return data[:m.start()] + b"1" + b"0" * (digits - 1) + data[m.end():], f"a {digits}-digit integer at byte {m.start()}"
 
 
-TEXT_MUTATIONS = [(t_long_literal, 1), (t_truncate, 3), (t_insert, 3), (t_flip, 2), (t_lines, 2), (t_tables, 2), (t_line_ends, 1), (t_deep, 2)]
+def t_key_shape(rng, data: bytes):
+    """A key the TOML parser itself would choke on (issue 22, family 8): tens of thousands of
+    dotted parts (tomllib is quadratic in them: 30,000 took 3.8 GB), with spaces round the
+    dots, quoted parts, in a header, a key/value pair or an inline table; or a very long key."""
+    parts = rng.choice([33, 1000, 30_000])
+    part = rng.choice(["n", '"q"', "'l'", "k_1-2"])
+    joined = rng.choice([".", " . ", "\t.\t"]).join([part] * parts)
+    tables = re.findall(rb"^\[([A-Za-z_.]+)\]", data, re.M) or [b"x"]
+    where = rng.choice(tables).decode()
+    style = rng.choice(["header", "pair", "inline", "long"])
+    if style == "header":
+        text = f"\n[{where}.{joined}]\nx = 1\n"
+    elif style == "pair":
+        text = f"\n[{where}.extra]\n{joined} = 1\n"
+    elif style == "inline":
+        text = f"\n[{where}.extra]\nt = {{{joined} = 1}}\n"
+    else:
+        parts, text = 1, f"\n[{where}.extra]\n{'k' * rng.choice([10_000, 1_000_000])} = 1\n"
+    return data + text.encode(), f"a key of {parts} part(s) ({style}) under [{where}]"
+
+
+TEXT_MUTATIONS = [(t_long_literal, 1), (t_truncate, 3), (t_insert, 3), (t_flip, 2), (t_lines, 2), (t_tables, 2), (t_line_ends, 1), (t_deep, 2),
+                  (t_key_shape, 1)]
 
 
 def _anchored(data: dict, source: Path) -> bool:
@@ -606,7 +637,8 @@ class Case:
 
 # --- the judge ---------------------------------------------------------------------------
 
-FILE_RULES = re.compile(r"^: (not valid TOML: |not UTF-8 text |no such file|not a regular file |cannot read it |\d+ bytes, more than )")
+FILE_RULES = re.compile(r"^: (not valid TOML: |not UTF-8 text |no such file|not a regular file |cannot read it |\d+ bytes, more than "
+                        r"|\d+ values, separators and lines, more than )")
 KEY_RULE = re.compile(r"^: .*?(: | = )\S")  # "KEY: RULE" or "KEY = VALUE...: RULE" (a key may end in a space)
 
 
@@ -671,6 +703,151 @@ def judge(case: Case, result: dict) -> str | None:
     return None
 
 
+# --- mutated journals (issue 22, family 9) -------------------------------------------------
+
+JOURNAL_CASES = 40     # per seed
+_CAMPAIGNS: dict[Path, object] = {}
+JOURNAL_VALUES = [None, True, False, 0, -1, 1.5, 2**64, 10**30, "", "x", "c000-r000", [], [1], ["c000-r000"], {},
+                  {"run_id": "c000-r000"}, math.inf, -math.inf, math.nan, 1e308, "herded", [[[[[[1]]]]]]]
+JOURNAL_LINES = [b"", b"\x00" * 8, b"\xff\xfe", b"[" * 200_000, b"[" * 30_000, b"{" * 5000, b"1" * 5000, b'{"run_id": 1e400}',
+                 b"Infinity", b"NaN", b"null", b"[]", b'"x"', b"x" * 70_000, b"\r", b'{"campaign": null}']
+JOURNAL_FILES = ["journal-fifo", "journal-dir", "journal-zero", "quarantine-fifo", "tmp-fifo", "meta-fifo",
+                 "meta-list", "meta-junk", "meta-none"]
+
+
+def _campaign(source: Path):
+    """The bundled campaign, loaded once (its fingerprint is its content's: any copy has it)."""
+    if source not in _CAMPAIGNS:
+        from stringnet.campaign import load_campaign
+
+        data = tomllib.loads(source.read_text())
+        _anchored(data, source)
+        path = Path(os.environ.get("TMPDIR", "/tmp")) / f"stringnet-journal-{os.getpid()}-{source.name}"
+        path.write_text(dump_toml(data))
+        _CAMPAIGNS[source] = (load_campaign(path), dump_toml(data))
+        path.unlink()
+    return _CAMPAIGNS[source]
+
+
+def _record(run: dict, fingerprint: str) -> dict:
+    from stringnet.campaign.journal import OUTCOME_COLUMNS
+
+    row = {**run, **{k: None for k in OUTCOME_COLUMNS}, "campaign": fingerprint}
+    row.update(outcome="herded", reason="", t_detected=10.0, t_gathered=20.0, t_net_closed=30.0, t_herded=40.0,
+               t_final=40.0, herding_time=30.0, max_dd=0.5, max_ad=0.5, max_aa=0.5, max_ao=0.5, max_do=0.5,
+               max_as=0.5, tracking_formation=1.0, tracking_herding=1.0, contacts=0, steps=4000, wall_seconds=0.1)
+    return row
+
+
+class JournalCase:
+    """A bundled campaign, copied, with an output directory of its own holding its
+    campaign.json and a journal of synthetic records of some or all of its runs, then one
+    to three mutations of the records' fields, of the lines, or of the files themselves."""
+
+    kind, known_key, base, command = "journal", None, None, "sweep"
+
+    def __init__(self, seed: int, index: int, tmp: Path):
+        self.seed, self.index = seed, index
+        rng = random.Random(f"journal/{seed}/{index}")
+        self.dir = tmp / f"j{seed}-c{index:04d}"
+        self.dir.mkdir(parents=True)
+        self.source = rng.choice(CAMPAIGNS)
+        campaign, text = _campaign(self.source)
+        self.path = self.dir / self.source.name
+        self.path.write_text(text)
+        self.out = self.dir / "out"
+        self.out.mkdir()
+        meta = self.out / "campaign.json"
+        meta.write_text(json.dumps({"name": campaign.name, "fingerprint": campaign.fingerprint}))
+        runs = campaign.runs()
+        rows = [_record(r, campaign.fingerprint) for r in runs[:rng.choice([1, 3, len(runs)])]]
+        self.mutations: list[str] = []
+        lines = None
+        for _ in range(rng.choice([1, 1, 2, 3])):
+            roll = rng.random()
+            if roll < 0.55 and rows:
+                row = rng.choice(rows)
+                key = rng.choice(list(row))
+                if rng.random() < 0.15:
+                    del row[key]
+                    self.mutations.append(f"delete {key} of {row.get('run_id')!r:.30}")
+                else:
+                    row[key] = rng.choice(JOURNAL_VALUES)
+                    self.mutations.append(f"{key} = {row[key]!r:.40}")
+            elif roll < 0.65 and rows:
+                rows.insert(rng.randrange(len(rows) + 1), copy.deepcopy(rng.choice(rows)))
+                self.mutations.append("a record twice")
+            elif roll < 0.85:
+                lines = lines if lines is not None else [json.dumps(r).encode() for r in rows]
+                junk = rng.choice(JOURNAL_LINES)
+                at = rng.randrange(len(lines) + 1)
+                if lines and rng.random() < 0.3:
+                    lines[at - 1] = lines[at - 1][:rng.randrange(len(lines[at - 1]) + 1)]
+                    self.mutations.append(f"line {at} truncated")
+                else:
+                    lines.insert(at, junk)
+                    self.mutations.append(f"line {at + 1} = {junk[:24]!r}" + (f" ({len(junk)} bytes)" if len(junk) > 24 else ""))
+            else:
+                self.mutations.append(self._odd_file(rng.choice(JOURNAL_FILES), meta))
+        journal = self.out / "journal.jsonl"
+        if not journal.exists() and not journal.is_symlink():
+            lines = lines if lines is not None else [json.dumps(r).encode() for r in rows]
+            journal.write_bytes(b"".join(line + b"\n" for line in lines) + (b"" if rng.random() < 0.8 else b'{"torn'))
+        self.argv = ["sweep", str(self.path), "--out", str(self.out), "--quiet"]
+
+    def _odd_file(self, what: str, meta: Path) -> str:
+        journal = self.out / "journal.jsonl"
+        if what.startswith("journal-") and (journal.exists() or journal.is_symlink()):
+            return "journal already odd"
+        if what.startswith("meta-"):
+            meta.unlink(missing_ok=True)  # (never written through: it may be a FIFO by now)
+        for name in ("quarantine.jsonl", "journal.jsonl.tmp"):
+            (self.out / name).unlink(missing_ok=True)
+        if what == "journal-fifo":
+            os.mkfifo(journal)
+        elif what == "journal-dir":
+            journal.mkdir()
+        elif what == "journal-zero":
+            journal.symlink_to("/dev/zero")
+        elif what == "quarantine-fifo":
+            os.mkfifo(self.out / "quarantine.jsonl")
+        elif what == "tmp-fifo":
+            os.mkfifo(self.out / "journal.jsonl.tmp")
+        elif what == "meta-fifo":
+            os.mkfifo(meta)
+        elif what == "meta-list":
+            meta.write_text("[1, 2]")
+        elif what == "meta-junk":
+            meta.write_bytes(b"\xff{")
+        return what
+
+    def describe(self) -> str:
+        return (f"journal seed {self.seed} case {self.index}: stringnet sweep on {self.source.name}, its out: "
+                f"{'; '.join(self.mutations)}\n    files: {self.dir}")
+
+
+JOURNAL_RULES = re.compile(r"^: (not a regular file |not a campaign record |cannot (read|write) it |holds the journal of "
+                           r"another campaign |holds a journal but no campaign\.json)")
+
+
+def judge_journal(case: JournalCase, result: dict) -> str | None:
+    """Why a journal case failed, or None: exit 0, or exit 2 in one line naming a file of the
+    output directory (or the directory) and the reason."""
+    if {"hang", "crash"} & set(result) or result.get("traceback") or result.get("warnings"):
+        return judge(case, result)
+    code, err = result["code"], result["stderr"]
+    if code == 0:
+        return None
+    if code != 2 or err.count("\n") != 1 or not err.endswith("\n"):
+        return f"exit status {code!r}, stderr {err!r:.600}"
+    line = err[:-1].removeprefix("stringnet sweep: ")
+    for name in ("journal.jsonl", "quarantine.jsonl", "journal.jsonl.tmp", "campaign.json", ""):
+        where = str(case.out / name) if name else str(case.out)
+        if line.startswith(where) and JOURNAL_RULES.match(line[len(where):]):
+            return None
+    return f"exit 2 but not OUT/FILE: RULE: {err!r:.600}"
+
+
 # --- the worker --------------------------------------------------------------------------
 
 def _serve() -> None:
@@ -696,6 +873,11 @@ def _serve() -> None:
     import stringnet.cli
 
     def no_runs(campaign, out, **kwargs):  # everything sweep does before the first run, and no run
+        done = kwargs.get("done") or {}
+        if done and len(done) == len(campaign.cells) * campaign.runs_per_cell:  # the report of what counted
+            from stringnet.campaign.report import cell_summaries, result_table
+
+            cell_summaries(campaign, result_table(campaign, done))
         return {"ran": 0, "elapsed": 0.0, "busy": 0.0, "workers": 1, "cell_summaries": [], "figures": {}}
 
     stringnet.campaign.run_campaign = no_runs
@@ -866,6 +1048,25 @@ def test_mutated_inputs_exit_0_or_2_with_one_line(seed, worker, tmp_path):
                   for kind, v in failures.items()]
         pytest.fail(f"seed {seed}: {sum(map(len, failures.values()))} of {len(cases)} cases failed, "
                     f"{len(failures)} distinct:\n\n" + "\n\n".join(report), pytrace=False)
+
+
+@pytest.mark.parametrize("seed", _seeds())
+def test_mutated_journals_resume_or_exit_2_with_one_line(seed, worker, tmp_path):
+    """Family 9: whatever the journal, its neighbours or campaign.json hold (ids of other JSON
+    types, infinities, nesting 200,000 deep, lines past MAX_LINE, a FIFO or /dev/zero as the
+    journal), `stringnet sweep` sets the bad lines aside and resumes (its report computed on
+    what counted, when the journal has every run) or exits 2 naming the file; never a
+    traceback, a hang or a crash."""
+    failures = []
+    cases = [k for k in _cases() if k < JOURNAL_CASES]
+    for k in cases:
+        case = JournalCase(seed, k, tmp_path)
+        why = judge_journal(case, worker.ask(case.argv))
+        if why is not None:
+            failures.append(f"{case.describe()}\n    {why}".replace("\n", "\n    "))
+    if failures:
+        pytest.fail(f"journal seed {seed}: {len(failures)} of {len(cases)} cases failed:\n\n" + "\n\n".join(failures[:8]),
+                    pytrace=False)
 
 
 if __name__ == "__main__" and sys.argv[1:] == ["--serve"]:

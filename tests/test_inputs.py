@@ -121,7 +121,8 @@ def test_the_bridge_checks_its_output_before_any_vehicle_arms(tmp_path):
         ('"cr\\rkey" = 1\n', r"cr\rkey: a key must be printable text (no control characters or line breaks)"),
         # 900 dotted parts parse (TOML nests them without recursion) and then overflowed
         # every recursive walk: a campaign's copy of its base, its overrides, its grid.
-        ("[overrides" + ".n" * 900 + "]\nx = 1\n", "overrides.n.n.n...(33 levels): nested more than 32 tables or arrays deep"),
+        # (now refused before parsing: see test_a_file_the_parser_would_choke_on_is_refused_first)
+        ("[overrides" + ".n" * 31 + "]\nx = [[[1]]]\n", "overrides.n.n.n...(33 levels): nested more than 32 tables or arrays deep"),
         ("x = " + "[" * 40 + "]" * 40 + "\n", "x[0][0][0]...(33 levels): nested more than 32 tables or arrays deep"),
         # tomllib's int() of a literal past Python's 4300 digits is a ValueError of its own,
         # which the CLI printed without the file.
@@ -191,3 +192,71 @@ def test_an_integer_beyond_any_double_in_a_campaign_is_one_line_naming_the_file_
     res = cli("sweep", str(path), "--out", str(tmp_path / "o"))
     assert res.returncode == 2, res.stderr
     assert res.stderr == f"stringnet sweep: {path}: {key}: {shown}, beyond any double (at most 1.798e+308)\n"
+
+
+# Issue 22, finding 8: what tomllib spends too long or too much memory on is refused on the
+# raw text first, so that no file within the size cap takes more than 1 GB or 10 s to refuse.
+
+REFUSE = """
+import resource, sys
+resource.setrlimit(resource.RLIMIT_AS, (1 << 30, 1 << 30))  # 1 GiB: the red team's key took 3.8 GB
+from stringnet.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def refused_within(args, seconds=10.0):
+    started = time.monotonic()
+    res = subprocess.run([sys.executable, "-c", REFUSE, *args], capture_output=True, text=True, timeout=60)
+    return res, time.monotonic() - started
+
+
+CAMPAIGN = '[campaign]\nname = "c"\nbase = "{base}"\nruns_per_cell = 1\nmaster_seed = 1\n[grid]\nnoise = [0.0]\n'
+
+
+@pytest.mark.parametrize("where", ["scenario", "campaign", "base"])
+def test_a_key_of_thousands_of_dotted_parts_is_refused_before_the_parser_in_little_memory(tmp_path, where):
+    # 60 KB: one key of 30,000 parts (a MemoryError traceback at 3.8 GB inside tomllib).
+    key = "\n[strategy." + ".".join(["n"] * 30_000) + "]\nx = 1\n"
+    scenario = tmp_path / "s.toml"
+    scenario.write_text(sn.bundled_scenario().read_text() + (key if where != "campaign" else ""))
+    campaign = tmp_path / "c.toml"
+    campaign.write_text(CAMPAIGN.format(base=scenario.name if where == "base" else "cdc2019")
+                        + (key.replace("strategy", "grid") if where == "campaign" else ""))
+    faulty = campaign if where == "campaign" else scenario
+    args = ["params", str(scenario)] if where == "scenario" else ["sweep", str(campaign), "--out", str(tmp_path / "o")]
+    res, took = refused_within(args)
+    line = sum(1 for _ in faulty.read_text().splitlines()) - 1
+    assert res.returncode == 2 and res.stderr == (f"stringnet {args[0]}: {faulty}: line {line}: a dotted key of more "
+                                                  "than 32 parts (nested more than 32 tables deep)\n"), res.stderr
+    assert took < 10.0, took
+
+
+def test_a_dotted_key_of_32_parts_or_a_few_dots_in_strings_is_no_key_of_too_many(tmp_path):
+    path = tmp_path / "ok.toml"
+    path.write_text('"a.b" . c = 1\n[' + " . ".join(["t"] * 31) + "]\nx = 1.5\nnote = 'a.b.c, 1.2.3.4, ...'\n")
+    data = read_toml(path)
+    node = data
+    for _ in range(31):
+        node = node["t"]
+    assert node == {"x": 1.5, "note": "a.b.c, 1.2.3.4, ..."} and data["a.b"] == {"c": 1}
+    path.write_text("[" + " . ".join(["t"] * 33) + "]\nx = 1.5\n")
+    with pytest.raises(ValueError, match=r": line 1: a dotted key of more than 32 parts"):
+        read_toml(path)
+
+
+def test_more_values_than_a_scenario_holds_are_refused_before_the_parser(tmp_path):
+    from stringnet.inputs import MAX_TOKENS
+
+    # 2 MB of one-digit values: tomllib takes about 3 microseconds each, 16 MiB of them a minute.
+    path = tmp_path / "many.toml"
+    path.write_text("x = [" + "1," * MAX_TOKENS + "1]\n")
+    res, took = refused_within(["params", str(path)])
+    assert res.returncode == 2 and res.stderr == (f"stringnet params: {path}: {MAX_TOKENS + 3} values, separators and "
+                                                  f"lines, more than the {MAX_TOKENS} an input file may have\n")
+    assert took < 10.0, took
+    # The README's largest scenario fits: 10^5 attackers' positions and velocities.
+    pairs = ", ".join(["[1.5, -2.25]"] * 100_000)
+    big = tmp_path / "big.toml"
+    big.write_text(f"[attackers]\npositions = [{pairs}]\nvelocities = [{pairs}]\n")
+    assert len(read_toml(big)["attackers"]["velocities"]) == 100_000

@@ -13,18 +13,26 @@ parses, and every recursive walk of it then overflows Python's stack) and an int
 beyond any double (tomllib reads integers of any size up to 4300 digits; every reader
 takes a number as a double or a 64-bit integer, and ``math.isfinite`` of 10^400 raises
 OverflowError).
+
+Some of that must be refused before the parser sees it (`_check_shape`): tomllib spends
+time and memory quadratic in a dotted key's parts (a 60 KB key of 30,000 parts took
+3.8 GB), and about 3 microseconds a value, so the text is first scanned for a dotted key of
+more than MAX_DEPTH parts and for more than MAX_TOKENS values, separators and lines.
+Either way no file within MAX_INPUT_BYTES takes more than a few seconds or a few hundred
+MB to refuse.
 """
 
 from __future__ import annotations
 
 import os
+import re
 import stat
 import sys
 import tomllib
 from pathlib import Path
 from typing import Any
 
-__all__ = ["MAX_DEPTH", "MAX_INPUT_BYTES", "read_input", "read_toml"]
+__all__ = ["MAX_DEPTH", "MAX_INPUT_BYTES", "MAX_TOKENS", "read_input", "read_toml"]
 
 # Far above any scenario a user writes: 10^5 attackers' positions and velocities take
 # about 10 MB of TOML.
@@ -32,6 +40,17 @@ MAX_INPUT_BYTES = 16 * 1024 * 1024
 # Tables and arrays inside one another: the deepest key of a scenario is 4 levels down
 # (herding.protected_area.potential.R_hat), a position 3 (attackers.positions[0][1]).
 MAX_DEPTH = 32
+# Commas, equals signs, opening brackets and braces, and lines, counted on the raw text: a
+# bound on what the parser builds (10^5 attackers' positions and velocities have 6e5).
+MAX_TOKENS = 1_000_000
+_TOKEN_CHARACTERS = ",=[{\n"
+# A dotted key: parts (bare, "quoted" or 'literal') joined by dots, matched whole and at a
+# part's start only (possessive quantifiers, no backtracking), so that finding every one in
+# the text takes one pass whatever the text (a string holding dots is counted too: refusing
+# a 33-part dotted word in a string costs nothing real).
+_PART = r"""(?:[A-Za-z0-9_-]++|"[^"\n]*+"|'[^'\n]*+')"""
+_DOTTED = re.compile(rf"(?<![A-Za-z0-9_-]){_PART}(?:[ \t]*+\.[ \t]*+{_PART})++")
+_PARTS = re.compile(_PART)
 _LARGEST_DOUBLE = sys.float_info.max
 
 _KINDS = ((stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a FIFO"), (stat.S_ISCHR, "a character device"),
@@ -73,6 +92,7 @@ def read_toml(path: str | Path, error: type[Exception] = ValueError) -> dict[str
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise error(f"{path}: not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start})") from None
+    _check_shape(text, path, error)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -83,6 +103,18 @@ def read_toml(path: str | Path, error: type[Exception] = ValueError) -> dict[str
         raise error(f"{path}: not valid TOML: an integer of more than {sys.get_int_max_str_digits()} digits") from None
     _check_tree(data, path, error)
     return data
+
+
+def _check_shape(text: str, path: str | Path, error: type[Exception]) -> None:
+    """What the TOML parser would spend too long or too much memory on (module docstring)."""
+    tokens = sum(map(text.count, _TOKEN_CHARACTERS))
+    if tokens > MAX_TOKENS:
+        raise error(f"{path}: {tokens} values, separators and lines, more than the {MAX_TOKENS} an input file may have")
+    for dotted in _DOTTED.finditer(text):
+        if dotted.end() - dotted.start() > 2 * MAX_DEPTH and len(_PARTS.findall(dotted.group())) > MAX_DEPTH:
+            line = text.count("\n", 0, dotted.start()) + 1
+            raise error(f"{path}: line {line}: a dotted key of more than {MAX_DEPTH} parts (nested more than "
+                        f"{MAX_DEPTH} tables deep)")
 
 
 def _show(parts: tuple) -> str:
