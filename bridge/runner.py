@@ -1,8 +1,14 @@
 """``stringnet bridge``: fly a scenario's defenders on MAVLink vehicles.
 
-Pre-flight (per vehicle): HEARTBEAT from the system id the link is bound to (--sysids; with
---sim the emulators' own; otherwise the first autopilot HEARTBEAT's, and a link on which
-another autopilot also sends HEARTBEATs before arming is refused), distinct system ids,
+Before any link opens (Bridge()): every option within OPTION_RANGES, every connection
+string's address usable, the scenario read (once: the one flown is the one checked) and
+checked as the loop steps it at the control rate, with every derived quantity finite, --out
+writable and the tlog opened. Bad input there is one line and exit 2.
+
+Pre-flight (per vehicle): an autopilot HEARTBEAT (not MAV_AUTOPILOT_INVALID) from the system
+id the link is bound to (--sysids; with --sim the emulators' own; otherwise the first
+autopilot HEARTBEAT's, and a link on which another autopilot also sends HEARTBEATs before
+arming is refused at once), whose component the link is then bound to, distinct system ids,
 GLOBAL_POSITION_INT at 20 Hz
 through MAV_CMD_SET_MESSAGE_INTERVAL (ACK and measured rate checked), then, read with
 PARAM_REQUEST_READ (repeated every second, within PARAM_DEADLINE), the GUIDED limits and
@@ -16,7 +22,8 @@ deadline of vehicle time, a takeoff right after each accepted arm, every defende
 altitude. There is no identification manoeuvre: the response is modelled from the
 parameters (bridge/response.py). Each command is resent until its COMMAND_ACK, as often as
 the loss counted on that vehicle's sequence numbers asks (command_attempts: 6 on a clean
-link, 14 at 20 % loss).
+link, 14 at 20 % loss). Every wait has its own bound and the whole pre-flight ends within
+--preflight-timeout of wall time (exit 4 naming the wait).
 
 Mission: the core steps the closed loop at the control rate on the vehicles' measured
 states (the attackers are simulated and react to them); each defender's acceleration
@@ -24,7 +31,13 @@ becomes a velocity setpoint sent every period (stringnet.bridge.setpoints): by d
 led by the ArduCopter response modelled from that vehicle's parameters (the prediction
 over its delay, its jerk and acceleration limits), with --velocity-lag by a first-order
 lag of that time constant instead. A used parameter that changes mid-flight (PARAM_VALUE)
-is taken if valid; an invalid one is a failsafe.
+is taken if valid and enough for the scenario; otherwise it is a failsafe. Each pump reads
+every link within Link.read's bounds, so one flooded link cannot starve the others. Mode
+and armed state come from the autopilot's HEARTBEAT alone. Every fix passes a plausibility
+gate (Bridge.implausible: on the globe, in the scenario's world once the mission has its
+origin, no faster than the vehicle flies, no farther from its last fix and no further from
+its last velocity than its limits allow in the vehicle time between them); an implausible
+fix is dropped and counted, IMPLAUSIBLE_LIMIT of them in a row are a failsafe.
 
 One clock (stringnet.bridge.clock): mission time is the reference vehicle's time_boot_ms
 (the first defender's), and each vehicle's telemetry age is measured in its own vehicle
@@ -35,11 +48,14 @@ older than the newest one received (reordered on the way) is dropped.
 Outputs: summary.json is `stringnet run`'s summary (stringnet.sim.simulate's keys, with
 the warnings, the bridge's among them, and the derived parameters) for the loop that was
 flown: its steps, its wall time, the defence's plan; and the link health: telemetry_max_age,
-per vehicle `links` (packets received and lost, fixes taken and dropped as reordered,
-setpoints sent) and `control` (when the loop started in vehicle time, how long it ran,
+per vehicle `links` (packets received and lost, fixes taken and dropped as reordered or
+implausible, setpoints sent, what the link dropped by kind and how often a read was cut
+short at its bounds) and `control` (when the loop started in vehicle time, how long it ran,
 the periods it skipped for falling behind, its latest step, the vehicles' speedup). A loop
 that skips more than LATE_SHARE of its periods is warned of: the core's time then ran
-behind the vehicles'. One line says what was written where.
+behind the vehicles'. Each output is written whole or not at all; one that cannot be
+written (a full disk) is a warning naming it, as is a tlog that cannot be written any more,
+and neither ever keeps the safe stop from the vehicles. One line says what was written where.
 
 Failsafes: telemetry older than the timeout, a vehicle leaving GUIDED (a pilot took
 over), an invalid PARAM_VALUE of a used parameter or a lost link (a tcp: connection closed
@@ -47,7 +63,8 @@ or reset, any socket error; stringnet.bridge.link never reconnects, so a dead ve
 block the loop) ends the mission: that vehicle is never commanded again, every other defender gets
 a zero-velocity setpoint at once, then the final action; the outcome is `aborted`, exit
 status 3. Ctrl-C (130), SIGTERM (143) and any exception (after the traceback) stop the
-same way. Staleness must last STALE_CONFIRM_WALL of wall time in which the bridge was
+same way: once an arm command has been sent, every failure ends in the safe stop, which
+never raises. Staleness must last STALE_CONFIRM_WALL of wall time in which the bridge was
 reading (a pause of its own, PAUSE_WALL or longer, starts the count again), or
 STALE_HARD_WALL whatever happens: when the whole host pauses (a loaded VM), every process
 wakes at once, and until each co-hosted SITL or emulator has sent what it owes, a healthy
@@ -56,6 +73,7 @@ vehicle looks stale. With real vehicles this delays the failsafe by 50 ms and a 
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 import signal
@@ -70,11 +88,11 @@ import numpy as np
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 import stringnet as sn
-from stringnet.outdir import prepare_output_dir
+from stringnet.outdir import prepare_output_dir, write_atomic
 
 from . import frames, setpoints
 from .clock import MissionClock
-from .link import BridgeInputError, Link, LinkLost, TLog, check_url, read_signing_key, unsigned_warning
+from .link import BridgeInputError, Link, LinkLost, TLog, check_address, check_url, is_autopilot, read_signing_key, unsigned_warning
 from .response import BRIDGE_PARAMETERS, PARAMETERS, RESPONSES, ResponseParams
 from .vehicle import BRAKE, GUIDED, LAND, LOITER, RTL
 
@@ -89,6 +107,28 @@ THIN_MARGIN = 0.1          # a vehicle limit within this fraction above the scen
 LATE_SHARE = 0.01          # control periods skipped beyond this share of the steps: a warning
 COMMAND_MISS = 1e-6        # the chance, at a link's measured loss, that no attempt of a command is answered
 MIN_ATTEMPTS, MAX_ATTEMPTS = 6, 30  # of each command (1.5 vehicle seconds each)
+CLIMB_WAIT = 60.0          # vehicle seconds for every vehicle to reach 90 % of --altitude
+# What each option may be, checked before anything opens: (option, attribute, lowest, highest,
+# whether the lowest is allowed, unit, why).
+OPTION_RANGES = (
+    ("--rate", "rate", 1.0, 50.0, True, "Hz", "ArduCopter stops after GUID_TIMEOUT (3 s) without a setpoint, "
+                                              "and fixes come at 20 Hz"),
+    ("--altitude", "altitude", 0.0, 120.0, False, "m", f"the climb is waited for {CLIMB_WAIT:g} s of vehicle time"),
+    ("--telemetry-timeout", "telemetry_timeout", 0.0, 10.0, False, "s", "older telemetry is no state to fly on"),
+    ("--heartbeat-timeout", "heartbeat_timeout", 0.0, 3600.0, False, "s", ""),
+    ("--arm-deadline", "arm_deadline", 0.0, 3600.0, False, "s", ""),
+    ("--preflight-timeout", "preflight_timeout", 0.0, 3600.0, False, "s", ""),
+    ("--speedup", "speedup", 0.0, 1000.0, False, "", ""),
+)
+MAX_VELOCITY_LAG = 5.0     # s: the measured GUIDED responses reach 63 % in 0.9-3.3 s
+# The plausibility gate on each fix (Bridge.implausible): how far beyond its own limits a
+# vehicle's reported motion may go before a fix is taken for a fault.
+SPEED_MARGIN, SPEED_SLACK = 1.5, 5.0     # horizontal speed: 1.5 WPNAV_SPEED + 5 m/s (wind, overshoot)
+ACCEL_MARGIN, VELOCITY_SLACK = 2.0, 3.0  # velocity change: 2 WPNAV_ACCEL per second + 3 m/s
+VERTICAL_SPEED = 20.0      # m/s up or down (ArduCopter climbs at 2.5 and lands at 0.5 by default)
+POSITION_SLACK = 10.0      # m beyond what the speed allows between two fixes (a GPS glitch, an EKF reset)
+WORLD_MARGIN = 1000.0      # m beyond the scenario's farthest point from its origin: the world
+IMPLAUSIBLE_LIMIT = 5      # implausible fixes in a row (a quarter of a second at 20 Hz): a failsafe
 
 
 class Abort(Exception):
@@ -117,6 +157,7 @@ class BridgeConfig:
     final_action: str = "loiter"
     out: Path | None = None
     heartbeat_timeout: float = 10.0  # wall seconds for the first HEARTBEAT
+    preflight_timeout: float = 300.0  # wall seconds for the whole pre-flight, from the first link's opening
     telemetry_timeout: float = 1.0   # vehicle seconds
     velocity_lag: float | None = None  # first-order lead [vehicle s]; None: the modelled ArduCopter response
     arm_deadline: float = 90.0       # vehicle seconds
@@ -149,8 +190,13 @@ class Vehicle:
     reordered: int = 0                 # GLOBAL_POSITION_INT dropped: older than one already taken
     setpoints: int = 0                 # velocity setpoints sent in the mission loop
     bad_param: str | None = None       # the first invalid PARAM_VALUE of a used parameter, in words
+    implausible: int = 0               # fixes dropped by the plausibility gate
+    implausible_run: int = 0           # of them in a row, up to the last fix taken
+    last_fix: tuple | None = None      # (t, lat, lon, alt, vx, vy, vz) of the last fix taken [s, deg, m, m/s]
     lead: setpoints.ResponseLead | None = None
     expected_sysid: int | None = None  # given (--sysids, --sim); None: adopted from its first HEARTBEAT
+    others_said: set = field(default_factory=set)      # other autopilots on its link, warned of
+    components_said: set = field(default_factory=set)  # other components of its system, noted
 
     @property
     def name(self) -> str:
@@ -159,43 +205,28 @@ class Vehicle:
 
 class Bridge:
     def __init__(self, cfg: BridgeConfig):
+        """Every check that needs no vehicle, before any link opens: the options, the
+        scenario (read here, once: the one flown is the one checked) and what the loop
+        derives from it at the control rate; then --out is prepared and the tlog opened."""
         self.cfg = cfg
         self.scenario = sn.load_scenario(cfg.scenario)
-        n = len(self.scenario.defender_positions)
-        if len(cfg.defenders) != n:
-            raise BridgeInputError(f"--defenders: {len(cfg.defenders)} connection string(s) for the scenario's {n} defenders")
-        n_att = len(self.scenario.attacker_positions)
-        if cfg.attackers and len(cfg.attackers) != n_att:
-            raise BridgeInputError(f"--attackers: {len(cfg.attackers)} connection string(s) for the scenario's {n_att} attackers")
-        for url in [*cfg.defenders, *cfg.attackers]:
-            check_url(url)
-        n_links = len(cfg.defenders) + len(cfg.attackers)
-        if cfg.sysids is not None and len(cfg.sysids) != n_links:
-            raise BridgeInputError(f"--sysids: {len(cfg.sysids)} system id(s) for {n_links} connection(s) "
-                                   f"({len(cfg.defenders)} defender(s), then {len(cfg.attackers)} attacker(s))")
+        self.check_config()
         if cfg.out is not None:  # before anything arms: a mission must not end unable to write its summary
             prepare_output_dir(cfg.out, "--out", BridgeInputError)
-        if not (cfg.altitude > 0 and math.isfinite(cfg.altitude)):
-            raise BridgeInputError(f"--altitude {cfg.altitude:g}: must be above 0 m")
-        if not (cfg.rate > 0 and math.isfinite(cfg.rate)):
-            raise BridgeInputError(f"--rate {cfg.rate:g}: must be positive")
-        self.velocity_lag = cfg.velocity_lag
-        if self.velocity_lag is not None and not (self.velocity_lag >= 0 and math.isfinite(self.velocity_lag)):
-            raise BridgeInputError(f"--velocity-lag {self.velocity_lag:g}: must be a finite number of seconds >= 0")
-        if cfg.sim_response not in RESPONSES:
-            raise BridgeInputError(f"--sim-response {cfg.sim_response}: must be one of {', '.join(RESPONSES)}")
-        self.flying = False  # the mission loop runs: an invalid parameter is then a failsafe
-        if cfg.final_action not in FINAL_ACTIONS:
-            raise BridgeInputError(f"--final-action {cfg.final_action}: must be one of {', '.join(FINAL_ACTIONS)}")
         self.key = read_signing_key(cfg.signing_key) if cfg.signing_key else None
-        self.tlog = TLog(cfg.tlog) if cfg.tlog else None
+        self.velocity_lag = cfg.velocity_lag
+        self.flying = False  # the mission loop runs: an invalid parameter is then a failsafe
+        self.arming = False  # an arm command has been sent: from then on every failure ends in the safe stop
+        self.log: list[str] = []
+        self.tlog = TLog(cfg.tlog, on_error=self.say) if cfg.tlog else None
         self.clock = MissionClock()
         self.vehicles: list[Vehicle] = []
-        self.log: list[str] = []
         self.last_gcs_heartbeat = -math.inf
         self.last_check_wall = -math.inf
         self.sim: sn.Simulator | None = None
         self.mission_scenario: sn.Scenario | None = None  # the one the loop runs: measured starts, dt = 1 / rate
+        self.origin_used: tuple[float, float, float] | None = None  # the scenario's (0, 0), once the mission starts
+        self.preflight_end = math.inf  # wall time by which the pre-flight must be done (--preflight-timeout)
         self.steps = 0            # mission loop steps (the core's, one per control period)
         self.late_periods = 0     # control periods skipped because the loop fell behind
         self.max_lateness = 0.0   # the latest a period's step came, in vehicle seconds
@@ -208,11 +239,67 @@ class Bridge:
                                                          "strings")}
 
     def say(self, line: str) -> None:
-        print(line, flush=True)
         self.log.append(line)
+        try:
+            print(line, flush=True)
+        except OSError:  # nobody reads stdout any more (a closed pipe): the mission goes on
+            pass
+
+    def check_config(self) -> None:
+        """The options against their ranges and the scenario (BridgeInputError, one line)."""
+        cfg, scenario = self.cfg, self.scenario
+        for option, name, low, high, closed, unit, why in OPTION_RANGES:
+            value = getattr(cfg, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and
+                    (low <= value if closed else low < value) and value <= high):
+                rule = f"in [{low:g}, {high:g}]" if closed else f"above {low:g} and at most {high:g}"
+                shown = f"{value:g}" if isinstance(value, (int, float)) else repr(value)
+                raise BridgeInputError(f"{option} {shown}: must be {rule}{' ' + unit if unit else ''}"
+                                       + (f" ({why})" if why else ""))
+        lag = cfg.velocity_lag
+        if lag is not None and not (isinstance(lag, (int, float)) and 0 <= lag <= MAX_VELOCITY_LAG):
+            raise BridgeInputError(f"--velocity-lag {lag:g}: must be in [0, {MAX_VELOCITY_LAG:g}] s")
+        if cfg.final_action not in FINAL_ACTIONS:
+            raise BridgeInputError(f"--final-action {cfg.final_action}: must be one of {', '.join(FINAL_ACTIONS)}")
+        if cfg.sim_response not in RESPONSES:
+            raise BridgeInputError(f"--sim-response {cfg.sim_response}: must be one of {', '.join(RESPONSES)}")
+        if cfg.tlog is not None and Path(cfg.tlog).is_dir():
+            raise BridgeInputError(f"--tlog {cfg.tlog}: is a directory (name a file)")
+        n, n_att = len(scenario.defender_positions), len(scenario.attacker_positions)
+        if not cfg.sim and len(cfg.defenders) != n:  # (--sim starts one emulator per defender)
+            raise BridgeInputError(f"--defenders: {len(cfg.defenders)} connection string(s) for the scenario's {n} defenders")
+        if cfg.attackers and len(cfg.attackers) != n_att:
+            raise BridgeInputError(f"--attackers: {len(cfg.attackers)} connection string(s) for the scenario's {n_att} attackers")
+        for kind, urls in (("defender", cfg.defenders), ("attacker", cfg.attackers)):
+            for k, url in enumerate(urls):
+                check_url(url)
+                try:
+                    check_address(url)
+                except LinkLost as exc:
+                    raise BridgeInputError(f"{kind} {k} ({url}): {exc}") from None
+        n_links = (n if cfg.sim else len(cfg.defenders)) + len(cfg.attackers)
+        if cfg.sysids is not None:
+            if len(cfg.sysids) != n_links:
+                raise BridgeInputError(f"--sysids: {len(cfg.sysids)} system id(s) for {n_links} connection(s) "
+                                       f"({n_links - len(cfg.attackers)} defender(s), then {len(cfg.attackers)} attacker(s))")
+            if not all(isinstance(i, int) and 1 <= i <= 255 for i in cfg.sysids) or len(set(cfg.sysids)) < n_links:
+                raise BridgeInputError(f"--sysids {cfg.sysids}: must be distinct system ids in 1..255")
+        # The scenario as the loop steps it, at the control rate, and what it derives.
+        try:
+            loop = self.loop_scenario()
+            loop.validate()
+            derived = sn.derive(loop).as_dict()
+        except ValueError as exc:
+            raise BridgeInputError(f"--rate {cfg.rate:g}: {cfg.scenario} stepped every {1.0 / cfg.rate:g} s: {exc}") from None
+        infinite = [k for k, v in derived.items() if not math.isfinite(v)]
+        if infinite:
+            raise BridgeInputError(f"{cfg.scenario}: derives {', '.join(infinite)} = {derived[infinite[0]]:g}: "
+                                   "must be finite (stringnet params says how)")
+        self.world_radius = world_radius(scenario)
 
     # -- plumbing
     def open(self) -> None:
+        self.preflight_end = time.monotonic() + self.cfg.preflight_timeout
         expected = self.cfg.sysids or [None] * (len(self.cfg.defenders) + len(self.cfg.attackers))
         for kind, urls in (("defender", self.cfg.defenders), ("attacker", self.cfg.attackers)):
             for k, url in enumerate(urls):
@@ -237,39 +324,108 @@ class Bridge:
                                                     mavlink.MAV_STATE_ACTIVE))
 
     def pump(self) -> list[tuple[Vehicle, object]]:
-        """Read every link; keep the vehicles' states and the clock up to date."""
+        """Read every link, each within its bounds (Link.read), so that no link can starve
+        the others; keep the vehicles' states and the clock up to date."""
         got = []
         self.gcs_heartbeat()
         for v in self.vehicles:
-            while (msg := v.link.recv()) is not None:
+            for msg in v.link.read():
                 kind = msg.get_type()
-                if kind == "HEARTBEAT" and msg.type != mavlink.MAV_TYPE_GCS:
-                    v.mode = msg.custom_mode
-                    v.armed = bool(msg.base_mode & mavlink.MAV_MODE_FLAG_SAFETY_ARMED)
+                if kind == "HEARTBEAT":
+                    self.take_heartbeat(v, msg)
                 elif kind == "GLOBAL_POSITION_INT":
-                    t = msg.time_boot_ms / 1000.0
-                    if v.boot_ms is not None and msg.time_boot_ms < v.boot_ms - 1000:
-                        raise Abort(f"{v.kind} {v.index} ({v.link.url}): its clock went backwards (a reboot)", lost=v)
-                    if v.boot_ms is not None and msg.time_boot_ms < v.boot_ms:
-                        v.reordered += 1
-                        continue  # overtaken on the way by a newer fix: its state is older
-                    v.boot_ms = msg.time_boot_ms
-                    v.fixes_taken += 1
-                    self.clock.observe((v.kind, v.index), t, time.monotonic(), reference=v is self.reference)
-                    v.position = (msg.lat * 1e-7, msg.lon * 1e-7, msg.alt * 1e-3)
-                    v.relative_alt = msg.relative_alt * 1e-3
-                    v.velocity_ned = np.array([msg.vx, msg.vy, msg.vz]) * 0.01
-                    v.fixes = [f for f in v.fixes if t - f < 2.0] + [t]
+                    if not self.take_fix(v, msg):
+                        continue
                 elif kind == "PARAM_VALUE":
                     name = msg.param_id if isinstance(msg.param_id, str) else msg.param_id.decode()
                     self.take_param(v, name.rstrip("\x00"), msg.param_value)
                 got.append((v, msg))
             if v.link.lost:
                 raise Abort(f"{v.name}: link lost: {v.link.lost}", lost=v)
+            for component in sorted(set(v.link.components) - v.components_said):
+                v.components_said.add(component)
+                self.say(f"note: {v.name}: system {v.sysid} component {component} ({v.link.components[component]}) "
+                         "on this link: not its autopilot, ignored")
+        if not self.arming:
+            self.check_one_system_per_link()
         return got
 
+    def take_heartbeat(self, v: Vehicle, msg) -> None:
+        """Mode and armed state, from the vehicle's autopilot only (the link passes no other
+        component once bound; before that, a HEARTBEAT of MAV_AUTOPILOT_INVALID is a ground
+        station's, a companion computer's or a gimbal's)."""
+        if is_autopilot(msg):
+            v.mode = msg.custom_mode
+            v.armed = bool(msg.base_mode & mavlink.MAV_MODE_FLAG_SAFETY_ARMED)
+
+    def take_fix(self, v: Vehicle, msg) -> bool:
+        """Take a GLOBAL_POSITION_INT (True) or drop it: reordered on the way, or implausible
+        (IMPLAUSIBLE_LIMIT of those in a row are a failsafe). A clock that went back is a reboot."""
+        t = msg.time_boot_ms / 1000.0
+        if v.boot_ms is not None and msg.time_boot_ms < v.boot_ms - 1000:
+            raise Abort(f"{v.kind} {v.index} ({v.link.url}): its clock went backwards (a reboot)", lost=v)
+        if v.boot_ms is not None and msg.time_boot_ms < v.boot_ms:
+            v.reordered += 1
+            return False  # overtaken on the way by a newer fix: its state is older
+        fix = (t, msg.lat * 1e-7, msg.lon * 1e-7, msg.alt * 1e-3, msg.vx * 0.01, msg.vy * 0.01, msg.vz * 0.01)
+        fault = self.implausible(v, fix)
+        if fault is not None:
+            v.implausible += 1
+            v.implausible_run += 1
+            if v.implausible == 1:
+                self.say(f"warning: {v.name}: implausible fix dropped: {fault}")
+            if v.implausible_run >= IMPLAUSIBLE_LIMIT:
+                raise Abort(f"{v.name}: {v.implausible_run} implausible fixes in a row, the last {fault}", lost=v)
+            return False
+        v.implausible_run = 0
+        v.last_fix = fix
+        v.boot_ms = msg.time_boot_ms
+        v.fixes_taken += 1
+        self.clock.observe((v.kind, v.index), t, time.monotonic(), reference=v is self.reference)
+        v.position = fix[1:4]
+        v.relative_alt = msg.relative_alt * 1e-3
+        v.velocity_ned = np.array(fix[4:])
+        v.fixes = [f for f in v.fixes if t - f < 2.0] + [t]
+        return True
+
+    def implausible(self, v: Vehicle, fix: tuple) -> str | None:
+        """Why a fix cannot be the vehicle's (None: it can be): outside the globe or the
+        scenario's world, faster than the vehicle flies, or farther from its last fix,
+        or at a velocity further from its last one, than its limits allow in the vehicle
+        time between them (WPNAV_SPEED and WPNAV_ACCEL once read, ArduPilot's largest
+        documented values before)."""
+        t, lat, lon, alt, vx, vy, vz = fix
+        if not (abs(lat) <= 90.0 and abs(lon) <= 180.0):
+            return f"at lat {lat:g}, lon {lon:g}"
+        speed_limit = PARAMETERS["WPNAV_SPEED"].scale * v.params.get("WPNAV_SPEED", PARAMETERS["WPNAV_SPEED"].high)
+        accel_limit = PARAMETERS["WPNAV_ACCEL"].scale * v.params.get("WPNAV_ACCEL", PARAMETERS["WPNAV_ACCEL"].high)
+        top = SPEED_MARGIN * speed_limit + SPEED_SLACK
+        speed = math.hypot(vx, vy)
+        if speed > top:
+            return f"at {speed:.1f} m/s, beyond the {top:.1f} m/s it can fly"
+        if abs(vz) > VERTICAL_SPEED:
+            return f"at {vz:.1f} m/s down, beyond {VERTICAL_SPEED:g} m/s"
+        if self.origin_used is not None:
+            away = float(np.hypot(*frames.geodetic_to_enu(lat, lon, alt, self.origin_used)[:2]))
+            if away > self.world_radius:
+                return f"{away:.0f} m from the scenario's origin, beyond its world ({self.world_radius:.0f} m)"
+        if v.last_fix is not None:
+            t0, lat0, lon0, alt0, vx0, vy0, vz0 = v.last_fix
+            dt = t - t0
+            moved = frames.geodetic_to_enu(lat, lon, alt, (lat0, lon0, alt0))
+            reach = top * dt + POSITION_SLACK
+            if float(np.hypot(*moved[:2])) > reach or abs(moved[2]) > VERTICAL_SPEED * dt + POSITION_SLACK:
+                return f"{np.linalg.norm(moved):.1f} m from its fix {dt:.2f} s before, beyond the {reach:.1f} m it can fly"
+            change = math.hypot(vx - vx0, vy - vy0)
+            allowed = ACCEL_MARGIN * accel_limit * dt + VELOCITY_SLACK
+            if change > allowed:
+                return f"its velocity {change:.1f} m/s from its fix {dt:.2f} s before, beyond the {allowed:.1f} m/s it can change"
+        return None
+
     def take_param(self, v: Vehicle, name: str, value: float) -> None:
-        """Keep a parameter; one the bridge uses must be valid (finite, in range)."""
+        """Keep a parameter; one the bridge uses must be valid (finite, in range) and, for a
+        defender, give what the scenario needs: in flight a failsafe, else exit 2 before
+        anything arms (preflight)."""
         if name not in BRIDGE_PARAMETERS:
             v.params[name] = value
             return
@@ -281,37 +437,58 @@ class Bridge:
             v.bad_param = v.bad_param or reason
             return
         v.params[name] = value
-        if self.flying:  # a valid change mid-flight: fly on it
+        if self.flying:  # a valid change mid-flight: fly on it, if it gives what the scenario needs
+            short, thin = self.against_scenario(v, name)
+            if short is not None:
+                raise Abort(f"{short} (PARAM_VALUE in flight)", lost=None)
+            if thin is not None:
+                self.say(f"warning: {thin} (PARAM_VALUE in flight)")
             v.lead = setpoints.ResponseLead(ResponseParams.from_vehicle(v.params))
 
-    def check_against_scenario(self) -> None:
-        """Refuse a scenario whose defenders need more than a vehicle gives; warn on a thin margin."""
+    def against_scenario(self, v: Vehicle, name: str) -> tuple[str | None, str | None]:
+        """(a shortfall, a thin margin) of vehicle parameter `name` against what the
+        scenario's defenders need (defenders.max_accel against WPNAV_ACCEL, the top speed
+        max_accel / drag against WPNAV_SPEED); (None, None) for an attacker or another
+        parameter."""
         p = self.scenario.params
         needs = {"WPNAV_ACCEL": (p.defenders.max_accel, "defenders.max_accel", "m/s^2"),
                  "WPNAV_SPEED": (p.defenders.max_accel / p.environment.drag,
                                  "defenders.max_accel / environment.drag (the top speed)", "m/s")}
+        if v.kind != "defender" or name not in needs or name not in v.params:
+            return None, None
+        need, key, unit = needs[name]
+        gives = v.params[name] * PARAMETERS[name].scale
+        if gives < need:
+            return f"{v.name}: {name} gives {gives:g} {unit}, below the scenario's {key} = {need:g} {unit}", None
+        if gives < need * (1.0 + THIN_MARGIN):
+            return None, (f"{v.name}: {name} gives {gives:g} {unit}, within {THIN_MARGIN:.0%} of the scenario's "
+                          f"{key} = {need:g} {unit}: a thin margin")
+        return None, None
+
+    def check_against_scenario(self) -> None:
+        """Refuse a scenario whose defenders need more than a vehicle gives; warn on a thin margin."""
         for v in self.defenders:
-            for name, (need, key, unit) in needs.items():
-                gives = v.params[name] * PARAMETERS[name].scale
-                if gives < need:
-                    raise BridgeInputError(f"{v.name}: {name} gives {gives:g} {unit}, below the scenario's {key} "
-                                           f"= {need:g} {unit}")
-                if gives < need * (1.0 + THIN_MARGIN):
-                    self.say(f"warning: {v.name}: {name} gives {gives:g} {unit}, within {THIN_MARGIN:.0%} of the "
-                             f"scenario's {key} = {need:g} {unit}: a thin margin")
+            for name in ("WPNAV_ACCEL", "WPNAV_SPEED"):
+                short, thin = self.against_scenario(v, name)
+                if short is not None:
+                    raise BridgeInputError(short)
+                if thin is not None:
+                    self.say(f"warning: {thin}")
 
     def check_one_system_per_link(self) -> None:
         """Another autopilot's HEARTBEATs on a link, since it was bound: with an adopted id the
-        first HEARTBEAT may have been the wrong system's, so refuse before anything arms; with
-        a given id they are only dropped."""
+        first HEARTBEAT may have been the wrong system's, so refuse at once (this runs at
+        every pump until arming); with a given id they are only dropped, and said once."""
         for v in self.vehicles:
-            if not v.link.others:
+            others = v.link.others - v.others_said
+            if not others or not v.sysid:
                 continue
-            others = ", ".join(map(str, sorted(v.link.others)))
+            names = ", ".join(map(str, sorted(v.link.others)))
             if v.expected_sysid is None:
-                raise BridgeInputError(f"{v.name}: system {v.sysid} answered first, but system {others} also sends "
+                raise BridgeInputError(f"{v.name}: system {v.sysid} answered first, but system {names} also sends "
                                        f"HEARTBEATs on this link; name the vehicles' ids with --sysids")
-            self.say(f"warning: {v.name}: ignoring system {others} on this link")
+            v.others_said |= others
+            self.say(f"warning: {v.name}: ignoring system {', '.join(map(str, sorted(others)))} on this link")
 
     def wait_for(self, predicate, vehicle_seconds: float | None = None, wall_seconds: float | None = None, what=""):
         """Pump until predicate() is true; raise Deadline when the deadline passes (and Abort
@@ -319,6 +496,7 @@ class Bridge:
         start_v, start_w = self.clock.now(), time.monotonic()
         counting = self.clock.started  # vehicle time counts from the reference's first fix
         while True:
+            self.check_preflight_time(what)
             for v, msg in self.pump():
                 if predicate(v, msg):
                     return v, msg
@@ -329,6 +507,12 @@ class Bridge:
             if wall_seconds is not None and time.monotonic() - start_w > wall_seconds:
                 raise Deadline(what, status=2)
             time.sleep(0.002)
+
+    def check_preflight_time(self, what: str) -> None:
+        """Before the mission: past --preflight-timeout of wall time, exit 4 naming the wait."""
+        if not self.flying and time.monotonic() > self.preflight_end:
+            raise Abort(f"the pre-flight took more than --preflight-timeout {self.cfg.preflight_timeout:g} s of wall "
+                        f"time{': ' + what if what else ''}", status=4)
 
     def command(self, v: Vehicle, cmd: int, *params, timeout: float = 1.5) -> int:
         """COMMAND_LONG and its ACK within `timeout` vehicle seconds, resent on silence, as
@@ -353,14 +537,14 @@ class Bridge:
         cfg = self.cfg
         for v in self.vehicles:
             try:
-                _, hb = self.wait_for(lambda w, m: w is v and m.get_type() == "HEARTBEAT" and m.type != mavlink.MAV_TYPE_GCS,
-                                      wall_seconds=cfg.heartbeat_timeout, what="")
+                _, hb = self.wait_for(lambda w, m: w is v and m.get_type() == "HEARTBEAT" and is_autopilot(m),
+                                      wall_seconds=cfg.heartbeat_timeout, what=f"{v.name}: its HEARTBEAT")
             except Deadline:
                 whose = "" if v.expected_sysid is None else f" from system {v.expected_sysid}"
                 heard = f" (heard system {', '.join(map(str, sorted(v.link.others)))})" if v.link.others else ""
                 raise BridgeInputError(f"{v.link.url}: no HEARTBEAT{whose} within {cfg.heartbeat_timeout:g} s{heard}") from None
             v.sysid = hb.get_srcSystem()
-            v.link.sysid = v.sysid
+            v.link.sysid, v.link.component = v.sysid, hb.get_srcComponent()  # its autopilot, from now on
         for k, v in enumerate(self.vehicles):
             for w in self.vehicles[k + 1:]:
                 if w.sysid == v.sysid:
@@ -378,6 +562,7 @@ class Bridge:
         last_request = -math.inf
         while not all(len(x.fixes) >= 2 and x.fixes[-1] - x.fixes[0] >= 1.0 and
                       (x.bad_param or set(BRIDGE_PARAMETERS) <= set(x.params)) for x in self.vehicles):
+            self.check_preflight_time("the telemetry and the parameters")
             if self.clock.now() - start > PARAM_DEADLINE:
                 raise Abort("no telemetry or parameters from every defender", status=4)
             if self.clock.now() - last_request > 1.0:
@@ -403,6 +588,7 @@ class Bridge:
             if self.command(v, mavlink.MAV_CMD_DO_SET_MODE, mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, GUIDED) != mavlink.MAV_RESULT_ACCEPTED:
                 raise Abort(f"{v.kind} {v.index} ({v.link.url}): GUIDED refused", status=4)
         deadline = self.clock.now() + cfg.arm_deadline
+        self.arming = True  # from here on every failure ends in the safe stop
         for v in self.vehicles:
             # Arm, retrying refusals (SITL refuses for about 43 s after boot), and take off at
             # once (ArduCopter disarms 10 s after arming on the ground): if the takeoff is
@@ -421,12 +607,13 @@ class Bridge:
                     raise Abort(f"{v.kind} {v.index} ({v.link.url}): takeoff refused", status=4)
             self.say(f"{v.kind} {v.index} (system {v.sysid}) armed and taking off")
         self.wait_for(lambda w, m: all(x.relative_alt >= 0.9 * cfg.altitude for x in self.vehicles),
-                      vehicle_seconds=60.0, wall_seconds=300.0, what="not every defender reached the altitude")
+                      vehicle_seconds=CLIMB_WAIT, wall_seconds=300.0, what="not every defender reached the altitude")
         self.say(f"every vehicle at {cfg.altitude:g} m")
 
     def _sleep_vehicle(self, seconds: float) -> None:
         end = self.clock.now() + seconds
         while self.clock.now() < end:
+            self.check_preflight_time("arming")
             self.pump()
             time.sleep(0.002)
 
@@ -465,8 +652,9 @@ class Bridge:
                             f"(a pilot took over)", lost=v)
 
     def loop_scenario(self) -> sn.Scenario:
-        """A fresh copy of the scenario as the mission loop steps it: at the control rate."""
-        s = sn.load_scenario(self.cfg.scenario)
+        """A fresh copy of the scenario (as read and checked at start) as the mission loop
+        steps it: at the control rate."""
+        s = copy.copy(self.scenario)
         simulation = s.simulation
         simulation.dt = 1.0 / self.cfg.rate
         s.simulation = simulation
@@ -476,6 +664,11 @@ class Bridge:
         cfg = self.cfg
         origin = self.origin()
         self.origin_used = origin
+        for v in self.vehicles:  # where each one is now must be in the scenario's world
+            away = float(np.hypot(*frames.geodetic_to_enu(*v.position, origin)[:2]))
+            if away > self.world_radius:
+                raise Abort(f"{v.name}: {away:.0f} m from the scenario's origin at the start, beyond its world "
+                            f"({self.world_radius:.0f} m)")
         r, vel = self.measured(origin, self.defenders)
         s = self.loop_scenario()
         s.defender_positions, s.defender_velocities = r, vel
@@ -554,22 +747,38 @@ class Bridge:
     # -- the safe stop
     def safe_stop(self, lost: Vehicle | None) -> None:
         """Zero velocity to every vehicle still ours, at once, then the final action; a dead
-        link is skipped (its sends would be dropped anyway: Link.send never blocks or raises)."""
+        link is skipped (its sends would be dropped anyway: Link.send never blocks or raises).
+        Never raises: one vehicle's failure to be commanded must not keep it from the others."""
         mode = FINAL_ACTIONS[self.cfg.final_action]
         ours = [v for v in self.vehicles if v is not lost and v.sysid and not v.link.lost]
-        for v in ours:
-            v.link.send(setpoints.set_position_target(v.link.mav, int(self.clock.now() * 1000), v.sysid, np.zeros(3)))
-        for v in ours:
-            v.link.send(v.link.mav.command_long_encode(v.sysid, 1, mavlink.MAV_CMD_DO_SET_MODE, 0,
-                                                       mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, mode, 0, 0, 0, 0, 0))
+        stamp = int(self.clock.now() * 1000)
+        for message in (lambda v: setpoints.set_position_target(v.link.mav, stamp, v.sysid, np.zeros(3)),
+                        lambda v: v.link.mav.command_long_encode(v.sysid, 1, mavlink.MAV_CMD_DO_SET_MODE, 0,
+                                                                 mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, mode, 0, 0,
+                                                                 0, 0, 0)):
+            for v in ours:
+                try:
+                    v.link.send(message(v))
+                except Exception as exc:  # (Link.send does not raise; this is the last line of defence)
+                    self.say(f"warning: {v.name}: the safe stop could not be sent ({type(exc).__name__}: {exc})")
         dead = [v.name for v in self.vehicles if v.link.lost and v.sysid]
         self.say(f"safe stop: zero velocity sent, final action {self.cfg.final_action.upper()}"
                  + (f"; nothing sent to {', '.join(dead)} (link lost)" if dead else ""))
 
+    def stop(self, reason: str, lost: Vehicle | None = None) -> dict:
+        """The safe stop, then the summary of a mission that ended early (aborted()); never raises."""
+        self.safe_stop(lost)
+        return self.aborted(reason)
+
     def aborted(self, reason: str) -> dict:
         """The summary of a mission that stopped early: the loop's so far (before it started,
-        a run of no steps on the scenario as given)."""
-        return {**self.summary(), "outcome": "aborted", "reason": reason}
+        a run of no steps on the scenario as given); the link health alone if even that fails."""
+        try:
+            summary = self.summary()
+        except Exception as exc:
+            summary = self.link_health()
+            summary["warnings"] = [f"the summary could not be made ({type(exc).__name__}: {exc})"]
+        return {**summary, "outcome": "aborted", "reason": reason}
 
     def summary(self) -> dict:
         """What `stringnet run` writes (stringnet.sim.simulate's summary: the core's, with the
@@ -613,7 +822,8 @@ class Bridge:
             lost, received = v.link.loss()
             links[f"{v.kind} {v.index}"] = {"url": v.link.url, "system": v.sysid, "received": received, "lost": lost,
                                             "fixes": v.fixes_taken, "reordered_fixes": v.reordered,
-                                            "setpoints": v.setpoints}
+                                            "implausible_fixes": v.implausible, "setpoints": v.setpoints,
+                                            "dropped": dict(v.link.dropped), "reads_cut_short": v.link.cut_short}
         started = self.mission_start[1] if self.mission_start else None
         elapsed = self.mission_end[1] - started if self.mission_end else 0.0
         return {"telemetry_max_age": {f"{v.kind} {v.index}": round(v.max_age, 3) if math.isfinite(v.max_age) else None
@@ -625,42 +835,65 @@ class Bridge:
                             "vehicle_seconds_per_wall_second": round(self.clock.rate, 3)}}
 
     def write_outputs(self, summary: dict) -> None:
-        """summary.json, and once the loop has run trajectory.npz and the figures, into --out;
-        then one line saying what was written where (the tlog too)."""
+        """summary.json, and once the loop has run trajectory.npz and the figures, into --out,
+        each written whole or not at all (stringnet.outdir.write_atomic); one that cannot be
+        written is a warning naming it, and the others are still written. Then one line
+        saying what was written where (the tlog too, unless it failed). Never raises."""
         out = self.cfg.out
         written = []
         if out is not None:
-            written = self._write(out, summary)
+            for name, write in self._outputs(summary):
+                try:
+                    write_atomic(out / name, write, "--out")
+                    written.append(name)
+                except Exception as exc:  # OutputError (a full disk, say), or a figure that fails
+                    self.say(f"warning: {exc}" if isinstance(exc, OSError) else
+                             f"warning: --out {out}: {name} not written ({type(exc).__name__}: {exc})")
         parts = [f"{', '.join(written)} to {out}"] if written else []
-        if self.cfg.tlog is not None:
-            parts.append(f"all MAVLink traffic to {self.cfg.tlog}")
+        if self.tlog is not None:
+            self.tlog.close()  # all of it on disk (or its failure said) before saying so
+            if self.tlog.error is None:
+                parts.append(f"all MAVLink traffic to {self.cfg.tlog}")
         if parts:
             self.say("wrote " + "; ".join(parts))
 
-    def _write(self, out: Path, summary: dict) -> list[str]:
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "summary.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
+    def _outputs(self, summary: dict):
+        """(file name, function writing it to a given path) of each output."""
+        text = json.dumps(summary, indent=2, default=float) + "\n"
+        yield "summary.json", lambda path: path.write_text(text)
         if not self.records["time"]:
-            return ["summary.json"]
+            return
         arrays = {k: np.asarray(v) for k, v in self.records.items()}
         result = sn.SimulationResult(**arrays, summary={**summary, "roles": list(summary.get("roles", [])) or
                                                           list(range(len(self.defenders)))})
-        result.save_npz(out / "trajectory.npz")
         from stringnet.plot import plot_metrics, plot_paths
 
-        plot_paths(result, self.scenario, out / "paths.png")
-        plot_metrics(result, self.scenario, out / "metrics.png")
-        return ["summary.json", "trajectory.npz", "paths.png", "metrics.png"]
+        yield "trajectory.npz", result.save_npz
+        yield "paths.png", lambda path: plot_paths(result, self.scenario, path)
+        yield "metrics.png", lambda path: plot_metrics(result, self.scenario, path)
 
     def close(self) -> None:
         """Never raises: it runs after whatever ended the mission, whatever state the links are in."""
         for v in self.vehicles:
             v.link.close()
         if self.tlog is not None:
-            try:
-                self.tlog.close()
-            except OSError:
-                pass
+            self.tlog.close()
+
+    def start_emulators(self) -> list[subprocess.Popen]:
+        """--sim: one emulator per defender on loopback, homes at the scenario's defender
+        starts, system ids from --sysids or 1, 2, ...: the links are bound to them."""
+        cfg = self.cfg
+        self.cfg, procs = start_emulators(cfg, self.scenario)
+        return procs
+
+
+def world_radius(scenario: sn.Scenario) -> float:
+    """How far from the scenario's origin a vehicle may be: the farthest point of the
+    scenario (the agents' starts, P's and S's edges, the obstacles' corners), plus WORLD_MARGIN."""
+    far = [np.hypot(*p) for p in (*np.asarray(scenario.attacker_positions), *np.asarray(scenario.defender_positions))]
+    far += [np.hypot(*d.center) + d.radius for d in (scenario.protected_area, scenario.safe_area)]
+    far += [np.hypot(abs(o.center[0]) + o.width / 2, abs(o.center[1]) + o.height / 2) for o in scenario.obstacles]
+    return float(max(far)) + WORLD_MARGIN
 
 
 def command_attempts(lost: int, received: int) -> int:
@@ -683,13 +916,16 @@ def _term(signum, frame):
 
 def run_bridge(cfg: BridgeConfig) -> int:
     """Run the bridge; returns the exit status (0 done, 2 bad input, 3 aborted, 4 refused,
-    130 Ctrl-C, 143 SIGTERM, 1 an exception)."""
+    130 Ctrl-C, 143 SIGTERM, 1 an exception). Every check that needs no vehicle comes first
+    (Bridge()); once an arm command has been sent, whatever ends the mission ends it in the
+    safe stop, and summary.json says why."""
     emulators: list[subprocess.Popen] = []
     bridge = None
     try:
-        if cfg.sim:
-            cfg, emulators = start_emulators(cfg)
         bridge = Bridge(cfg)
+        if cfg.sim:
+            emulators = bridge.start_emulators()
+        cfg = bridge.cfg
         warning = unsigned_warning([*cfg.defenders, *cfg.attackers], cfg.signing_key is not None)
         if warning:
             print(warning, file=sys.stderr, flush=True)
@@ -705,23 +941,19 @@ def run_bridge(cfg: BridgeConfig) -> int:
             bridge.safe_stop(None)
         except Abort as exc:
             bridge.say(f"abort: {exc.reason}")
-            bridge.safe_stop(exc.lost)
-            summary = bridge.aborted(exc.reason)
-            status = exc.status
+            summary, status = bridge.stop(exc.reason, exc.lost), exc.status
         except KeyboardInterrupt:
-            bridge.safe_stop(None)
-            summary = bridge.aborted("Ctrl-C")
-            status = 130
+            summary, status = bridge.stop("Ctrl-C"), 130
         except SystemExit as exc:
-            bridge.safe_stop(None)
-            summary = bridge.aborted("SIGTERM")
-            status = int(exc.code or 143)
-        except BridgeInputError:
-            raise
+            summary, status = bridge.stop("SIGTERM"), int(exc.code or 143)
+        except BridgeInputError as exc:
+            if not bridge.arming:
+                raise  # nothing has armed: one line and exit 2
+            bridge.say(f"abort: {exc}")
+            summary, status = bridge.stop(str(exc)), 2
         except Exception:
-            bridge.safe_stop(None)
             traceback.print_exc()
-            summary = bridge.aborted("exception: " + traceback.format_exc().strip().splitlines()[-1])
+            summary = bridge.stop("exception: " + traceback.format_exc().strip().splitlines()[-1])
             status = 1
         finally:
             signal.signal(signal.SIGTERM, previous)
@@ -742,12 +974,11 @@ def run_bridge(cfg: BridgeConfig) -> int:
                 p.kill()
 
 
-def start_emulators(cfg: BridgeConfig) -> tuple[BridgeConfig, list[subprocess.Popen]]:
-    """One emulator per defender on loopback, homes at the scenario's defender starts, system
-    ids from --sysids or 1, 2, ...: the links are bound to them."""
+def start_emulators(cfg: BridgeConfig, scenario: sn.Scenario) -> tuple[BridgeConfig, list[subprocess.Popen]]:
+    """One emulator per defender of `scenario` on loopback, homes at its defender starts,
+    system ids from --sysids or 1, 2, ...: the links are bound to them."""
     import socket
 
-    scenario = sn.load_scenario(cfg.scenario)
     lat0, lon0 = cfg.origin or DEFAULT_ORIGIN
     origin = (lat0, lon0, 0.0)
     urls, procs = [], []

@@ -448,7 +448,7 @@ def main(args) -> int:
     """`stringnet vehicle`: serve one emulated copter until terminated."""
     import signal as _signal
 
-    from .link import BridgeInputError, check_url, read_signing_key
+    from .link import BridgeInputError, LinkLost, check_address, check_url, read_signing_key, reason
     from pymavlink import mavutil
 
     try:
@@ -456,16 +456,18 @@ def main(args) -> int:
         home = parse_home(args.home)
         mode_at = None
         if args.mode_at:
-            t, name = args.mode_at.split(":")
-            mode_at = (float(t), MODES[name.upper()])
+            t, name = parse_at(args.mode_at, "--mode-at", "T:MODE")
+            if name.upper() not in MODES:
+                raise ValueError(f"--mode-at {args.mode_at!r}: MODE must be one of {', '.join(MODES)}")
+            mode_at = (t, MODES[name.upper()])
         params = CopterParams()
         for item in args.param or []:
             name, value = parse_param(item, "--param")
             params.values[name] = value
         param_at = None
         if args.param_at:
-            t, _, item = args.param_at.partition(":")
-            param_at = (float(t), *parse_param(item, "--param-at"))
+            t, item = parse_at(args.param_at, "--param-at", "T:NAME=VALUE")
+            param_at = (t, *parse_param(item, "--param-at"))
         key = read_signing_key(args.signing_key) if args.signing_key else None
         copter = Copter(args.sysid, home, warmup=args.warmup, lag=args.lag, params=params, response=args.response)
         record = open(args.record, "w", buffering=1) if args.record else None  # line by line: a SIGKILL loses no line
@@ -475,7 +477,14 @@ def main(args) -> int:
     except (ValueError, KeyError, BridgeInputError) as exc:
         print(f"stringnet vehicle: bad argument: {exc}", file=sys.stderr)
         return 2
-    conn = mavutil.mavlink_connection(args.listen, source_system=args.sysid, source_component=1, dialect="ardupilotmega")
+    try:
+        check_address(args.listen)  # an address that no interface has, a name that does not resolve
+        conn = mavutil.mavlink_connection(args.listen, source_system=args.sysid, source_component=1,
+                                          dialect="ardupilotmega")
+    except (LinkLost, OSError) as exc:
+        why = str(exc) if isinstance(exc, LinkLost) else f"cannot listen there ({reason(exc)})"
+        print(f"stringnet vehicle: bad argument: --listen {args.listen}: {why}", file=sys.stderr)
+        return 2
     if key is not None:
         conn.setup_signing(key, sign_outgoing=True, allow_unsigned_callback=lambda mav, msg_id: False)
     stopping = []
@@ -505,15 +514,32 @@ def main(args) -> int:
     return 0
 
 
+MAX_HOME_ALTITUDE = 10_000.0  # m, either way: past Everest, and well inside GLOBAL_POSITION_INT's int32 mm
+
+
 def parse_home(text: str) -> tuple[float, float, float]:
     """--home LAT,LON[,ALT] (degrees, metres), e.g. -35.36,149.16,584."""
     try:
         parts = [float(x) for x in text.split(",")]
     except ValueError:
         parts = []
-    if len(parts) not in (2, 3) or not all(math.isfinite(x) for x in parts) or abs(parts[0]) > 90 or abs(parts[1]) > 180:
-        raise ValueError(f"--home {text!r}: must be LAT,LON[,ALT] (degrees within +-90, +-180; metres)")
+    if (len(parts) not in (2, 3) or not all(math.isfinite(x) for x in parts) or abs(parts[0]) > 90
+            or abs(parts[1]) > 180 or (len(parts) == 3 and abs(parts[2]) > MAX_HOME_ALTITUDE)):
+        raise ValueError(f"--home {text!r}: must be LAT,LON[,ALT] (degrees within +-90, +-180; metres within "
+                         f"+-{MAX_HOME_ALTITUDE:g})")
     return (parts[0], parts[1], parts[2] if len(parts) == 3 else 0.0)
+
+
+def parse_at(text: str, option: str, form: str) -> tuple[float, str]:
+    """T:REST of a fault knob: T a finite number of vehicle seconds >= 0, and the rest."""
+    t, sep, rest = text.partition(":")
+    try:
+        at = float(t)
+    except ValueError:
+        at = math.nan
+    if not sep or not (math.isfinite(at) and at >= 0):
+        raise ValueError(f"{option} {text!r}: must be {form} with T a number of vehicle seconds >= 0")
+    return at, rest
 
 
 def parse_param(text: str, option: str) -> tuple[str, float]:

@@ -5,6 +5,8 @@ import random
 
 import pytest
 
+from bridge_helpers import ScriptedLink
+
 from stringnet.bridge.clock import BASE_WINDOW, MissionClock
 
 EPOCH = 11_000.0  # a host's monotonic clock reads hours, not zero: the estimates must not care
@@ -122,25 +124,6 @@ def test_a_reordered_fix_does_not_make_a_vehicle_younger_or_older():
     assert clock.age(1, wall) == pytest.approx(before, abs=1e-9)
 
 
-class QueuedLink:
-    """A link that delivers the messages queued on it, in that order, and drops what is sent."""
-
-    def __init__(self, url, messages):
-        from pymavlink.dialects.v20 import ardupilotmega as mavlink
-
-        self.url, self.lost, self.queue = url, None, list(messages)
-        self.mav = mavlink.MAVLink(None)
-
-    def send(self, msg):
-        pass
-
-    def recv(self):
-        return self.queue.pop(0) if self.queue else None
-
-    def loss(self):
-        return 0, 0
-
-
 def test_a_reordered_fix_is_dropped_by_the_bridge_and_moves_no_state():
     """A GLOBAL_POSITION_INT overtaken on the way by a newer one: its position, velocity and
     stamp are older, so the vehicle keeps the newer fix's (and counts the drop)."""
@@ -157,7 +140,7 @@ def test_a_reordered_fix_is_dropped_by_the_bridge_and_moves_no_state():
     url = "udpout:127.0.0.1:9001"
     bridge = Bridge(BridgeConfig(scenario=bundled_scenario("copter"), defenders=[url] * 4))
     newer, older = fix(60_100, 300, 422936100), fix(60_050, 100, 422936050)
-    link = QueuedLink(url, [fix(60_000, 0, 422936000), newer, older])
+    link = ScriptedLink(url, [fix(60_000, 0, 422936000), newer, older])
     bridge.vehicles = [Vehicle(0, link)]
     bridge.reference = bridge.vehicles[0]
     bridge.pump()

@@ -13,6 +13,8 @@ import time
 import numpy as np
 import pytest
 
+from bridge_helpers import ScriptedLink
+
 import stringnet as sn
 from stringnet.bridge import frames  # (MAVLink 2 before pymavlink loads)
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
@@ -120,27 +122,10 @@ def test_a_vehicle_killed_mid_mission_is_a_failsafe_that_never_starves_the_other
         assert modes[-1]["params"][1] == LOITER and modes[-1]["wall"] >= setpoints[-1]["wall"]
 
 
-class FakeLink:
-    """A link that records what is sent; `lost` as a dead Link has it."""
-
-    def __init__(self, url, lost=None):
-        self.url, self.lost, self.sent = url, lost, []
-        self.mav = mavlink.MAVLink(None)
-
-    def send(self, msg):
-        self.sent.append(msg.get_type())
-
-    def recv(self):
-        return None
-
-    def close(self):
-        pass
-
-
 def test_a_lost_link_is_an_abort_naming_the_vehicle_and_the_safe_stop_skips_it():
     urls = [f"tcp:127.0.0.1:{5760 + 10 * k}" for k in range(4)]
     bridge = Bridge(BridgeConfig(scenario=COPTER, defenders=urls))
-    bridge.vehicles = [Vehicle(k, FakeLink(url, lost="connection reset" if k == KILLED else None), sysid=k + 1)
+    bridge.vehicles = [Vehicle(k, ScriptedLink(url, lost="connection reset" if k == KILLED else None), sysid=k + 1)
                        for k, url in enumerate(urls)]
     with pytest.raises(Abort) as exc:
         bridge.pump()

@@ -28,7 +28,8 @@ def rig(monkeypatch):
     monkeypatch.setattr(runner.time, "monotonic", host.monotonic)
     bridge = Bridge(BridgeConfig(scenario=bundled_scenario("copter"), defenders=[f"udpout:127.0.0.1:{p}" for p in
                                                                                  (9001, 9002, 9003, 9004)]))
-    bridge.vehicles = [Vehicle(k, SimpleNamespace(url=f"udpout:127.0.0.1:{9001 + k}", loss=lambda: (0, 0)),
+    bridge.vehicles = [Vehicle(k, SimpleNamespace(url=f"udpout:127.0.0.1:{9001 + k}", loss=lambda: (0, 0),
+                                                 dropped={}, cut_short=0),
                                mode=GUIDED) for k in range(4)]
     bridge.reference = bridge.vehicles[0]
 

@@ -573,6 +573,21 @@ def test_an_invalid_wpnav_accel_mid_flight_is_a_failsafe(tmp_path, value):
     check_safe_stop(tlog)
 
 
+@pytest.mark.parametrize("param, short", [
+    ("WPNAV_ACCEL=200", "WPNAV_ACCEL gives 2 m/s^2, below the scenario's defenders.max_accel = 2.5 m/s^2"),
+    ("WPNAV_SPEED=20", "WPNAV_SPEED gives 0.2 m/s, below the scenario's defenders.max_accel / environment.drag "
+                       "(the top speed) = 5 m/s"),
+])
+def test_a_parameter_in_flight_below_what_the_scenario_needs_is_a_failsafe(tmp_path, param, short):
+    # In ArduPilot's documented range, so it was taken, and the mission flew on (exit 0).
+    tlog = tmp_path / "t.tlog"
+    code, out, err = run(bridge_cmd(*emulators("", "", f"--param-at {MISSION_START + 8:g}:{param}"), "--tlog", str(tlog)))
+    assert code == 3, out + err
+    assert f"abort: defender 2 (udpout:127.0.0.1:" in out and f"): {short} (PARAM_VALUE in flight)" in out
+    assert out.index("mission: origin") < out.index("abort:")
+    check_safe_stop(tlog)
+
+
 def test_southern_coordinates_are_accepted_by_bridge_and_vehicle(tmp_path):
     # --origin with a minus sign: the emulators start around ArduPilot's default SITL home.
     code, out, err = run(bridge_cmd(*emulators(warmup=43), "--origin", "-35.363261,149.165230",

@@ -77,3 +77,17 @@ def test_record_overflow_is_set_from_python_too():
     s.simulation.record_overflow = sn.RecordOverflow.refuse
     with pytest.raises(ValueError, match=r"record_overflow = refuse"):
         sn.simulate(s)
+
+
+def test_stringnet_run_names_the_file_of_a_recording_it_refuses(tmp_path, capsys):
+    # The message named the key but no file (issue 22, finding 16).
+    from stringnet.cli import main
+
+    text = sn.bundled_scenario().read_text()
+    assert "[simulation]\n" in text
+    path = tmp_path / "refuse.toml"
+    path.write_text(text.replace("[simulation]\n", '[simulation]\nrecord_overflow = "refuse"\nrecord_budget = 1\n'))
+    assert main(["run", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"stringnet run: {path}: simulation.record_budget = 1 MiB: the recording of ")
+    assert err.count("\n") == 1

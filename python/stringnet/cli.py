@@ -23,7 +23,7 @@ import numpy as np
 
 from . import __version__, StringNetParams, herding_overshoot, minimum_defenders, peak_tracking_error, tracking_error_bound
 from .limits import check_run
-from .outdir import prepare_output_dir
+from .outdir import prepare_output_dir, write_atomic
 from .scenario import ScenarioError, bundled_scenario, load_scenario
 
 # Example geometry for `stringnet bounds`: the attackers' connectivity radius of
@@ -101,7 +101,10 @@ def _run(args: argparse.Namespace) -> int:
     check_run(scenario, str(path), args.force)
     if args.out:
         prepare_output_dir(args.out)  # before the run, not after it
-    result = simulate(scenario)
+    try:
+        result = simulate(scenario)
+    except ValueError as exc:  # what the core refuses as the run starts (a recording over its budget): the file's
+        raise ScenarioError(f"{path}: {exc}") from None
     s = result.summary
     print(f"scenario: {path}")
     for warning in s["warnings"]:
@@ -125,21 +128,23 @@ def _run(args: argparse.Namespace) -> int:
     if args.out:
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
-        summary = dict(s, scenario=str(path))
-        (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-        result.save_npz(out / "trajectory.npz")
+        text = json.dumps(dict(s, scenario=str(path)), indent=2) + "\n"
         from .plot import RunAnimation, mp4_available, plot_metrics, plot_paths
 
-        plot_paths(result, scenario, out / "paths.png")  # written and closed
-        plot_metrics(result, scenario, out / "metrics.png")
-        written = ["summary.json", "trajectory.npz", "paths.png", "metrics.png"]
-        if args.animate:
-            movie = RunAnimation(result, scenario)
-            # The GIF always; an MP4 too where ffmpeg is, from the same frames.
-            for name in ["animation.gif"] + (["animation.mp4"] if mp4_available() else []):
-                written.append(movie.save(out / name).name)
-            movie.close()
-        print(f"wrote {', '.join(written)} to {out}")
+        # Each file whole or not at all (a full disk leaves no truncated summary), named if it fails.
+        outputs = [("summary.json", lambda p: p.write_text(text)), ("trajectory.npz", result.save_npz),
+                   ("paths.png", lambda p: plot_paths(result, scenario, p)),  # written and closed
+                   ("metrics.png", lambda p: plot_metrics(result, scenario, p))]
+        movie = RunAnimation(result, scenario) if args.animate else None
+        if movie is not None:  # the GIF always; an MP4 too where ffmpeg is, from the same frames
+            outputs += [(name, movie.save) for name in ["animation.gif"] + (["animation.mp4"] if mp4_available() else [])]
+        try:
+            for name, write in outputs:
+                write_atomic(out / name, write)
+        finally:
+            if movie is not None:
+                movie.close()
+        print(f"wrote {', '.join(name for name, _ in outputs)} to {out}")
     return 0
 
 
@@ -274,6 +279,7 @@ def _bridge(args: argparse.Namespace) -> int:
                        final_action=args.final_action, out=Path(args.out) if args.out else None, sim=args.sim,
                        speedup=args.speedup, telemetry_timeout=args.telemetry_timeout, arm_deadline=args.arm_deadline,
                        sim_faults=args.sim_fault or [], heartbeat_timeout=args.heartbeat_timeout,
+                       preflight_timeout=args.preflight_timeout,
                        velocity_lag=args.velocity_lag, sim_response=args.sim_response, sysids=args.sysids)
     return run_bridge(cfg)
 
@@ -377,13 +383,20 @@ def _parser() -> argparse.ArgumentParser:
     bridge.add_argument("--sim", action="store_true", help="start one emulated vehicle per defender on loopback")
     bridge.add_argument("--speedup", type=SPEEDUP, default=1.0, help="--sim: the emulators' speedup")
     bridge.add_argument("--telemetry-timeout", type=POSITIVE, default=1.0, help="stale telemetry failsafe [vehicle s]")
-    bridge.add_argument("--arm-deadline", type=POSITIVE, default=90.0, help="arming retries until [vehicle s]")
+    bridge.add_argument("--arm-deadline", type=POSITIVE, default=90.0,
+                        help="arming retries until [vehicle s]; within --preflight-timeout of wall time")
     bridge.add_argument("--velocity-lag", type=NON_NEGATIVE, default=None,
                         help="override: treat the vehicles as a first-order velocity lag of this time constant "
                              "and lead setpoints by it [vehicle s] (default: compensate the ArduCopter GUIDED "
                              "response modelled from each vehicle's parameters)")
     bridge.add_argument("--heartbeat-timeout", type=POSITIVE, default=10.0,
-                        help="wait this long for each HEARTBEAT, and for a refused tcp: connection [s]")
+                        help="wait this long for each HEARTBEAT, and for a refused tcp: connection [wall s]")
+    bridge.add_argument("--preflight-timeout", type=POSITIVE, default=300.0,
+                        help="every pre-flight wait (HEARTBEATs, each command's ACK, the telemetry and parameters, "
+                             "arming, the climb) ends within this many wall seconds of the first link's opening, "
+                             "else exit 4 naming it; each has its own limit within that too: --heartbeat-timeout, "
+                             "1.5 vehicle s per command attempt (30 wall s at most), 20 vehicle s for the telemetry "
+                             "and parameters, --arm-deadline, 60 vehicle s for the climb")
     bridge.add_argument("--sysids", type=_sysid_list, default=None, metavar="ID,ID,...",
                         help="the system id of each connection, defenders then attackers; messages from any other "
                              "system are dropped (default: --sim's emulators' ids, else each link's first HEARTBEAT)")
