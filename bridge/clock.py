@@ -11,9 +11,15 @@ therefore does not drag mission time back, and mission time never decreases.
 
 A vehicle's telemetry age is its extrapolated clock minus the stamp of its newest fix:
 short of the truth by the delivery delay of the anchor. Fixes that keep arriving but
-later and later (a link that buffers) age like silence, as they must; so does a vehicle
-whose clock falls behind its line for good (a SITL that does not make up a pause of the
-host), until the anchor window has moved past the jump.
+later and later (a link that buffers) age like silence, as they must.
+
+A vehicle whose clock stood still while this host's ran is another matter: ArduCopter SITL
+runs in lock-step, so an instance starved of CPU (or paused with the whole host) stops
+its own time, and then goes on from where it stopped; it flew nothing meanwhile. Its first
+fix after a silence of PAUSED_CLOCK_WALL or more (no fix at all arrived, taken or not)
+whose stamp moved on by less than half of what the rate gives for the silence re-anchors
+its line there: its fixes are not taken for stale ones for the rest of the anchor window.
+(A burst of delayed fixes moves the anchor on to its newest as it is read, as before.)
 """
 
 from __future__ import annotations
@@ -29,6 +35,7 @@ RATE_WINDOW = 10.0  # wall seconds of fixes a rate is measured over
 RATE_MIN_SPAN = 0.2  # wall seconds of fixes before a rate is measured at all
 BASE_WINDOW = 3.0  # wall seconds of fixes the anchor is chosen from
 REFIT_EVERY = 0.5  # wall seconds between two refits of the rate and the anchor
+PAUSED_CLOCK_WALL = 0.1  # wall seconds without a fix after which a vehicle's clock may have stood still
 
 
 @dataclass
@@ -40,9 +47,17 @@ class Track:
     anchor: tuple[float, float] | None = None  # (wall, t) of the least-delayed recent fix
     newest_t: float | None = None  # the latest stamp received
     fitted_wall: float = -math.inf
+    arrived: float = -math.inf  # wall time the latest fix arrived, taken or not
+    pauses: int = 0  # times its clock was found to have stood still (re-anchored)
 
-    def add(self, t: float, wall: float, fallback_rate: float) -> None:
+    def add(self, t: float, wall: float, fallback_rate: float, silence: float = 0.0) -> None:
         fixes = self.fixes
+        if self.anchor is not None and fixes and silence >= PAUSED_CLOCK_WALL:
+            rate = self.rate_or(fallback_rate)
+            if t - fixes[-1][1] < 0.5 * rate * silence:  # its clock stood still: its line starts again here
+                fixes.clear()
+                self.anchor, self.fitted_wall = (wall, t), wall
+                self.pauses += 1
         fixes.append((wall, t))
         while wall - fixes[0][0] > RATE_WINDOW:
             fixes.popleft()
@@ -98,9 +113,10 @@ class MissionClock:
         if reference:
             self.reference = key
         track = self.tracks.setdefault(key, Track())
+        silence, track.arrived = wall - track.arrived, wall
         if track.newest_t is not None and t < track.newest_t:
             return  # overtaken on the way by a newer fix: it says nothing new
-        track.add(t, wall, self.rate)
+        track.add(t, wall, self.rate, silence)
 
     def now(self, wall: float | None = None) -> float:
         """Mission time [s]: the reference vehicle's clock now (a scaled wall clock before its first fix)."""

@@ -15,6 +15,7 @@ another component of the same system (a companion computer, a gimbal) is noted i
 from __future__ import annotations
 
 import hashlib
+import math
 import re
 import socket
 import struct
@@ -203,6 +204,7 @@ class Link:
         self.components: dict[int, str] = {}  # other components of its system heard: MAV_TYPE name
         self.dropped = {"bad_data": 0, "other_systems": 0, "other_components": 0}
         self.cut_short = 0  # reads that stopped at READ_PACKETS or READ_WALL with input still waiting
+        self.heard = -math.inf  # wall time (time.monotonic) of the last message taken from its vehicle
         self.conn = None
         self.conn = self._open(source_system, connect_timeout)
         self.mav = self.conn.mav
@@ -295,6 +297,7 @@ class Link:
                 self.components[component] = entry.name if entry else f"MAV_TYPE {msg.type}"
             self.dropped["other_components"] += 1
             return None
+        self.heard = time.monotonic()
         return msg
 
     def loss(self) -> tuple[int, int]:

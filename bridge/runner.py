@@ -101,6 +101,7 @@ MODE_NAMES = {GUIDED: "GUIDED", LOITER: "LOITER", BRAKE: "BRAKE", LAND: "LAND", 
 STALE_CONFIRM_WALL = 0.05  # wall seconds of reading a staleness must last before the failsafe fires
 PAUSE_WALL = 0.05          # a wall gap between two checks this long: the bridge itself was paused
 STALE_HARD_WALL = 1.0      # wall seconds after which a staleness fires whatever the pauses
+STALE_SILENT_WALL = 0.5    # wall seconds a link silent since its last fix must have been so before its staleness fires
 DEFAULT_ORIGIN = (42.2936, -83.7166)  # where --sim places its vehicles when no --origin is given
 PARAM_DEADLINE = 20.0      # vehicle seconds for the telemetry rate and every parameter
 THIN_MARGIN = 0.1          # a vehicle limit within this fraction above the scenario's need: a warning
@@ -645,7 +646,14 @@ class Bridge:
                 # Time the bridge spent reading counts; a pause of its own starts the count
                 # again (co-hosted vehicles may still owe what they sent during it).
                 v.stale_reading = v.stale_reading + gap if gap < PAUSE_WALL else 0.0
-                if v.stale_reading >= STALE_CONFIRM_WALL or wall - v.stale_since >= STALE_HARD_WALL:
+                # A link that brings other traffic after its last fix (a GPS lost, the EKF gone)
+                # fires now; one wholly silent since may be a lock-step SITL starved of CPU,
+                # whose own time stopped with it (clock.py), or a dead vehicle: it fires once
+                # it has been silent STALE_SILENT_WALL.
+                track = self.clock.tracks.get((v.kind, v.index))
+                silent = track is None or v.link.heard <= track.arrived
+                confirmed = v.stale_reading >= STALE_CONFIRM_WALL or wall - v.stale_since >= STALE_HARD_WALL
+                if confirmed and (not silent or wall - v.link.heard >= STALE_SILENT_WALL):
                     raise Abort(f"{v.kind} {v.index} ({v.link.url}): telemetry {age:.1f} s old", lost=v)
             if v.mode != GUIDED:
                 raise Abort(f"{v.kind} {v.index} ({v.link.url}): left GUIDED for {MODE_NAMES.get(v.mode, v.mode)} "

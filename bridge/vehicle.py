@@ -23,6 +23,11 @@ Packet loss (``--loss``) is seeded (``--loss-seed``, default the system id), one
 stream for each direction, so the n-th packet either way is dropped or not whatever the
 timing; an outgoing packet is lost after it has its sequence number, as on a radio, so
 the other end can count the gaps.
+
+With ``lockstep`` (``--lockstep``) its time runs as ArduCopter SITL's does: a process
+starved of CPU does not make up the wall time it missed (SITL's physics runs in lock-step
+with its own clock), so its vehicle time falls behind; by default the emulator steps
+through the time it missed, as a real vehicle lives through it.
 """
 
 from __future__ import annotations
@@ -285,7 +290,7 @@ class Narrator:
 def serve(conn, copter: Copter, speedup: float = 1.0, rate: float = 200.0, loss: float = 0.0, latency: float = 0.0,
           silent_at: float | None = None, mode_change_at: tuple[float, int] | None = None, duration: float | None = None,
           seed: int = 0, stop=None, reboot_at: float | None = None,
-          param_at: tuple[float, str, float] | None = None, record=None, say=None) -> None:
+          param_at: tuple[float, str, float] | None = None, record=None, say=None, lockstep: bool = False) -> None:
     """Run `copter` on a pymavlink connection until `stop()` is true or `duration` of
     vehicle time has passed. Faults: `loss` drops that fraction of the packets each way,
     `latency` delays outgoing packets (vehicle seconds), `silent_at` stops all output from
@@ -295,7 +300,8 @@ def serve(conn, copter: Copter, speedup: float = 1.0, rate: float = 200.0, loss:
     as ArduCopter does when a ground station changes one. `record`, a text file, gets one
     JSON line per setpoint or command the vehicle took: the wall time it was read
     (time.monotonic), the vehicle time, and what it was. `say`, if given, gets the
-    Narrator's lines. Loss is seeded with `seed`, one stream each way (the module docstring)."""
+    Narrator's lines. Loss is seeded with `seed`, one stream each way (the module docstring).
+    `lockstep`: wall time missed while starved is not made up (the module docstring)."""
     lose_in, lose_out = random.Random(f"{seed}:in"), random.Random(f"{seed}:out")
     narrator = Narrator(say or (lambda line: None))
     narrator.reset(copter)
@@ -406,6 +412,8 @@ def serve(conn, copter: Copter, speedup: float = 1.0, rate: float = 200.0, loss:
         # of vehicle time, emitted step by step so a loaded host does not thin it out.
         now = time.monotonic()
         narrator.link(copter, conn, now)
+        if lockstep:  # what it missed is lost: its clock stood still meanwhile
+            next_wall = max(next_wall, now - dt)
         while next_wall <= now:
             copter.step(dt * speedup)
             next_wall += dt
@@ -503,7 +511,7 @@ def main(args) -> int:
     try:
         serve(conn, copter, speedup=args.speedup, loss=args.loss, latency=args.latency,
               silent_at=args.silent_at, mode_change_at=mode_at, seed=seed, stop=lambda: bool(stopping),
-              reboot_at=args.reboot_at, param_at=param_at, record=record, say=say)
+              reboot_at=args.reboot_at, param_at=param_at, record=record, say=say, lockstep=args.lockstep)
         say(f"t = {copter.t:7.2f} s: stopped (SIGTERM)")
     except KeyboardInterrupt:
         say(f"t = {copter.t:7.2f} s: stopped (Ctrl-C)")

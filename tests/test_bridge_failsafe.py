@@ -1,13 +1,20 @@
-"""The staleness failsafe on a scripted clock: real silence fires it, a host pause does not."""
+"""The staleness failsafe on a scripted clock: real silence fires it, a host pause does not.
+
+Vehicle 2 falls silent in most of these in the way a lost GPS does: its fixes stop while
+its link still brings other traffic (`chatter`), which fires as soon as the staleness is
+confirmed. A link wholly silent since its last fix (a dead vehicle, or a lock-step SITL
+starved of CPU, whose own clock stops with it) fires only once silent STALE_SILENT_WALL."""
 
 from types import SimpleNamespace
+
+import math
 
 import pytest
 
 from stringnet import bundled_scenario
 from stringnet.bridge import runner
-from stringnet.bridge.runner import (GUIDED, PAUSE_WALL, STALE_CONFIRM_WALL, STALE_HARD_WALL, Abort, Bridge,
-                                     BridgeConfig, Vehicle)
+from stringnet.bridge.runner import (GUIDED, PAUSE_WALL, STALE_CONFIRM_WALL, STALE_HARD_WALL, STALE_SILENT_WALL,
+                                     Abort, Bridge, BridgeConfig, Vehicle)
 
 SPEEDUP = 10.0  # vehicle seconds per wall second
 
@@ -29,15 +36,19 @@ def rig(monkeypatch):
     bridge = Bridge(BridgeConfig(scenario=bundled_scenario("copter"), defenders=[f"udpout:127.0.0.1:{p}" for p in
                                                                                  (9001, 9002, 9003, 9004)]))
     bridge.vehicles = [Vehicle(k, SimpleNamespace(url=f"udpout:127.0.0.1:{9001 + k}", loss=lambda: (0, 0),
-                                                 dropped={}, cut_short=0),
+                                                 dropped={}, cut_short=0, heard=-math.inf),
                                mode=GUIDED) for k in range(4)]
     bridge.reference = bridge.vehicles[0]
 
-    def deliver(*indices):
+    def deliver(*indices, chatter=(2,), paused=0.0):
         """The vehicles named send a fix stamped with their vehicle time now (each booted
-        at its own instant), received at once."""
+        at its own instant; `paused` vehicle seconds less, a clock that stood still that
+        long), received at once; those in `chatter` send other traffic (no fix)."""
         for k in indices:
-            bridge.clock.observe(("defender", k), host.wall * SPEEDUP - 7.0 * k, host.wall, reference=k == 0)
+            bridge.vehicles[k].link.heard = host.wall
+            bridge.clock.observe(("defender", k), host.wall * SPEEDUP - 7.0 * k - paused, host.wall, reference=k == 0)
+        for k in chatter:
+            bridge.vehicles[k].link.heard = max(bridge.vehicles[k].link.heard, host.wall)
 
     for _ in range(100):  # a second of fixes: the clock has its rate
         host.wall += 0.01
@@ -189,3 +200,36 @@ def test_a_pause_while_already_stale_starts_the_count_again(rig):
             bridge.check_failsafes()
     assert exc.value.lost is bridge.vehicles[2]
     assert STALE_CONFIRM_WALL <= host.wall - woke <= STALE_CONFIRM_WALL + 2 * step
+
+
+def test_a_wholly_silent_link_fires_once_silent_for_stale_silent_wall(rig):
+    host, bridge, deliver = rig
+    step, start = 0.005, host.wall
+    with pytest.raises(Abort) as exc:
+        while host.wall < start + 2.0:
+            host.wall += step
+            deliver(0, 1, 3, chatter=())  # vehicle 2 sends nothing at all from `start`
+            bridge.check_failsafes()
+    limit_wall = bridge.cfg.telemetry_timeout / SPEEDUP
+    assert exc.value.lost is bridge.vehicles[2] and limit_wall + STALE_CONFIRM_WALL < STALE_SILENT_WALL
+    assert STALE_SILENT_WALL <= host.wall - start <= STALE_SILENT_WALL + 2 * step
+
+
+def test_a_lock_step_vehicle_whose_clock_stood_still_is_not_stale_when_it_resumes(rig):
+    """A starved lock-step SITL: 0.3 s of wall time without a fix (under STALE_SILENT_WALL),
+    then its fixes go on from its last stamp, 3 s of vehicle time behind its line. It flew
+    nothing meanwhile: once it speaks again it is fresh (its line re-anchored), not stale
+    for the rest of the anchor window."""
+    host, bridge, deliver = rig
+    start = host.wall
+    while host.wall < start + 0.3:
+        host.wall += 0.005
+        deliver(0, 1, 3, chatter=())
+        bridge.check_failsafes()
+    paused = 0.3 * SPEEDUP
+    for _ in range(400):  # 2 s on
+        host.wall += 0.005
+        deliver(0, 1, 3, chatter=())
+        deliver(2, chatter=(), paused=paused)
+        bridge.check_failsafes()
+    assert bridge.clock.age(("defender", 2), host.wall) < 0.1 and bridge.clock.tracks[("defender", 2)].pauses == 1

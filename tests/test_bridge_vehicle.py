@@ -332,3 +332,30 @@ def test_stringnet_vehicle_says_what_it_listens_on_then_each_state_change():
     while not lines.empty():
         rest.append(lines.get())
     assert rest[-1].startswith("system 7, t = ") and rest[-1].endswith(": stopped (SIGTERM)")
+
+
+@pytest.mark.parametrize("lockstep, behind", [(False, 0.0), (True, 5.0)])
+def test_a_starved_emulator_makes_up_the_time_it_missed_unless_lock_step(monkeypatch, lockstep, behind):
+    """A process starved for 1 s of wall time at speedup 5: by default the emulator steps
+    through the 5 s it missed (a real vehicle lives through them); with lockstep, as SITL,
+    its clock stood still and stays that far behind the wall clock's."""
+    import stringnet.bridge.vehicle as vehicle
+
+    wall = [100.0]
+    monkeypatch.setattr(vehicle.time, "monotonic", lambda: wall[0])
+    monkeypatch.setattr(vehicle.time, "sleep", lambda s: wall.__setitem__(0, wall[0] + max(s, 1e-4)))
+
+    class Silent:
+        mav = mavlink.MAVLink(None)
+
+        def recv_match(self, blocking=False):
+            if abs(wall[0] - 101.0) < 0.004:  # starved once, 1 s into the run
+                wall[0] += 1.0
+            return None
+
+        def write(self, packet):
+            pass
+
+    copter = Copter(5, HOME)
+    serve(Silent(), copter, speedup=5.0, duration=15.0, stop=lambda: wall[0] > 103.0, lockstep=lockstep)
+    assert copter.t == pytest.approx(5.0 * (wall[0] - 100.0) - behind, abs=0.3)

@@ -426,6 +426,8 @@ def _parser() -> argparse.ArgumentParser:
                          help="at vehicle time T set the parameter and send its PARAM_VALUE")
     vehicle.add_argument("--warmup", type=NON_NEGATIVE, default=43.0,
                          help="arming is refused for this long after boot [vehicle s] (ArduCopter SITL: about 43)")
+    vehicle.add_argument("--lockstep", action="store_true",
+                         help="keep time as ArduCopter SITL does: wall time missed while starved of CPU is not made up")
     vehicle.add_argument("--record", default=None, metavar="FILE",
                          help="write one JSON line per setpoint or command taken (wall and vehicle time)")
     vehicle.set_defaults(run=_vehicle)
