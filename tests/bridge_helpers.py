@@ -34,3 +34,69 @@ class ScriptedLink:
 
     def close(self):
         pass
+
+
+# -- emulators and a bridge as subprocesses (the mission tests that start them by hand)
+
+ORIGIN = (42.2936, -83.7166, 0.0)  # the scenario's (0, 0), as --origin 42.2936,-83.7166
+
+
+def free_port(kind=None):
+    import socket
+
+    with socket.socket(socket.AF_INET, kind or socket.SOCK_DGRAM) as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
+
+
+def start_vehicles(tmp_path, scenario, connect, speedup):
+    """One emulator per defender of `scenario` at its start, system ids 1, 2, ..., a 2 s
+    warm-up, each recording what it took to tmp_path/vehicleK.jsonl; `connect(k)` gives the
+    emulator's --listen and the bridge's connection string. (processes, the bridge's URLs)."""
+    import subprocess
+    import sys
+
+    import numpy as np
+
+    import stringnet as sn
+
+    procs, urls = [], []
+    for k, (x, y) in enumerate(np.asarray(sn.load_scenario(scenario).defender_positions)):
+        listen, url = connect(k)
+        lat, lon, _ = frames.enu_to_geodetic([x, y, 0.0], ORIGIN)
+        procs.append(subprocess.Popen([sys.executable, "-m", "stringnet", "vehicle", "--listen", listen, "--sysid",
+                                       str(k + 1), "--home", f"{lat:.9f},{lon:.9f},0", "--speedup", f"{speedup:g}",
+                                       "--warmup", "2", "--record", str(tmp_path / f"vehicle{k}.jsonl")],
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True))
+        urls.append(url)
+    return procs, urls
+
+
+def read_until(proc, prefix, out):
+    """Lines of proc's stdout into `out` up to the first that starts with `prefix`."""
+    for line in proc.stdout:
+        out.append(line)
+        if line.startswith(prefix):
+            return
+
+
+def finish(proc, vehicles=()):
+    """Whatever the test left running: the process (its group SIGKILLed if still alive),
+    then the vehicles (terminated)."""
+    import os
+    import signal
+
+    if proc is not None and proc.poll() is None:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate()
+    for v in vehicles:
+        v.terminate()
+    for v in vehicles:
+        v.wait(10)
+
+
+def taken(path):
+    """The setpoints and commands an emulator recorded (--record), in order."""
+    import json
+
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]

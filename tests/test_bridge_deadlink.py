@@ -3,8 +3,6 @@ never starved of setpoints (measured by the emulators themselves, in the wall ti
 each setpoint was read)."""
 
 import json
-import os
-import signal
 import socket
 import subprocess
 import sys
@@ -13,11 +11,10 @@ import time
 import numpy as np
 import pytest
 
-from bridge_helpers import ScriptedLink
+from bridge_helpers import ScriptedLink, finish, free_port, read_until, start_vehicles, taken
 
 import stringnet as sn
-from stringnet.bridge import frames  # (MAVLink 2 before pymavlink loads)
-from pymavlink.dialects.v20 import ardupilotmega as mavlink
+from stringnet.bridge import frames  # noqa: F401  (MAVLink 2 before pymavlink loads)
 from stringnet.bridge.runner import STALE_HARD_WALL, Abort, Bridge, BridgeConfig, Vehicle
 from stringnet.bridge.vehicle import LOITER
 
@@ -35,63 +32,34 @@ KILL_AFTER = 0.5                     # wall seconds into the mission
 KILLED = 2
 
 
-def free_port(kind):
-    with socket.socket(socket.AF_INET, kind) as probe:
-        probe.bind(("127.0.0.1", 0))
-        return probe.getsockname()[1]
-
-
-def start_vehicles(tmp_path, transport):
-    """One emulator per defender at the scenario's starts, each recording what it took;
-    the bridge's connection strings for them."""
-    procs, urls = [], []
-    origin = (42.2936, -83.7166, 0.0)
-    for k, (x, y) in enumerate(np.asarray(sn.load_scenario(COPTER).defender_positions)):
+def connections(transport):
+    """The emulators' --listen and the bridge's URL for vehicle k: the bridge connects."""
+    def connect(k):
         if transport == "tcp":
             port = free_port(socket.SOCK_STREAM)
-            listen, url = f"tcpin:127.0.0.1:{port}", f"tcp:127.0.0.1:{port}"
-        else:
-            port = free_port(socket.SOCK_DGRAM)
-            listen, url = f"udpin:127.0.0.1:{port}", f"udpout:127.0.0.1:{port}"
-        lat, lon, _ = frames.enu_to_geodetic([x, y, 0.0], origin)
-        procs.append(subprocess.Popen([sys.executable, "-m", "stringnet", "vehicle", "--listen", listen, "--sysid",
-                                       str(k + 1), "--home", f"{lat:.9f},{lon:.9f},0", "--speedup", f"{SPEEDUP:g}",
-                                       "--warmup", "2", "--record", str(tmp_path / f"vehicle{k}.jsonl")],
-                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True))
-        urls.append(url)
-    return procs, urls
-
-
-def taken(path):
-    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+            return f"tcpin:127.0.0.1:{port}", f"tcp:127.0.0.1:{port}"
+        port = free_port(socket.SOCK_DGRAM)
+        return f"udpin:127.0.0.1:{port}", f"udpout:127.0.0.1:{port}"
+    return connect
 
 
 def fly_and_kill(tmp_path, transport):
     """The bridge flies four emulators; KILL_AFTER wall seconds into the mission the third is
     SIGKILLed. The bridge's exit status, stdout, stderr, and the kill's wall time."""
-    procs, urls = start_vehicles(tmp_path, transport)
+    procs, urls = start_vehicles(tmp_path, COPTER, connections(transport), SPEEDUP)
     bridge = subprocess.Popen([sys.executable, "-m", "stringnet", "bridge", str(COPTER), "--defenders", ",".join(urls),
                                "--origin", "42.2936,-83.7166", "--rate", f"{RATE:g}", "--telemetry-timeout", f"{TIMEOUT:g}",
                                "--out", str(tmp_path / "o")],
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     try:
         out = []
-        for line in bridge.stdout:
-            out.append(line)
-            if line.startswith("mission: origin"):
-                break
+        read_until(bridge, "mission: origin", out)
         time.sleep(KILL_AFTER)
         killed_at = time.monotonic()
         procs[KILLED].kill()
         rest, err = bridge.communicate(timeout=60)
     finally:
-        if bridge.poll() is None:
-            os.killpg(bridge.pid, signal.SIGKILL)
-            bridge.communicate()
-        for p in procs:
-            p.terminate()
-        for p in procs:
-            p.wait(10)
+        finish(bridge, procs)
     return bridge.returncode, "".join(out) + rest, err, killed_at, urls
 
 

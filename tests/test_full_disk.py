@@ -3,7 +3,6 @@ namespace (`unshare -m`, as root; skipped otherwise), filled from outside throug
 /proc/PID/root while the bridge flies. The tlog and the outputs stop with a warning naming
 them; the vehicles still get the safe stop; nothing is left half-written."""
 
-import json
 import os
 import signal
 import subprocess
@@ -11,6 +10,8 @@ import sys
 import time
 
 import pytest
+
+from bridge_helpers import finish, read_until, taken
 
 import stringnet as sn
 
@@ -45,10 +46,6 @@ def fill(pid, disk):
             assert exc.errno == 28  # ENOSPC
 
 
-def records(path):
-    return [json.loads(line) for line in path.read_text().splitlines()]
-
-
 def test_a_disk_that_fills_mid_mission_stops_the_tlog_and_the_outputs_never_the_safe_stop(tmp_path):
     disk = tmp_path / "disk"
     logs = [tmp_path / f"vehicle{k}.jsonl" for k in range(4)]  # on the real disk
@@ -59,24 +56,16 @@ def test_a_disk_that_fills_mid_mission_stops_the_tlog_and_the_outputs_never_the_
                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     try:
         out = []
-        for line in bridge.stdout:
-            out.append(line)
-            if line.startswith("mission: origin"):
-                break
+        read_until(bridge, "mission: origin", out)
         time.sleep(0.5)
         fill(bridge.pid, disk)
         filled = time.monotonic()
-        for line in bridge.stdout:  # the tlog fills with the next packets
-            out.append(line)
-            if line.startswith("warning: --tlog"):
-                break
+        read_until(bridge, "warning: --tlog", out)  # the tlog fills with the next packets
         time.sleep(0.5)  # flying on without it
         bridge.send_signal(signal.SIGTERM)
         rest, err = bridge.communicate(timeout=60)
     finally:
-        if bridge.poll() is None:
-            os.killpg(bridge.pid, signal.SIGKILL)
-            bridge.communicate()
+        finish(bridge)
     out = "".join(out) + rest
     assert bridge.returncode == 143 and "Traceback" not in err, out + err
     assert f"warning: --tlog {disk / 't.tlog'}: no space left on device: nothing more is recorded there" in out
@@ -84,10 +73,10 @@ def test_a_disk_that_fills_mid_mission_stops_the_tlog_and_the_outputs_never_the_
     assert "safe stop: zero velocity sent, final action LOITER" in out
     assert "all MAVLink traffic to" not in out  # the tlog is not said to be whole
     for log in logs:  # every vehicle got the zero setpoint, then LOITER, after the disk filled
-        taken = records(log)
-        setpoints = [r for r in taken if r["type"] == "SET_POSITION_TARGET_LOCAL_NED"]
+        done = taken(log)
+        setpoints = [r for r in done if r["type"] == "SET_POSITION_TARGET_LOCAL_NED"]
         assert setpoints[-1]["v"] == [0.0, 0.0, 0.0] and setpoints[-1]["wall"] > filled
-        modes = [r for r in taken if r["type"] == "COMMAND_LONG" and r["command"] == 176]
+        modes = [r for r in done if r["type"] == "COMMAND_LONG" and r["command"] == 176]
         assert modes[-1]["params"][1] == 5 and modes[-1]["wall"] >= setpoints[-1]["wall"]
 
 
