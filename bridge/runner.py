@@ -831,7 +831,9 @@ class Bridge:
             links[f"{v.kind} {v.index}"] = {"url": v.link.url, "system": v.sysid, "received": received, "lost": lost,
                                             "fixes": v.fixes_taken, "reordered_fixes": v.reordered,
                                             "implausible_fixes": v.implausible, "setpoints": v.setpoints,
-                                            "dropped": dict(v.link.dropped), "reads_cut_short": v.link.cut_short}
+                                            "dropped": dict(v.link.dropped), "reads_cut_short": v.link.cut_short,
+                                            "clock_pauses": getattr(self.clock.tracks.get((v.kind, v.index)),
+                                                                    "pauses", 0)}
         started = self.mission_start[1] if self.mission_start else None
         elapsed = self.mission_end[1] - started if self.mission_end else 0.0
         return {"telemetry_max_age": {f"{v.kind} {v.index}": round(v.max_age, 3) if math.isfinite(v.max_age) else None

@@ -232,4 +232,6 @@ def test_a_lock_step_vehicle_whose_clock_stood_still_is_not_stale_when_it_resume
         deliver(0, 1, 3, chatter=())
         deliver(2, chatter=(), paused=paused)
         bridge.check_failsafes()
-    assert bridge.clock.age(("defender", 2), host.wall) < 0.1 and bridge.clock.tracks[("defender", 2)].pauses == 1
+    assert bridge.clock.age(("defender", 2), host.wall) < 0.1
+    assert bridge.link_health()["links"]["defender 2"]["clock_pauses"] == 1  # said in summary.json
+    assert bridge.link_health()["links"]["defender 1"]["clock_pauses"] == 0
