@@ -269,3 +269,50 @@ def test_a_second_sweep_into_a_directory_in_use_is_refused(tmp_path, finished):
     finally:
         release_output(busy)
     assert sweep(path, busy).returncode == 0  # free again
+
+
+def test_values_are_the_same_only_with_their_json_types_all_the_way_down():
+    from stringnet.campaign.journal import _same
+
+    assert _same([1, [2.0]], [1, [2.0]]) and _same({"a": [1]}, {"a": [1]})
+    assert not _same([1, 2], [1]) and not _same([1], [1, 2]) and not _same([1, 2], [1, 3])
+    assert not _same({"a": 1}, {"a": 1, "b": 2}) and not _same({"a": 1}, {"b": 1}) and not _same({"a": 1}, {"a": 2})
+    assert not _same(1, 1.0) and not _same(True, 1) and not _same([1], (1,))
+
+
+def test_a_long_value_in_a_reason_is_cut_short(finished):
+    path, _, lines = finished
+    campaign = load_campaign(path)
+    row = {**run_record(lines, 1), "run_id": "r" * 200}
+    assert record_problem(row, campaign.fingerprint, campaign.expected()) == \
+        f"run_id {repr('r' * 200)[:60]}... (202 characters) is not one of this campaign's runs"
+    row = {**run_record(lines, 1), "run_id": "r" * 78}  # 80 characters with its quotes: shown whole
+    assert record_problem(row, campaign.fingerprint, campaign.expected()) == \
+        f"run_id {'r' * 78!r} is not one of this campaign's runs"
+    largest = {**run_record(lines, 1), "steps": 2 ** 63 - 1}
+    assert record_problem(largest, campaign.fingerprint, campaign.expected()) is None
+
+
+def test_lines_up_to_max_line_are_read_whole_and_the_one_after_a_long_line_still_counts(tmp_path, finished, capsys):
+    from stringnet.campaign.journal import MAX_LINE
+
+    _, out, lines = finished
+    exact = b"x" * MAX_LINE  # read whole: not JSON
+    long = b"y" * (3 * MAX_LINE + 7)  # read in pieces, the rest of it skipped
+    journal = lines[0] + exact + b"\n" + long + b"\n" + b"".join(lines[1:])
+    damaged, res, err = resume_with(tmp_path, finished, journal, capsys)
+    assert res["ran"] == 0 and table(damaged) == table(out)
+    entries = quarantined(damaged)
+    assert [(q["line"], q["reason"]) for q in entries] == [(2, "not JSON"), (3, f"longer than {MAX_LINE} bytes")]
+    assert entries[0]["text"] == "x" * MAX_LINE and entries[1]["text"] == "y" * MAX_LINE
+    import datetime
+
+    assert datetime.datetime.fromisoformat(entries[0]["set_aside"]).tzinfo is not None
+
+
+def test_a_line_of_this_campaign_naming_no_run_of_it_redoes_nothing_by_name(tmp_path, finished, capsys):
+    _, out, lines = finished
+    stray = json.dumps({**run_record(lines, 1), "run_id": "c099-r000"}).encode() + b"\n"
+    damaged, res, err = resume_with(tmp_path, finished, b"".join(lines) + stray, capsys)
+    assert res["ran"] == 0 and err == [f"{damaged / 'journal.jsonl'}: line 5 set aside to quarantine.jsonl (run_id "
+                                       "'c099-r000' is not one of this campaign's runs); its run will be redone"]

@@ -112,7 +112,7 @@ def _lines(path: Path):
         n = 0
         while line := f.readline(MAX_LINE + 1):
             n += 1
-            cut = len(line) > MAX_LINE
+            cut = len(line) > MAX_LINE and line[-1:] != b"\n"  # (MAX_LINE bytes and their newline are whole)
             while cut and line[-1:] != b"\n" and (rest := f.readline(MAX_LINE)):  # skip the rest of it
                 line = line[:MAX_LINE] + rest[-1:]
             ended = line.endswith(b"\n")
