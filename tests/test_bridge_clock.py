@@ -150,3 +150,45 @@ def test_a_reordered_fix_is_dropped_by_the_bridge_and_moves_no_state():
     assert (v.fixes_taken, v.reordered) == (2, 1)
     assert bridge.clock.tracks[("defender", 0)].newest_t == 60.1
     assert bridge.link_health()["links"]["defender 0"]["reordered_fixes"] == 1
+
+
+def paused_run(jump, silence=0.2, rate=10.0, period=0.01):
+    """A vehicle on time at `rate` for 3 s, then nothing for `silence` wall seconds, then its
+    next fix stamped `jump` vehicle seconds after its last: the clock's track."""
+    clock = MissionClock()
+    wall = EPOCH
+    t = 0.0
+    while wall < EPOCH + 3.0:
+        clock.observe(0, t, wall, reference=True)
+        wall += period
+        t += rate * period
+    last = t - rate * period
+    wall += silence - period
+    clock.observe(0, last + jump, wall, reference=True)
+    return clock, wall
+
+
+@pytest.mark.parametrize("jump, paused", [(0.1, True), (0.95, True), (1.05, False), (2.0, False)])
+def test_a_clock_that_stood_still_is_told_by_half_the_rate_over_the_silence(jump, paused):
+    # 0.2 s of silence at rate 10: a fix less than 1 s of vehicle time on is a clock that
+    # stood still (re-anchored: fresh at once); more is a delayed link (its age shows it).
+    clock, wall = paused_run(jump)
+    track = clock.tracks[0]
+    assert track.pauses == int(paused)
+    if paused:
+        assert clock.age(0, wall) == pytest.approx(0.0, abs=1e-9) and len(track.fixes) == 1
+    else:
+        assert clock.age(0, wall) == pytest.approx(2.0 - jump, abs=0.02)
+
+
+def test_the_jump_is_measured_from_the_last_fix_and_a_short_silence_is_none():
+    # (The fix before the last is a period further back: measured from it, 0.95 would be 1.05.)
+    clock, _ = paused_run(0.95)
+    assert clock.tracks[0].pauses == 1
+    clock, _ = paused_run(0.0, silence=0.099)  # under PAUSED_CLOCK_WALL: no pause, whatever the stamp
+    assert clock.tracks[0].pauses == 0
+    clock, wall = paused_run(0.1)
+    for k in range(1, 30):  # it goes on from its new line, then stands still again
+        clock.observe(0, 0.1 + clock.tracks[0].newest_t, wall + 0.01 * k, reference=True)
+    clock.observe(0, clock.tracks[0].newest_t + 0.1, wall + 0.29 + 0.2, reference=True)
+    assert clock.tracks[0].pauses == 2

@@ -613,3 +613,24 @@ def test_southern_coordinates_are_accepted_by_bridge_and_vehicle(tmp_path):
         gcs.close()
         vehicle.terminate()
         vehicle.wait(10)
+
+
+def test_the_preflight_ends_within_its_wall_clock_bound():
+    # Arming refused for 43 s of vehicle time (9 s of wall time at speedup 5): the 3 s
+    # --preflight-timeout ends it first, naming the wait, exit 4, and every vehicle gets
+    # the final action.
+    started = time.monotonic()
+    code, out, err = run(bridge_cmd(*emulators(warmup=43), "--preflight-timeout", "3"), timeout=60)
+    assert code == 4, out + err
+    assert "abort: the pre-flight took more than --preflight-timeout 3 s of wall time: arming" in out
+    assert "final action LOITER" in out and time.monotonic() - started < 8.0
+
+
+def test_a_vehicle_outside_the_scenarios_world_at_the_start_is_a_failsafe():
+    # Defender 1's home 111 km north of its place (a later --home wins): far outside the
+    # copter scenario's world, its farthest point plus 1 km. No step is flown.
+    code, out, err = run(bridge_cmd(*emulators("", "--home 43.2936,-83.7166,0")), timeout=60)
+    assert code == 3, out + err
+    assert "abort: defender 1 (udpout:127.0.0.1:" in out and "m from the scenario's origin at the start, beyond its " \
+        "world (1490 m)" in out
+    assert "mission: origin" not in out and "final action LOITER" in out
