@@ -573,6 +573,21 @@ def test_an_invalid_wpnav_accel_mid_flight_is_a_failsafe(tmp_path, value):
     check_safe_stop(tlog)
 
 
+@pytest.mark.parametrize("param, short", [
+    ("WPNAV_ACCEL=200", "WPNAV_ACCEL gives 2 m/s^2, below the scenario's defenders.max_accel = 2.5 m/s^2"),
+    ("WPNAV_SPEED=20", "WPNAV_SPEED gives 0.2 m/s, below the scenario's defenders.max_accel / environment.drag "
+                       "(the top speed) = 5 m/s"),
+])
+def test_a_parameter_in_flight_below_what_the_scenario_needs_is_a_failsafe(tmp_path, param, short):
+    # In ArduPilot's documented range, so it was taken, and the mission flew on (exit 0).
+    tlog = tmp_path / "t.tlog"
+    code, out, err = run(bridge_cmd(*emulators("", "", f"--param-at {MISSION_START + 8:g}:{param}"), "--tlog", str(tlog)))
+    assert code == 3, out + err
+    assert f"abort: defender 2 (udpout:127.0.0.1:" in out and f"): {short} (PARAM_VALUE in flight)" in out
+    assert out.index("mission: origin") < out.index("abort:")
+    check_safe_stop(tlog)
+
+
 def test_southern_coordinates_are_accepted_by_bridge_and_vehicle(tmp_path):
     # --origin with a minus sign: the emulators start around ArduPilot's default SITL home.
     code, out, err = run(bridge_cmd(*emulators(warmup=43), "--origin", "-35.363261,149.165230",
@@ -598,3 +613,24 @@ def test_southern_coordinates_are_accepted_by_bridge_and_vehicle(tmp_path):
         gcs.close()
         vehicle.terminate()
         vehicle.wait(10)
+
+
+def test_the_preflight_ends_within_its_wall_clock_bound():
+    # Arming refused for 43 s of vehicle time (9 s of wall time at speedup 5): the 3 s
+    # --preflight-timeout ends it first, naming the wait, exit 4, and every vehicle gets
+    # the final action.
+    started = time.monotonic()
+    code, out, err = run(bridge_cmd(*emulators(warmup=43), "--preflight-timeout", "3"), timeout=60)
+    assert code == 4, out + err
+    assert "abort: the pre-flight took more than --preflight-timeout 3 s of wall time: arming" in out
+    assert "final action LOITER" in out and time.monotonic() - started < 8.0
+
+
+def test_a_vehicle_outside_the_scenarios_world_at_the_start_is_a_failsafe():
+    # Defender 1's home 111 km north of its place (a later --home wins): far outside the
+    # copter scenario's world, its farthest point plus 1 km. No step is flown.
+    code, out, err = run(bridge_cmd(*emulators("", "--home 43.2936,-83.7166,0")), timeout=60)
+    assert code == 3, out + err
+    assert "abort: defender 1 (udpout:127.0.0.1:" in out and "m from the scenario's origin at the start, beyond its " \
+        "world (1490 m)" in out
+    assert "mission: origin" not in out and "final action LOITER" in out

@@ -2,6 +2,8 @@
 frame, label and say, asserted on the returned Figures rather than on the files."""
 
 
+from pathlib import Path
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -374,7 +376,9 @@ def test_run_writes_an_mp4_beside_the_gif_where_ffmpeg_is(tmp_path, monkeypatch,
     monkeypatch.setattr(plot, "mp4_available", lambda: True)
     open_before = plt.get_fignums()
     assert main(["run", "--out", str(tmp_path), "--animate"]) == 0
-    assert saved == ["animation.gif", "animation.mp4"]
+    # Each written beside its name and renamed to it (whole or not at all).
+    assert [Path(name).suffix for name in saved] == [".gif", ".mp4"]
+    assert (tmp_path / "animation.gif").exists() and (tmp_path / "animation.mp4").exists()
     assert "paths.png, overview.png, metrics.png, animation.gif, animation.mp4" in capsys.readouterr().out
     assert plt.get_fignums() == open_before
 

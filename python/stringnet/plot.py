@@ -55,6 +55,13 @@ def _pyplot():
     return plt
 
 
+def _recorded(result: SimulationResult, what: str) -> None:
+    """A figure needs the run's steps: an unrecorded result (simulate(..., record=False),
+    a campaign's) has none, which is a ValueError saying so, not an IndexError."""
+    if len(result.time) == 0:
+        raise ValueError(f"{what}: the result has no recorded steps; run it with simulate(scenario, record=True)")
+
+
 def _write(fig, path: str | Path | None, dpi: float = 150):
     """Save when asked (png, pdf or svg by the suffix), and release the figure from pyplot
     then (it stays drawable)."""
@@ -340,6 +347,7 @@ def plot_paths(result: SimulationResult, scenario: _core.Scenario, path: str | P
     net closing, herding, end), each framed on the agents then, with the net as it is at
     that instant, every agent's last `tail` seconds and its velocity. Returns the Figure;
     writes it to `path` (png, pdf or svg) if given."""
+    _recorded(result, "plot_paths")
     plt = _pyplot()
     moments = snapshot_moments(result)
     columns = 2 if len(moments) > 1 else 1
@@ -389,6 +397,7 @@ def plot_overview(result: SimulationResult, scenario: _core.Scenario, path: str 
     flown, the plan (the attackers' expected path, the defenders' routes, the gathering
     formation, the herding route), the net at the end, and the frame of each panel of
     paths.png, lettered. Returns the Figure; writes it to `path` if given."""
+    _recorded(result, "plot_overview")
     from matplotlib.patches import Rectangle
 
     plt = _pyplot()
@@ -464,6 +473,7 @@ def plot_metrics(result: SimulationResult, scenario: _core.Scenario, path: str |
     end of its route (its slot), or its route re-planned when the slot moved; the figure
     says so. The ratios panel draws the line at 1 (a collision). The legends sit beside
     the axes. Returns the Figure; writes it to `path` if given."""
+    _recorded(result, "plot_metrics")
     from matplotlib.patches import Patch
 
     plt = _pyplot()
@@ -600,6 +610,7 @@ class RunAnimation:
 
     def __init__(self, result: SimulationResult, scenario: _core.Scenario, frames: int = 150, trail: float = 30.0,
                  hold: int = 15, width: int = 1280):
+        _recorded(result, "RunAnimation")
         from matplotlib.patches import Rectangle
 
         plt = _pyplot()

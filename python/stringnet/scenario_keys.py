@@ -46,11 +46,11 @@ GEOMETRY = [
     ("defenders", "positions", None, "m", "[[x, y], ...]: one row per defender"),
     ("defenders", "velocities", "at rest", "m/s", "[[vx, vy], ...] at the start, one row per defender"),
     ("defenders", "sensing_radius", None, "m", "the defenders sense the attackers within this distance of P (Z_d^s)"),
-    ("published", "source", "none", "", "[published] (optional): where a published run of the same world is from (text)"),
-    ("published", "in_place", "none", "s", "its defenders in their gathering slots; `stringnet run` prints it beside this run's"),
-    ("published", "gathered", "none", "s", "its formation starting"),
-    ("published", "net_closed", "none", "s", "its net closed"),
-    ("published", "herded", "none", "s", "its swarm herded"),
+    ("published", "source", "not given", "", "[published] (optional): where a published run of the same world is from (text)"),
+    ("published", "in_place", "not given", "s", "its defenders in their gathering slots; `stringnet run` prints it beside this run's"),
+    ("published", "gathered", "not given", "s", "its formation starting"),
+    ("published", "net_closed", "not given", "s", "its net closed"),
+    ("published", "herded", "not given", "s", "its swarm herded"),
 ]
 # Fields whose docstring gives a unit and no meaning.
 MEANING = {"simulation.duration": "the run stops at this time if nothing has ended it"}
