@@ -398,7 +398,8 @@ PathReference::Sample Defense::formation_reference(int role, const Vec2& herd_r)
 Vec2 Defense::collision_avoidance(int j, const SwarmState& s, std::vector<Barrier>* barriers) const {
   const DefenderParams& p = scenario_.params.defenders;
   const MovingPoint self{s.defender_r.row(j).transpose(), s.defender_v.row(j).transpose()};
-  HazardBarriers hazards(scenario_.safety, scenario_.params.environment, p.max_accel, scenario_.simulation.dt, self);
+  HazardBarriers hazards(scenario_.safety, scenario_.params.environment, p.max_accel, scenario_.simulation.dt, self,
+                         barriers);
   Vec2 u = Vec2::Zero();
   for (Eigen::Index k = 0; k < s.defender_r.rows(); ++k) {
     if (k == j) continue;
@@ -427,7 +428,6 @@ Vec2 Defense::collision_avoidance(int j, const SwarmState& s, std::vector<Barrie
       if ((r - self.position).squaredNorm() <= seen * seen)
         hazards.attacker({r, s.attacker_v.row(i).transpose()}, R_ad, static_cast<int>(i), phase_ == Phase::Herding);
     }
-    *barriers = std::move(hazards.barriers());
   }
   return u;
 }
@@ -523,14 +523,14 @@ void Defense::controls(const SwarmState& s, const Vec2& herd_r, const Vec2& herd
         break;
     }
     const bool filter = scenario_.safety.filter;
-    std::vector<Barrier> barriers;
+    std::vector<Barrier>& barriers = barrier_buffer_;
     if (phase_ != Phase::Idle || filter) {
       const Vec2 u_col = collision_avoidance(j, s, filter ? &barriers : nullptr);
       if (phase_ != Phase::Idle) u += u_col;
     }
     u = saturate(u, P.defenders.max_accel);
     if (filter) {
-      const FilteredInput f = safe_input(u, P.defenders.max_accel, std::move(barriers));
+      const FilteredInput f = safe_input(u, P.defenders.max_accel, barriers);
       u = f.u;
       if (filtered) {
         filtered->changed[static_cast<std::size_t>(j)] = f.changed;

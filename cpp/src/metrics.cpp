@@ -66,9 +66,13 @@ Safety assess(const StringNetParams& p, const World& world, const SwarmState& s,
       }
     }
   // Attacker-attacker: each attacker's nearest neighbour through the grid; a lone
-  // attacker (none within the cell) falls back to all pairs.
+  // attacker (none within the cell) falls back to all pairs. A small swarm is all pairs
+  // at once: below kAllPairs attackers that is cheaper than building the grid (the
+  // nearest is the same either way).
+  constexpr Eigen::Index kAllPairs = 32;
   const double R_aa = p.attackers.neighbor.potential.R_hat;
-  grid.build(s.attacker_r, p.attackers.neighbor_radius);
+  const bool small = na <= kAllPairs;
+  if (!small) grid.build(s.attacker_r, p.attackers.neighbor_radius);
   for (Eigen::Index i = 0; i < na; ++i) {
     const Vec2 r = s.attacker_r.row(i).transpose();
     double nearest = INFINITY;
@@ -78,7 +82,7 @@ Safety assess(const StringNetParams& p, const World& world, const SwarmState& s,
       const double d = (s.attacker_r.row(j).transpose() - r).norm();
       if (d < nearest) nearest = d, who = j;
     };
-    grid.for_each_within(s.attacker_r, r, p.attackers.neighbor_radius, visit);
+    if (!small) grid.for_each_within(s.attacker_r, r, p.attackers.neighbor_radius, visit);
     if (who < 0)
       for (Eigen::Index j = 0; j < na; ++j) visit(j);
     if (who < 0) continue;

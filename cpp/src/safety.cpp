@@ -52,15 +52,20 @@ bool closing_barrier(double gap, const Vec2& normal, double closing, double brak
 }
 
 HazardBarriers::HazardBarriers(const SafetyParams& safety, const EnvironmentParams& env, double u_md, double dt,
-                               const MovingPoint& self)
+                               const MovingPoint& self, std::vector<Barrier>* out)
     : safety_(safety), env_(env), u_md_(u_md), dt_(dt), braking_(safety.braking * u_md), self_(self),
-      drag_self_(env.accel(self.velocity)) {}
+      drag_self_(env.accel(self.velocity)), inv_braking_(1.0 / braking_), inv_rate_(1.0 / safety.rate),
+      out_(out ? out : &own_) {
+  out_->clear();
+}
 
-double HazardBarriers::reach(double closing_max, double b, double share, double drag_max) const {
+double HazardBarriers::reach(double closing_max, double inv_b, double inv_share, double drag_max) const {
   // Within the step the input may add (u_md + drag) dt to the closing speed.
-  const double s = closing_max + (u_md_ + drag_max) * dt_ / share;
-  const double K = (u_md_ + drag_max) / share;
-  return 2.0 * (s * (1.0 + K / b) / safety_.rate + s * s / (2.0 * b)) + s * dt_;
+  // 2 (s (1 + K / b) / alpha + s^2 / (2 b)) + s dt, in one product (this runs for every
+  // pair of agents near each other, every step).
+  const double K = (u_md_ + drag_max) * inv_share;
+  const double s = closing_max + K * dt_;
+  return s * ((2.0 + 2.0 * K * inv_b) * inv_rate_ + s * inv_b + dt_);
 }
 
 void HazardBarriers::add(double gap, const Vec2& n, double closing, double b, double share, double drag, HazardKind kind,
@@ -70,11 +75,11 @@ void HazardBarriers::add(double gap, const Vec2& n, double closing, double b, do
     return;
   bar.kind = kind;
   bar.index = index;
-  barriers_.push_back(bar);
+  out_->push_back(bar);
 }
 
 double HazardBarriers::obstacle_reach(double R_hat) const {
-  return reach(self_.velocity.norm(), braking_, 1.0, drag_self_.norm()) + R_hat + safety_.margin;
+  return reach(self_.velocity.norm(), inv_braking_, 1.0, drag_self_.norm()) + R_hat + safety_.margin;
 }
 
 void HazardBarriers::obstacle(const ContourPoint& q, double R_hat, int index) {
@@ -90,7 +95,7 @@ void HazardBarriers::defender(const MovingPoint& other, double R_hat, int index)
   const double gap = R - R_hat - safety_.margin;
   const Vec2 drag_other = env_.accel(other.velocity);
   const double speeds = self_.velocity.norm() + other.velocity.norm();
-  if (gap > reach(speeds, 2.0 * braking_, 0.5, 0.5 * (drag_self_.norm() + drag_other.norm()))) return;
+  if (gap > reach(speeds, 0.5 * inv_braking_, 2.0, 0.5 * (drag_self_.norm() + drag_other.norm()))) return;
   const Vec2 n = apart / R;
   add(gap, n, -n.dot(self_.velocity - other.velocity), 2.0 * braking_, 0.5, 0.5 * n.dot(drag_self_ - drag_other),
       HazardKind::Defender, index);
@@ -102,7 +107,7 @@ void HazardBarriers::attacker(const MovingPoint& attacker, double R_hat, int ind
   if (R == 0.0) return;
   const double gap = R - R_hat - (herding ? 0.0 : safety_.attacker_margin);
   const double speeds = self_.velocity.norm() + attacker.velocity.norm();
-  if (gap > reach(speeds, braking_, 1.0, drag_self_.norm())) return;
+  if (gap > reach(speeds, inv_braking_, 1.0, drag_self_.norm())) return;
   const Vec2 n = apart / R;
   // Keeping its course; and, but for a herding net's corner, also standing where it is
   // (the defender's own closing: an attacker that brakes ahead is not run into).
@@ -168,7 +173,7 @@ std::string names_violated(const Vec2& u, const std::vector<Barrier>& barriers) 
 
 }  // namespace
 
-FilteredInput safe_input(const Vec2& desired, double u_max, std::vector<Barrier> barriers) {
+FilteredInput safe_input(const Vec2& desired, double u_max, const std::vector<Barrier>& barriers) {
   FilteredInput f;
   auto done = [&](const Vec2& u) {
     f.u = u;

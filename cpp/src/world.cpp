@@ -1,6 +1,8 @@
 #include "stringnet/world.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 namespace stringnet {
 
@@ -21,6 +23,21 @@ ObstacleZone::ObstacleZone(const Superellipse& c, const ObstacleAvoidance& term)
 bool ObstacleZone::active(const Vec2& r, double* E, double* sigma, ContourPoint* nearest) const {
   const Vec2 d = (r - contour.center).cwiseAbs();
   if (d.x() >= half_extent.x() || d.y() >= half_extent.y()) return false;
+  std::uint64_t x, y;
+  std::memcpy(&x, &r.x(), sizeof x);
+  std::memcpy(&y, &r.y(), sizeof y);
+  Answer& a = answers_[((x ^ (y * 0x9E3779B97F4A7C15ull)) * 0xBF58476D1CE4E5B9ull) >> 60 & (kRemembered - 1)];
+  if (!(a.r.x() == r.x() && a.r.y() == r.y())) {
+    a.r = r;
+    a.active = evaluate(r, &a.E, &a.sigma, &a.nearest);
+  }
+  if (!a.active) return false;
+  *E = a.E, *sigma = a.sigma, *nearest = a.nearest;
+  return true;
+}
+
+bool ObstacleZone::evaluate(const Vec2& r, double* E, double* sigma, ContourPoint* nearest) const {
+  const Vec2 d = (r - contour.center).cwiseAbs();
   if (!distances) {
     *E = contour.distance(r);
     if (!(*E < levels.hi)) return false;

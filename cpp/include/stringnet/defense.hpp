@@ -164,6 +164,8 @@ class Defense {
   int closing_plans_ = 0;              // closings planned in this formation
   double turn_ = 0.0;                  // the polygon turned from its planned angles [rad]
   std::vector<PlanEvent> events_;
+  // One defender's barriers at a time, kept from step to step (no allocation in a step).
+  mutable std::vector<Barrier> barrier_buffer_;
 };
 
 }  // namespace stringnet

@@ -112,9 +112,12 @@ bool closing_barrier(double gap, const Vec2& normal, double closing, double brak
 // may add within the step), so callers may skip it.
 class HazardBarriers {
  public:
-  // dt: the step over which the input is held [s].
+  // dt: the step over which the input is held [s]. out: where the barriers go (cleared
+  // first; a caller's vector keeps its storage from step to step), else its own.
   HazardBarriers(const SafetyParams& safety, const EnvironmentParams& env, double u_md, double dt,
-                 const MovingPoint& self);
+                 const MovingPoint& self, std::vector<Barrier>* out = nullptr);
+  HazardBarriers(const HazardBarriers&) = delete;
+  HazardBarriers& operator=(const HazardBarriers&) = delete;
 
   // An obstacle, by the nearest point of its contour; R_hat: the defender's safety
   // distance from that contour.
@@ -125,10 +128,11 @@ class HazardBarriers {
   // herding: the defender holds a closed net round the swarm (see above).
   void attacker(const MovingPoint& attacker, double R_hat, int index, bool herding = false);
 
-  std::vector<Barrier>& barriers() { return barriers_; }
+  std::vector<Barrier>& barriers() { return *out_; }
 
  private:
-  double reach(double closing_max, double b, double share, double drag_max) const;
+  // inv_b: 1 / the pair's relative deceleration; inv_share: 1 / this defender's share.
+  double reach(double closing_max, double inv_b, double inv_share, double drag_max) const;
   void add(double gap, const Vec2& n, double closing, double b, double share, double drag, HazardKind kind, int index);
 
   const SafetyParams& safety_;
@@ -136,7 +140,9 @@ class HazardBarriers {
   double u_md_, dt_, braking_;
   MovingPoint self_;
   Vec2 drag_self_;
-  std::vector<Barrier> barriers_;
+  double inv_braking_, inv_rate_;  // reach() runs for every pair near each other, every step
+  std::vector<Barrier> own_;
+  std::vector<Barrier>* out_;
 };
 
 struct FilteredInput {
@@ -150,6 +156,6 @@ struct FilteredInput {
 // projection on a convex set of the plane is the desired input itself, or the
 // projection on one boundary, or a vertex of two). Where none exists, the ranked
 // relaxation above.
-FilteredInput safe_input(const Vec2& desired, double u_max, std::vector<Barrier> barriers);
+FilteredInput safe_input(const Vec2& desired, double u_max, const std::vector<Barrier>& barriers);
 
 }  // namespace stringnet

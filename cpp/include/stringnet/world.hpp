@@ -3,6 +3,8 @@
 // (delta-agents), each with its own clearance, and the protected and safe areas.
 #pragma once
 
+#include <array>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -25,11 +27,26 @@ struct ObstacleZone {
   explicit ObstacleZone(const Superellipse& c, const ObstacleAvoidance& term);
   // Is the term active at r (sigma > 0, the paper's N^o)? Then E (the superelliptic
   // distance), sigma and the nearest contour point are set. Tested on the box first.
+  // The answers at the last few points within the box are remembered: the referee and
+  // the next step's controllers ask at the same positions, and the projection is the
+  // dearest part (an answer is only ever reused for the very same r, so bit for bit).
+  // Not for use by two threads at once (each Simulator has its own World).
   bool active(const Vec2& r, double* E, double* sigma, ContourPoint* nearest) const;
   // A lower bound on the distance from r to the contour, without a pow(): to its box.
   double box_distance(const Vec2& r) const {
     return ((r - contour.center).cwiseAbs() - contour_half_extent).cwiseMax(0.0).norm();
   }
+
+ private:
+  bool evaluate(const Vec2& r, double* E, double* sigma, ContourPoint* nearest) const;
+  struct Answer {
+    Vec2 r = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());  // never equal: empty
+    bool active = false;
+    double E = 0.0, sigma = 0.0;
+    ContourPoint nearest;
+  };
+  static constexpr std::size_t kRemembered = 16;  // a power of two
+  mutable std::array<Answer, kRemembered> answers_;
 };
 
 // The herding virtual agent's contour round an obstacle: the rectangle grown by the
