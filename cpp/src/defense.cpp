@@ -143,7 +143,7 @@ void Defense::plan_closing(const SwarmState& s, double t) {
   profile.fillet_radius = derived_.rho_sn;
   profile.corner_cut = 0.1;  // [m]: the vertices are on the arc already
   for (int k = 0; k < nd_; ++k) {
-    const Vec2 from = s.defender_r.row(roles_[static_cast<std::size_t>(k)]).transpose() - r_ac_;
+    const Vec2 from = s.defender_r.row(roles_[static_cast<std::size_t>(k)]).transpose() - formation_center();
     const double a0 = std::atan2(from.y(), from.x()), r0 = from.norm();
     const double nominal = angle(k) - (theta_ac_ - M_PI / 2 + M_PI * k / (nd_ - 1));
     const double turn = nominal + std::remainder(angle(k) - a0 - nominal, 2.0 * M_PI);
@@ -287,9 +287,25 @@ double Defense::angle(int role) const {
   return theta_g + polygon_offset(scenario_.strategy.formation_split, nd_) + turn_ + M_PI * (2.0 * role + 1.0) / nd_;
 }
 
+Vec2 Defense::formation_center() const {
+  const Vec2 r_p = world_.protected_area.center, out = r_ac_ - r_p;
+  const double hold = world_.protected_area.radius + derived_.rho_sn + scenario_.params.defenders.radius + derived_.b_d;
+  const double d = out.norm();
+  return d >= hold || d == 0.0 ? r_ac_ : Vec2(r_p + hold * out / d);
+}
+
+Vec2 Defense::formation_velocity() const {
+  const Vec2 r_p = world_.protected_area.center, out = r_ac_ - r_p;
+  const double hold = world_.protected_area.radius + derived_.rho_sn + scenario_.params.defenders.radius + derived_.b_d;
+  const double d = out.norm();
+  if (d >= hold || d == 0.0) return v_ac_;
+  const Vec2 n = out / d;
+  return v_ac_ - std::min(0.0, v_ac_.dot(n)) * n;  // held: no nearer P, free round it
+}
+
 Vec2 Defense::place(int role, const Vec2& herd_r) const {
   switch (phase_) {
-    case Phase::Formation: return r_ac_ + derived_.rho_sn * unit(angle(role));
+    case Phase::Formation: return formation_center() + derived_.rho_sn * unit(angle(role));
     case Phase::Herding: return herd_r + derived_.rho_sn * unit(angle(role));
     default: return r_df_g_ + derived_.rho_df_s * unit(angle(role));
   }
@@ -375,20 +391,20 @@ void Defense::update(double t, const SwarmState& s, const Vec2& herd_r, const Ve
       edges_[static_cast<std::size_t>(k)] = true;
       if (net_closed()) times_.net_closed = t;
     }
-  if (net_closed() && all_close) {
+  if (net_closed() && (all_close || herd_unsettled(t, close))) {
     phase_ = Phase::Herding;
-    plan_herding(t, r_ac_, v_ac_);
+    plan_herding(t, formation_center(), formation_velocity());
     watch_since_ = t;
     watch_best_ = INFINITY;
-    *herd_started = true;  // the caller sets r_df = r_ac, v_df = v_ac
+    *herd_started = true;  // the caller sets r_df, v_df to the formation centre's (r_ac, v_ac unless held)
   }
 }
 
 PathReference::Sample Defense::formation_reference(int role, const Vec2& herd_r) const {
-  PathReference::Sample ref{place(role, herd_r), v_ac_, Vec2::Zero()};
+  PathReference::Sample ref{place(role, herd_r), formation_velocity(), Vec2::Zero()};
   if (!closing_.empty()) {
     const PathReference::Sample a = closing_[static_cast<std::size_t>(role)].at(now_);
-    ref.position = r_ac_ + a.position;
+    ref.position = formation_center() + a.position;
     ref.velocity += a.velocity;
     ref.acceleration = a.acceleration;
   }

@@ -232,8 +232,8 @@ bool Simulator::step() {
     bool herd_started = false;
     defense_.update(t_, state_, herd_r_, herd_v_, &herd_started);
     if (herd_started) {
-      herd_r_ = defense_.acom();
-      herd_v_ = defense_.acom_velocity();
+      herd_r_ = defense_.formation_center();
+      herd_v_ = defense_.formation_velocity();
     }
     if (step_index_ >= total_steps_) {
       summary_.outcome = Outcome::Timeout;

@@ -26,6 +26,19 @@ double path_length(const std::vector<Vec2>& path) {
 
 void Defense::record(double t, const std::string& why, const std::string& what) { events_.push_back({t, why, what}); }
 
+bool Defense::herd_unsettled(double t, const std::vector<bool>& close) {
+  // A closed net whose defenders do not all settle in their places (a swarm pushing on a
+  // net held off P, an obstacle beside a place) herds from where they are once it has
+  // been closed stall_time: the places then follow the virtual agent.
+  if (!scenario_.strategy.supervise || !times_.net_closed || t - *times_.net_closed < scenario_.strategy.stall_time - 1e-9)
+    return false;
+  const auto off = std::count(close.begin(), close.end(), false);
+  record(t, "the net closed at t = " + num(*times_.net_closed) + " s but " + std::to_string(off) +
+                (off == 1 ? " defender is" : " defenders are") + " still off their places",
+         "herding starts with the defenders where they are");
+  return true;
+}
+
 void Defense::set_dues(const SwarmState& s, double t) {
   const StrategyParams& st = scenario_.strategy;
   due_.assign(static_cast<std::size_t>(nd_), INFINITY);

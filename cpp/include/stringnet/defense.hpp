@@ -90,6 +90,12 @@ class Defense {
 
   // Where role k should be now (slot, polygon place or herding place) and how it moves.
   Vec2 place(int role, const Vec2& herd_r) const;
+  // The StringNet formation's centre and its velocity: the ACoM (eq. def_control2), but
+  // held where the net clears P (rho_p + rho_sn + rho_d + b_d from its centre): a swarm
+  // that reaches that close pushes against the net's front instead of taking the net,
+  // and P, along (a short warning gathers near P). Herding starts from it.
+  Vec2 formation_center() const;
+  Vec2 formation_velocity() const;
   // The supervisor's changes of plan so far (supervision.hpp).
   const std::vector<PlanEvent>& events() const { return events_; }
 
@@ -111,6 +117,8 @@ class Defense {
   // The supervisor (supervision.cpp): watch the phase, re-plan, say so.
   void supervise(double t, const SwarmState& s, const Vec2& herd_r);
   void record(double t, const std::string& why, const std::string& what);
+  // Supervisor: should a closed net herd though some defender is not in its place (recorded)?
+  bool herd_unsettled(double t, const std::vector<bool>& close);
   // Start the formation at time t round the ACoM, from where the defenders are.
   void start_formation(const SwarmState& s, double t);
   // Gather again: the formation chosen afresh no farther than `farthest` from P along the
