@@ -123,3 +123,45 @@ def test_a_safe_area_too_small_for_the_net_ends_contained():
     assert s["attackers_in_safe_area"] == 4 and s["defenders_in_safe_area"] < 5
     assert s["phase_times"]["herded"] == pytest.approx(s["t_final"])
     assert s["given_up"] == list(sn.given_up(scenario, derived)) and "contained" in s["given_up"][1]
+
+
+def test_the_formation_centre_is_the_acom_until_the_net_would_reach_p_then_held_there():
+    scenario = scenario_from_dict(paper())
+    d = sn.derive(scenario)
+    P = scenario.protected_area
+    hold = P.radius + d.rho_sn + scenario.params.defenders.radius + d.b_d
+    sim = sn.Simulator(scenario)
+    while sim.phase != sn.Phase.formation:
+        sim.step()
+    assert np.allclose(sim.formation_center, sim.acom)  # the paper's law: 700 m out
+    # The swarm moved, shape and velocities kept, to rho_ac + 10 m beyond P's boundary on
+    # its bearing (every attacker still outside P).
+    r, v = np.asarray(sim.attacker_positions), np.asarray(sim.attacker_velocities)
+    acom = r.mean(axis=0)
+    bearing = (acom - P.center) / np.linalg.norm(acom - P.center)
+    sim.set_attackers(r - acom + np.asarray(P.center) + (P.radius + d.rho_ac + 10.0) * bearing, v)
+    assert sim.step(), sim.reason
+    centre = np.asarray(sim.formation_center)
+    assert np.linalg.norm(centre - P.center) == pytest.approx(hold, rel=1e-12)
+    away = (np.asarray(sim.acom) - P.center) / np.linalg.norm(np.asarray(sim.acom) - P.center)
+    assert np.allclose((centre - P.center) / hold, away, atol=1e-12)  # on the swarm's bearing from P
+
+
+def test_a_closed_net_held_off_p_herds_though_a_defender_is_off_its_place():
+    # A short warning (every_world's c000-r037): the swarm 350-600 m out reaches the net
+    # while it closes near P; the net closes but does not settle round the held centre.
+    from stringnet.fields import field_scenario
+
+    keys = {"n_attackers": [3, 8], "n_defenders": [5, 8], "n_obstacles": [1, 8], "obstacle_size": [20.0, 250.0],
+            "on_route": 0.6, "n_near_p": [0, 2], "net_fits": False, "swarm_holds": True, "defender_start": "near_p",
+            "attacker_distance": [350.0, 600.0]}
+    base = paper()
+    base["strategy"]["tracking_bound"] = "peak"
+    seed = 6301342622773477660
+    world = field_scenario(base, keys, seed)
+    world.sensing.seed = seed
+    s = sn.simulate(world, record=False).summary
+    assert s["outcome"] == "herded", s["reason"]
+    (unsettled,) = [e for e in s["replans"] if e["what"] == "herding starts with the defenders where they are"]
+    assert unsettled["why"].startswith("the net closed at t = ")
+    assert unsettled["t"] == pytest.approx(s["phase_times"]["net_closed"] + world.strategy.stall_time, abs=0.011)

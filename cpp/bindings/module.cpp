@@ -1045,6 +1045,8 @@ void bind_simulation(py::module_& m) {
       .def_property_readonly("strings", [](const Simulator& s) { return s.defense().edges(); })
       .def_property_readonly("roles", [](const Simulator& s) { return s.defense().roles(); })
       .def_property_readonly("acom", [](const Simulator& s) { return s.defense().acom(); })
+      .def_property_readonly("formation_center", [](const Simulator& s) { return s.defense().formation_center(); },
+                             "The StringNet formation's centre: the ACoM, held where the net clears P")
       .def("summary", [](Simulator& s) {
         RunSummary r = s.summary();
         r.t_final = s.time();
