@@ -102,6 +102,18 @@ def share(name: str) -> str:
     return f"{k} of {n} ({100 * k / n:.1f} % [{lo:.2f}, {hi:.2f}])"
 
 
+def held_share(name: str) -> str:
+    """Herded or contained (the defence's goal met either way), as share() gives it."""
+    k, n = sum(r["outcome"] in ("herded", "contained") for r in results(name)), runs(name)
+    lo, hi = wilson_interval(k, n)
+    return f"{k} of {n} ({100 * k / n:.1f} % [{lo:.2f}, {hi:.2f}])"
+
+
+def defender_collisions(name: str) -> str:
+    """Collisions a defender took part in: with an attacker, an obstacle or another defender."""
+    return f"{sum(r['collision'] in ('d', 'q', 'p') for r in results(name))}"
+
+
 def largest_ratio(name: str, ratio: str) -> str:
     return f"{max(r[f'max_{ratio}'] for r in results(name) if r['outcome'] == 'herded'):.2f}"
 
@@ -163,9 +175,11 @@ def phase(name: str, key: str) -> str:
 QUANTITIES = {
     **{f"{s}.{key}": functools.partial(phase, s, key) for s in ("cdc2019", "clutter", "copter")
        for key in ("detected", "gathered", "net_closed")},
-    **{f"{s}.outcome": (lambda s=s: run(s)["outcome"]) for s in ("cdc2019", "clutter", "copter")},
+    **{f"authors.{key}": functools.partial(phase, "authors", key) for key in ("in_place", "net_closed")},
+    "authors.max_ratio": lambda: f"{max(run('authors')['max_ratios'].values()):.2f}",
+    **{f"{s}.outcome": (lambda s=s: run(s)["outcome"]) for s in ("cdc2019", "clutter", "copter", "authors")},
     **{f"{s}.t_final": (lambda s=s: f"{run(s)['t_final']:.2f}") for s in ("cdc2019", "copter")},
-    **{f"{s}.t_final.1": (lambda s=s: f"{run(s)['t_final']:.1f}") for s in ("cdc2019", "clutter", "copter")},
+    **{f"{s}.t_final.1": (lambda s=s: f"{run(s)['t_final']:.1f}") for s in ("cdc2019", "clutter", "copter", "authors")},
     **{f"cdc2019.max_{k}": (lambda k=k: f"{run('cdc2019')['max_ratios'][k]:.3f}") for k in sn.RATIO_NAMES},
     "cdc2019.contacts": lambda: f"{run('cdc2019')['contacts']['count']}",
     "cdc2019.closest_approach": lambda: f"{run('cdc2019')['contacts']['closest_approach']:.2f}",
@@ -180,8 +194,14 @@ QUANTITIES = {
     "clutter.max_ratio": lambda: f"{max(run('clutter')['max_ratios'].values()):.2f}",
     "clutter.contacts": lambda: f"{run('clutter')['contacts']['count']}",
     "copter.max_ratio": lambda: f"{max(run('copter')['max_ratios'].values()):.2f}",
-    **{f"{c}.runs": functools.partial(lambda c: f"{runs(c):,}", c) for c in ("frontier", "boldness", "obstacle_fields")},
-    **{f"{c}.herded": functools.partial(lambda c: f"{herded(c)}", c) for c in ("frontier", "boldness")},
+    **{f"{c}.runs": functools.partial(lambda c: f"{runs(c):,}", c) for c in ("frontier", "boldness", "obstacle_fields", "every_world")},
+    **{f"{c}.defender_collisions": functools.partial(defender_collisions, c)
+       for c in ("frontier", "boldness", "obstacle_fields", "every_world")},
+    "every_world.share": lambda: share("every_world"),
+    "every_world.held": lambda: held_share("every_world"),
+    **{f"{c}.herded": functools.partial(lambda c: f"{herded(c)}", c) for c in ("frontier", "boldness", "every_world")},
+    **{f"every_world.{letter}": functools.partial(lambda letter: f"{sum(_letter(r) == letter for r in results('every_world') if r['outcome'] != 'herded')}", letter)
+       for letter in ("b", "o", "t")},
     "obstacle_fields.share": lambda: share("obstacle_fields"),
     **{f"obstacle_fields.largest_{k}": functools.partial(largest_ratio, "obstacle_fields", k) for k in sn.RATIO_NAMES},
     "obstacle_fields.median_herding_time": lambda: f"{median([r['herding_time'] for r in results('obstacle_fields') if r['outcome'] == 'herded']):.0f}",
@@ -214,10 +234,12 @@ def _letter(row: dict) -> str:
 
 def collision_kind(reason: str) -> str:
     """A collision by what met (the core's reason): d an attacker and a defender, o an
-    attacker and an obstacle, q a defender and an obstacle, c any other."""
+    attacker and an obstacle, q a defender and an obstacle, p two defenders, c any other."""
     words = reason.split()
     if words[:1] == ["attacker"] and "defender" in words[:4]:
         return "d"
+    if words[:1] == ["defenders"]:
+        return "p"
     if "obstacle" in words[:6]:
         return {"attacker": "o", "defender": "q"}.get(words[0], "c")
     return "c"
@@ -242,6 +264,11 @@ def _by_cell(name: str) -> tuple[object, dict[int, list[dict]]]:
     return campaign, cells
 
 
+def _grid_value(value):
+    """A grid value as a table shows it: a range [lo, hi] as lo-hi."""
+    return "-".join(f"{v:g}" for v in value) if isinstance(value, list) else value
+
+
 def table(name: str) -> str:
     """A campaign's table: the last grid key across (named in a line above it), the others
     down, each cell its herded runs and the other outcomes by letter (b breached, e escaped,
@@ -249,10 +276,11 @@ def table(name: str) -> str:
     campaign, cells = _by_cell(name)
     keys = list(campaign.grid)
     across, down = keys[-1], keys[:-1]
-    columns = list(dict.fromkeys(c[across] for c in campaign.cells))
+    columns = list(dict.fromkeys(_grid_value(c[across]) for c in campaign.cells))
     rows: dict[tuple, dict] = {}
     for c, values in enumerate(campaign.cells):
-        rows.setdefault(tuple(values[k] for k in down), {})[values[across]] = _cell_text(cells.get(c, []))
+        rows.setdefault(tuple(_grid_value(values[k]) for k in down), {})[_grid_value(values[across])] = \
+            _cell_text(cells.get(c, []))
     lines = [f"Across: `{across}`.", "",
              "| " + " | ".join([*down, *(f"{v}" for v in columns)]) + " |",
              "|" + "---|" * (len(down) + len(columns))]

@@ -125,7 +125,11 @@ def test_a_number_that_drifted_is_caught(documents):
     assert drifted != readme
     (problem,) = {p for p in quoted_numbers.stale(drifted, "README.md") if "cdc2019.t_final" in p}
     assert f"quoted '412.70', the code gives '{quoted}'" in problem
-    table = documents["docs/campaigns.md"].replace("| 4 | 0 (12b) | 8 (4b) |", "| 4 | 0 (12b) | 12 |")
+    page = documents["docs/campaigns.md"]
+    row = next(line for line in page[page.index("<!--table:frontier-->"):].splitlines() if line.startswith("| 4 |"))
+    cell = row.split("|")[2]
+    table = page.replace(row, row.replace(f"|{cell}|", "| 0 (12b) |" if cell.strip() != "0 (12b)" else "| 12 |", 1), 1)
+    assert table != page
     assert any("table frontier" in p for p in quoted_numbers.stale(table))
     assert quoted_numbers.rewrite(drifted) == readme  # --write puts it back
     # A marker that starts a line would end its paragraph (an HTML block): caught too.
