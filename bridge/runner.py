@@ -804,7 +804,8 @@ class Bridge:
         warnings = list(sn.broken_assumptions(s, derived))
         warnings += [line.removeprefix("warning: ") for line in self.log if line.startswith("warning: ")]
         wall = self.mission_end[0] - self.mission_start[0] if self.mission_end and self.mission_start else 0.0
-        summary.update(steps=self.steps, wall_seconds=wall, warnings=warnings, derived=derived.as_dict(),
+        summary.update(steps=self.steps, wall_seconds=wall, warnings=warnings, given_up=list(sn.given_up(s, derived)),
+                       derived=derived.as_dict(),
                        recording={"every": 1, "steps": len(self.records["time"]), "decimations": 0},
                        scenario=str(self.cfg.scenario))
         return {**summary, **self.link_health()}

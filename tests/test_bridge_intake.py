@@ -177,9 +177,9 @@ def test_a_fix_outside_the_scenarios_world_is_implausible_once_the_mission_has_a
 
 
 @pytest.mark.parametrize("name, value, short", [
-    ("WPNAV_ACCEL", 50.0, "WPNAV_ACCEL gives 0.5 m/s^2, below the scenario's defenders.max_accel = 2.5 m/s^2"),
+    ("WPNAV_ACCEL", 50.0, "WPNAV_ACCEL gives 0.5 m/s^2, below the scenario's defenders.max_accel = 2.25 m/s^2"),
     ("WPNAV_SPEED", 20.0, "WPNAV_SPEED gives 0.2 m/s, below the scenario's defenders.max_accel / environment.drag "
-                          "(the top speed) = 5 m/s"),
+                          "(the top speed) = 4.5 m/s"),
 ])
 def test_a_parameter_in_flight_that_gives_less_than_the_scenario_needs_is_a_failsafe(name, value, short):
     bridge, v = one_vehicle([])
@@ -197,8 +197,10 @@ def test_the_scenario_flown_is_the_one_read_and_checked_at_start(tmp_path):
     text = COPTER.read_text()
     scenario.write_text(text)
     bridge = Bridge(BridgeConfig(scenario=scenario, defenders=URLS, rate=20.0))
-    scenario.write_text(text.replace("max_accel = 2.5", "max_accel = 25.0"))  # faster than the vehicles checked
-    assert bridge.loop_scenario().params.defenders.max_accel == 2.5
+    faster = text.replace("max_accel = 2.25", "max_accel = 25.0")  # faster than the vehicles checked
+    assert faster != text
+    scenario.write_text(faster)
+    assert bridge.loop_scenario().params.defenders.max_accel == 2.25
     scenario.write_text("not TOML at all [")  # and then broken: nothing reads it again
     flown_ = bridge.loop_scenario()
     assert flown_.simulation.dt == pytest.approx(0.05) and bridge.scenario.simulation.dt != flown_.simulation.dt

@@ -574,9 +574,9 @@ def test_an_invalid_wpnav_accel_mid_flight_is_a_failsafe(tmp_path, value):
 
 
 @pytest.mark.parametrize("param, short", [
-    ("WPNAV_ACCEL=200", "WPNAV_ACCEL gives 2 m/s^2, below the scenario's defenders.max_accel = 2.5 m/s^2"),
+    ("WPNAV_ACCEL=200", "WPNAV_ACCEL gives 2 m/s^2, below the scenario's defenders.max_accel = 2.25 m/s^2"),
     ("WPNAV_SPEED=20", "WPNAV_SPEED gives 0.2 m/s, below the scenario's defenders.max_accel / environment.drag "
-                       "(the top speed) = 5 m/s"),
+                       "(the top speed) = 4.5 m/s"),
 ])
 def test_a_parameter_in_flight_below_what_the_scenario_needs_is_a_failsafe(tmp_path, param, short):
     # In ArduPilot's documented range, so it was taken, and the mission flew on (exit 0).

@@ -37,6 +37,15 @@ using namespace pybind11::literals;
 
 namespace {
 
+// A function of a Scenario that validates the Scenario first (one edited from Python).
+template <class R, class... Args>
+auto validated(R (*f)(const Scenario&, Args...)) {
+  return [f](const Scenario& s, Args... args) {
+    s.validate();
+    return f(s, args...);
+  };
+}
+
 using ScalarsIn = Eigen::Ref<const Eigen::VectorXd>;
 using Bools = Eigen::Matrix<bool, Eigen::Dynamic, 1>;
 using PointsIn = Eigen::Map<const Points>;
@@ -879,35 +888,14 @@ void bind_simulation(py::module_& m) {
       });
   // A Scenario edited from Python is validated at the boundary, as a file is: a NaN or a
   // coordinate past the world's extent is the ParameterError naming it, not a failure far inside.
-  m.def(
-      "derive",
-      [](const Scenario& s) {
-        s.validate();
-        return derive(s);
-      },
-      "scenario"_a, "The plan's quantities (given or by the documented rules); ValueError for an invalid scenario.");
-  m.def(
-      "given_up",
-      [](const Scenario& s, const Derived& d) {
-        s.validate();
-        return given_up(s, d);
-      },
-      "scenario"_a, "derived"_a,
-      "Which guarantee of the paper each rule that stands in for a broken inequality gives up, one sentence each.");
-  m.def(
-      "safe_area_holds_net",
-      [](const Scenario& s, const Derived& d) {
-        s.validate();
-        return safe_area_holds_net(s, d);
-      },
-      "scenario"_a, "derived"_a, "Can S hold the closed net with b_d to spare? Else the run's goal is contained.");
-  m.def(
-      "broken_assumptions",
-      [](const Scenario& s, const Derived& d) {
-        s.validate();
-        return broken_assumptions(s, d);
-      },
-      "scenario"_a, "derived"_a, "Every assumption of the paper that the scenario breaks, one sentence each.");
+  m.def("derive", validated(&derive), "scenario"_a,
+        "The plan's quantities (given or by the documented rules); ValueError for an invalid scenario.");
+  m.def("given_up", validated(&given_up), "scenario"_a, "derived"_a,
+        "Which guarantee of the paper each rule that stands in for a broken inequality gives up, one sentence each.");
+  m.def("safe_area_holds_net", validated(&safe_area_holds_net), "scenario"_a, "derived"_a,
+        "Can S hold the closed net with b_d to spare? Else the run's goal is contained.");
+  m.def("broken_assumptions", validated(&broken_assumptions), "scenario"_a, "derived"_a,
+        "Every assumption of the paper that the scenario breaks, one sentence each.");
   m.def(
       "integrate",
       [](Integrator method, double drag, double dt, const py::object& r_obj, const py::object& v_obj,

@@ -1993,6 +1993,11 @@ class Simulator:
     def derived(self) -> Derived:
         ...
     @property
+    def formation_center(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        The StringNet formation's centre: the ACoM, held where the net clears P
+        """
+    @property
     def outcome(self) -> str:
         ...
     @property
