@@ -515,9 +515,11 @@ class Bridge:
             raise Abort(f"the pre-flight took more than --preflight-timeout {self.cfg.preflight_timeout:g} s of wall "
                         f"time{': ' + what if what else ''}", status=4)
 
-    def command(self, v: Vehicle, cmd: int, *params, timeout: float = 1.5) -> int:
+    def command(self, v: Vehicle, cmd: int, *params, timeout: float = 1.5, purpose: str = "") -> int:
         """COMMAND_LONG and its ACK within `timeout` vehicle seconds, resent on silence, as
-        many times as the link's measured loss asks (command_attempts)."""
+        many times as the link's measured loss asks (command_attempts); `purpose` names the
+        step of the pre-flight in what a timeout says."""
+        name = f"command {cmd}" + (f" ({purpose})" if purpose else "")
         attempt = 0
         while attempt < command_attempts(*v.link.loss()):
             attempt += 1
@@ -525,12 +527,12 @@ class Bridge:
             try:
                 _, ack = self.wait_for(lambda w, m: w is v and m.get_type() == "COMMAND_ACK" and m.command == cmd,
                                        vehicle_seconds=timeout, wall_seconds=30.0,
-                                       what=f"{v.kind} {v.index} ({v.link.url}): no COMMAND_ACK for command {cmd}")
+                                       what=f"{v.kind} {v.index} ({v.link.url}): no COMMAND_ACK for {name}")
                 return ack.result
             except Deadline:
                 continue
         lost, received = v.link.loss()
-        raise Abort(f"{v.kind} {v.index} ({v.link.url}): no COMMAND_ACK for command {cmd} in {attempt} attempts "
+        raise Abort(f"{v.kind} {v.index} ({v.link.url}): no COMMAND_ACK for {name} in {attempt} attempts "
                     f"({lost} of {lost + received} packets from it lost)")
 
     # -- pre-flight
@@ -598,10 +600,11 @@ class Bridge:
                 if self.clock.now() > deadline:
                     raise Abort(f"{v.kind} {v.index} ({v.link.url}): not airborne after {cfg.arm_deadline:g} s of "
                                 f"arming attempts", status=4)
-                if self.command(v, mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1) != mavlink.MAV_RESULT_ACCEPTED:
+                if self.command(v, mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1, purpose="arming") != mavlink.MAV_RESULT_ACCEPTED:
                     self._sleep_vehicle(1.5)
                     continue
-                if self.command(v, mavlink.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, 0, 0, cfg.altitude) == mavlink.MAV_RESULT_ACCEPTED:
+                if self.command(v, mavlink.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, 0, 0, cfg.altitude,
+                                purpose="takeoff") == mavlink.MAV_RESULT_ACCEPTED:
                     break
                 self._sleep_vehicle(0.5)
                 if v.armed and v.relative_alt < 0.2:

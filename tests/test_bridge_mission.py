@@ -622,7 +622,10 @@ def test_the_preflight_ends_within_its_wall_clock_bound():
     started = time.monotonic()
     code, out, err = run(bridge_cmd(*emulators(warmup=43), "--preflight-timeout", "3"), timeout=60)
     assert code == 4, out + err
-    assert "abort: the pre-flight took more than --preflight-timeout 3 s of wall time: arming" in out
+    # The wait it names: the pause between arming attempts, or the arming command's ACK.
+    (line,) = [x for x in out.splitlines() if x.startswith("abort: ")]
+    assert line.startswith("abort: the pre-flight took more than --preflight-timeout 3 s of wall time: ")
+    assert line.endswith(": arming") or line.endswith("no COMMAND_ACK for command 400 (arming)"), line
     assert "final action LOITER" in out and time.monotonic() - started < 8.0
 
 
