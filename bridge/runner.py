@@ -285,6 +285,12 @@ class Bridge:
                                        f"({n_links - len(cfg.attackers)} defender(s), then {len(cfg.attackers)} attacker(s))")
             if not all(isinstance(i, int) and 1 <= i <= 255 for i in cfg.sysids) or len(set(cfg.sysids)) < n_links:
                 raise BridgeInputError(f"--sysids {cfg.sysids}: must be distinct system ids in 1..255")
+        # The setpoints predict the defender model's velocity over a period in closed form,
+        # which is linear drag's (setpoints.py): a quadratic-drag scenario would be flown
+        # with the wrong model.
+        if scenario.params.environment.drag_model != sn.DragModel.linear:
+            raise BridgeInputError(f"{cfg.scenario}: environment.drag_model = \"quadratic\": the bridge flies the "
+                                   "defender model of linear drag only (bridge/setpoints.py); give drag_model = \"linear\"")
         # The scenario as the loop steps it, at the control rate, and what it derives.
         try:
             loop = self.loop_scenario()

@@ -228,3 +228,16 @@ def test_a_flooded_link_cannot_keep_the_bridge_from_reading_the_others():
         flood.close()
         vehicle2.close()
         bridge.close()
+
+
+def test_a_quadratic_drag_scenario_is_refused_before_any_link(tmp_path):
+    # The setpoints predict the defender model in linear drag's closed form: a quadratic
+    # scenario would be flown with the wrong model, so it is one line naming the key.
+    scenario = tmp_path / "quadratic.toml"
+    scenario.write_text(COPTER.read_text().replace("[environment]\n", '[environment]\ndrag_model = "quadratic"\n', 1))
+    assert 'drag_model = "quadratic"' in scenario.read_text()
+    from stringnet.bridge.link import BridgeInputError
+
+    with pytest.raises(BridgeInputError, match=r'environment\.drag_model = "quadratic": the bridge flies the defender model '
+                                               r'of linear drag only'):
+        Bridge(BridgeConfig(scenario=scenario, defenders=URLS)).check_config()
