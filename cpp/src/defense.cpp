@@ -287,21 +287,18 @@ double Defense::angle(int role) const {
   return theta_g + polygon_offset(scenario_.strategy.formation_split, nd_) + turn_ + M_PI * (2.0 * role + 1.0) / nd_;
 }
 
-Vec2 Defense::formation_center() const {
+MovingPoint Defense::formation_state() const {
   const Vec2 r_p = world_.protected_area.center, out = r_ac_ - r_p;
   const double hold = world_.protected_area.radius + derived_.rho_sn + scenario_.params.defenders.radius + derived_.b_d;
   const double d = out.norm();
-  return d >= hold || d == 0.0 ? r_ac_ : Vec2(r_p + hold * out / d);
+  if (d >= hold || d == 0.0) return {r_ac_, v_ac_};
+  const Vec2 n = out / d;
+  return {r_p + hold * out / d, v_ac_ - std::min(0.0, v_ac_.dot(n)) * n};  // held: no nearer P, free round it
 }
 
-Vec2 Defense::formation_velocity() const {
-  const Vec2 r_p = world_.protected_area.center, out = r_ac_ - r_p;
-  const double hold = world_.protected_area.radius + derived_.rho_sn + scenario_.params.defenders.radius + derived_.b_d;
-  const double d = out.norm();
-  if (d >= hold || d == 0.0) return v_ac_;
-  const Vec2 n = out / d;
-  return v_ac_ - std::min(0.0, v_ac_.dot(n)) * n;  // held: no nearer P, free round it
-}
+Vec2 Defense::formation_center() const { return formation_state().position; }
+
+Vec2 Defense::formation_velocity() const { return formation_state().velocity; }
 
 Vec2 Defense::place(int role, const Vec2& herd_r) const {
   switch (phase_) {

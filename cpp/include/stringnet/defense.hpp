@@ -119,6 +119,8 @@ class Defense {
   void record(double t, const std::string& why, const std::string& what);
   // Supervisor: should a closed net herd though some defender is not in its place (recorded)?
   bool herd_unsettled(double t, const std::vector<bool>& close);
+  // The formation centre's position and velocity (formation_center, formation_velocity).
+  MovingPoint formation_state() const;
   // Start the formation at time t round the ACoM, from where the defenders are.
   void start_formation(const SwarmState& s, double t);
   // Gather again: the formation chosen afresh no farther than `farthest` from P along the
