@@ -29,15 +29,14 @@ bool ObstacleZone::active(const Vec2& r, double* E, double* sigma, ContourPoint*
   Answer& a = answers_[((x ^ (y * 0x9E3779B97F4A7C15ull)) * 0xBF58476D1CE4E5B9ull) >> 60 & (kRemembered - 1)];
   if (!(a.r.x() == r.x() && a.r.y() == r.y())) {
     a.r = r;
-    a.active = evaluate(r, &a.E, &a.sigma, &a.nearest);
+    a.active = evaluate(r, d, &a.E, &a.sigma, &a.nearest);
   }
   if (!a.active) return false;
   *E = a.E, *sigma = a.sigma, *nearest = a.nearest;
   return true;
 }
 
-bool ObstacleZone::evaluate(const Vec2& r, double* E, double* sigma, ContourPoint* nearest) const {
-  const Vec2 d = (r - contour.center).cwiseAbs();
+bool ObstacleZone::evaluate(const Vec2& r, const Vec2& d, double* E, double* sigma, ContourPoint* nearest) const {
   if (!distances) {
     *E = contour.distance(r);
     if (!(*E < levels.hi)) return false;

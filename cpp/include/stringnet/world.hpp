@@ -38,7 +38,8 @@ struct ObstacleZone {
   }
 
  private:
-  bool evaluate(const Vec2& r, double* E, double* sigma, ContourPoint* nearest) const;
+  // d: |r - the contour's centre| per axis, as active() has it.
+  bool evaluate(const Vec2& r, const Vec2& d, double* E, double* sigma, ContourPoint* nearest) const;
   struct Answer {
     Vec2 r = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());  // never equal: empty
     bool active = false;
