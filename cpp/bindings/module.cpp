@@ -694,6 +694,32 @@ py::dict summary_dict(const RunSummary& s) {
     replans.append(event);
   }
   d["replans"] = replans;
+  py::dict swarms;
+  swarms["eps"] = s.swarms.eps;
+  swarms["eps_guaranteed"] = s.swarms.eps_guaranteed;
+  swarms["largest_count"] = s.swarms.largest_count;
+  swarms["last_clustered"] = s.swarms.last_clustered;
+  py::list swarm_events, swarm_list;
+  for (const SwarmEvent& e : s.swarms.events) {
+    py::dict event;
+    event["t"] = e.t;
+    event["kind"] = e.kind;
+    event["from"] = e.from;
+    event["into"] = e.into;
+    swarm_events.append(event);
+  }
+  for (const Swarm& w : s.swarms.swarms) {
+    py::dict one;
+    one["id"] = w.id;
+    one["members"] = w.members;
+    one["center"] = std::vector<double>{w.center.x(), w.center.y()};
+    one["radius"] = w.radius;
+    swarm_list.append(one);
+  }
+  swarms["events"] = swarm_events;
+  swarms["swarms"] = swarm_list;
+  swarms["unclustered"] = s.swarms.unclustered;
+  d["swarms"] = swarms;
   d["wall_seconds"] = s.wall_seconds;
   py::dict recording;
   recording["every"] = s.recording.every;
@@ -831,6 +857,13 @@ void bind_simulation(py::module_& m) {
       .field("braking", &SafetyParams::braking, "the share of u_md the barriers count on for braking [-]")
       .field("sensing_radius", &SafetyParams::sensing_radius, "each defender's own sensing of the attackers near it, for its barriers [m]")
       .finish();
+  StructBinder<SwarmsParams>(m, "SwarmsParams", "How the attackers' sub-swarms are found (DBSCAN) and tracked.")
+      .field("eps", &SwarmsParams::eps, "DBSCAN's neighbourhood in the weighted state distance; not given: attackers.neighbor_radius [m]")
+      .field("min_points", &SwarmsParams::min_points, "a swarm has at least this many attackers (fewer: unclustered)")
+      .field("velocity_horizon", &SwarmsParams::velocity_horizon, "a velocity difference counts as the gap it opens in this time [s]")
+      .field("period", &SwarmsParams::period, "DBSCAN runs at least this often [s]")
+      .field("check_period", &SwarmsParams::check_period, "each swarm's radius is checked against its limit this often [s]")
+      .finish();
   StructBinder<SensingParams>(m, "SensingParams", "Gaussian errors on the attacker states the defenders sense.")
       .field("position_noise", &SensingParams::position_noise, "standard deviation [m]")
       .field("velocity_noise", &SensingParams::velocity_noise, "standard deviation [m/s]")
@@ -856,6 +889,7 @@ void bind_simulation(py::module_& m) {
       .def_readwrite("strategy", &Scenario::strategy)
       .def_readwrite("strings", &Scenario::strings)
       .def_readwrite("safety", &Scenario::safety)
+      .def_readwrite("swarms", &Scenario::swarms)
       .def("validate", &Scenario::validate, "ValueError naming the scenario key and the rule.")
       .def("__copy__", [](const Scenario& s) { return Scenario(s); })
       .def("__deepcopy__", [](const Scenario& s, const py::dict&) { return Scenario(s); }, "memo"_a);

@@ -92,6 +92,7 @@ void Scenario::validate() const {
   sensing.validate("sensing");
   strategy.validate("strategy");
   safety.validate("safety");
+  swarms.validate("swarms");
   params.validate("");
   // The drag term v' = -C_d v is stable under the explicit integrators only for C_d dt
   // within their real stability interval: |1 - z| < 1 for Euler (z < 2); for RK4

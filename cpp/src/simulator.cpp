@@ -37,6 +37,9 @@ Simulator::Simulator(Scenario scenario)
       derived_(derive(scenario_)),
       world_(World::build(scenario_, derived_)),
       defense_(scenario_, derived_, world_),
+      swarm_tracker_(ClusterRule{scenario_.swarms.eps.value_or(scenario_.params.attackers.neighbor_radius),
+                                 scenario_.swarms.min_points, scenario_.swarms.velocity_horizon},
+                     scenario_.swarms.period, scenario_.swarms.check_period),
       holds_net_(safe_area_holds_net(scenario_, derived_)) {
   state_.attacker_r = scenario_.attacker_positions;
   state_.attacker_v = scenario_.attacker_velocities;
@@ -52,6 +55,10 @@ Simulator::Simulator(Scenario scenario)
   for (auto& v : summary_.saturation.filtered) v.assign(static_cast<std::size_t>(nd), 0);
   summary_.safety_filter.on = scenario_.safety.filter;
   for (auto& v : summary_.saturation.attackers) v.assign(static_cast<std::size_t>(na), 0);
+  summary_.swarms.eps = swarm_tracker_.rule().eps;
+  const double holdable = holdable_radius(static_cast<int>(nd), derived_.b_d, derived_.rho_sn_max);
+  summary_.swarms.eps_guaranteed = holdable > 0.0 ? guaranteed_eps(holdable, static_cast<int>(na)) : 0.0;
+  track_swarms();
   // The start state is judged like any other: a start in collision ends the run at t = 0.
   if (judge_collision({}, "at the start")) return;
   bool started = false;
@@ -98,6 +105,16 @@ bool Simulator::judge_collision(const std::vector<StringEdge>& strings, const ch
   summary_.outcome = Outcome::Collision;
   summary_.reason = safety.reason + (when ? std::string(" ") + when : std::string());
   return true;
+}
+
+void Simulator::track_swarms() {
+  if (!swarm_tracker_.update(t_, state_.attacker_r, state_.attacker_v)) return;
+  RunSummary::SwarmReport& r = summary_.swarms;
+  r.largest_count = swarm_tracker_.largest_count();
+  r.last_clustered = t_;
+  r.events = swarm_tracker_.events();
+  r.swarms = swarm_tracker_.swarms();
+  r.unclustered = swarm_tracker_.unclustered();
 }
 
 void Simulator::resolve_contacts(const SwarmState& before) {
@@ -228,6 +245,7 @@ bool Simulator::step() {
   t_ = step_index_ * dt;
 
   judge(before, strings);
+  track_swarms();
   if (summary_.outcome == Outcome::Running) {
     bool herd_started = false;
     defense_.update(t_, state_, herd_r_, herd_v_, &herd_started);

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Circle', 'DefenderParams', 'Derived', 'Disc', 'Doublet', 'DragModel', 'EnvironmentParams', 'FiniteTimeParams', 'FlockingParams', 'FormationParams', 'FormationRoute', 'FormationSplit', 'GatheringRoute', 'HerdingParams', 'HerdingRoute', 'Integrator', 'ObstacleAvoidance', 'ObstacleBlend', 'PairAvoidance', 'ParameterError', 'Phase', 'Potential', 'RecordOverflow', 'Rectangle', 'SafetyParams', 'Scenario', 'SensingParams', 'SimulationParams', 'Simulator', 'StrategyParams', 'StringModel', 'StringNetParams', 'StringsParams', 'Superellipse', 'TrackingBound', 'TrackingRule', 'blend', 'blend_coefficients', 'blend_derivative', 'blended_avoidance', 'broken_assumptions', 'circle_agents', 'contour_agents', 'crosses_string', 'derive', 'given_up', 'herding_overshoot', 'integrate', 'min_cost_assignment', 'minimum_defenders', 'peak_tracking_error', 'potential_control', 'potential_derivative', 'potential_gradient', 'potential_value', 'run', 'run_batch', 'safe_area_holds_net', 'saturate', 'shortest_path', 'sig', 'solve_lyapunov', 'string_agents', 'tracking_error_bound']
+__all__: list[str] = ['Circle', 'DefenderParams', 'Derived', 'Disc', 'Doublet', 'DragModel', 'EnvironmentParams', 'FiniteTimeParams', 'FlockingParams', 'FormationParams', 'FormationRoute', 'FormationSplit', 'GatheringRoute', 'HerdingParams', 'HerdingRoute', 'Integrator', 'ObstacleAvoidance', 'ObstacleBlend', 'PairAvoidance', 'ParameterError', 'Phase', 'Potential', 'RecordOverflow', 'Rectangle', 'SafetyParams', 'Scenario', 'SensingParams', 'SimulationParams', 'Simulator', 'StrategyParams', 'StringModel', 'StringNetParams', 'StringsParams', 'Superellipse', 'SwarmsParams', 'TrackingBound', 'TrackingRule', 'blend', 'blend_coefficients', 'blend_derivative', 'blended_avoidance', 'broken_assumptions', 'circle_agents', 'contour_agents', 'crosses_string', 'derive', 'given_up', 'herding_overshoot', 'integrate', 'min_cost_assignment', 'minimum_defenders', 'peak_tracking_error', 'potential_control', 'potential_derivative', 'potential_gradient', 'potential_value', 'run', 'run_batch', 'safe_area_holds_net', 'saturate', 'shortest_path', 'sig', 'solve_lyapunov', 'string_agents', 'tracking_error_bound']
 class ParameterError(ValueError):
     pass
 class Doublet:
@@ -1766,6 +1766,69 @@ class SafetyParams:
     @sensing_radius.setter
     def sensing_radius(self, arg1: typing.Any) -> None:
         ...
+class SwarmsParams:
+    """
+    How the attackers' sub-swarms are found (DBSCAN) and tracked.
+    """
+    fields: typing.ClassVar[tuple] = ('eps', 'min_points', 'velocity_horizon', 'period', 'check_period')
+    def __copy__(self) -> SwarmsParams:
+        ...
+    def __deepcopy__(self, memo: dict) -> SwarmsParams:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Keyword construction: every field has a documented default; unknown names are a TypeError and the result is validated (ValueError naming the field and the rule).
+        """
+    def __repr__(self) -> str:
+        ...
+    def as_dict(self) -> dict:
+        """
+        The fields as a (nested) dict of plain Python values.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field that breaks its rule.
+        """
+    @property
+    def check_period(self) -> float:
+        """
+        each swarm's radius is checked against its limit this often [s]
+        """
+    @check_period.setter
+    def check_period(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def eps(self) -> float | None:
+        """
+        DBSCAN's neighbourhood in the weighted state distance; not given: attackers.neighbor_radius [m]
+        """
+    @eps.setter
+    def eps(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def min_points(self) -> int:
+        """
+        a swarm has at least this many attackers (fewer: unclustered)
+        """
+    @min_points.setter
+    def min_points(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def period(self) -> float:
+        """
+        DBSCAN runs at least this often [s]
+        """
+    @period.setter
+    def period(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def velocity_horizon(self) -> float:
+        """
+        a velocity difference counts as the gap it opens in this time [s]
+        """
+    @velocity_horizon.setter
+    def velocity_horizon(self, arg1: typing.Any) -> None:
+        ...
 class SensingParams:
     """
     Gaussian errors on the attacker states the defenders sense.
@@ -1843,6 +1906,7 @@ class Scenario:
     simulation: SimulationParams
     strategy: StrategyParams
     strings: StringsParams
+    swarms: SwarmsParams
     def __copy__(self) -> Scenario:
         ...
     def __deepcopy__(self, memo: dict) -> Scenario:

@@ -94,6 +94,17 @@ def _scenario_path(arg: str | None) -> Path:
     return scenario_argument(arg) if arg else bundled_scenario("cdc2019")
 
 
+def swarm_lines(swarms: dict) -> list[str]:
+    """The referee's sub-swarm events after the start, in words (the start's swarms are the world's)."""
+    ids = lambda xs: ", ".join(str(x) for x in xs)  # noqa: E731
+    words = {"split": lambda e: f"swarm {e['from'][0]} split into swarms {ids(e['into'])}",
+             "merge": lambda e: f"swarms {ids(e['from'])} merged into swarm {e['into'][0]}",
+             "formed": lambda e: f"swarm {e['into'][0]} formed of unclustered attackers",
+             "dispersed": lambda e: f"swarm {e['from'][0]} dispersed (its attackers unclustered)",
+             "regrouped": lambda e: f"swarm {e['into'][0]} together again"}
+    return [f"{words[e['kind']](e)} at t = {e['t']:.2f} s" for e in swarms["events"] if e["t"] > 0]
+
+
 def _describe(path: Path) -> str:
     """The `scenario:` line: a bundled scenario is named, and said to be the installed copy."""
     if path.parent.resolve() == BUNDLED_SCENARIOS.resolve():
@@ -172,6 +183,8 @@ def _run(args: argparse.Namespace) -> int:
         print(f"  {label:30s} {_fmt(times[key])}{theirs}")
     for event in s["replans"]:
         print(f"  replanned at t = {event['t']:.2f} s: {event['why']}: {event['what']}")
+    for line in swarm_lines(s["swarms"]):
+        print(f"  {line}")
     for rule in s["given_up"]:
         print(f"given up: {rule}")
     ratios = ", ".join(f"{k} {v:.3f}" for k, v in s["max_ratios"].items())

@@ -198,7 +198,7 @@ class _Reader:
 
 
 SECTIONS = {"simulation", "environment", "protected_area", "safe_area", "obstacles", "attackers", "defenders",
-            "finite_time", "formation", "herding", "strategy", "sensing", "strings", "safety", "published", "name",
+            "finite_time", "formation", "herding", "strategy", "sensing", "strings", "safety", "swarms", "published", "name",
             "description"}
 # [published]: a run of the same world published elsewhere, its phase times [s] printed
 # beside this run's by `stringnet run` (`source` says where they are from).
@@ -310,6 +310,10 @@ def scenario_from_dict(data: dict, source: str = "<scenario>") -> _core.Scenario
     if "safety" in data:
         rd.fill(safety, rd.table(data, "safety"), "safety")
     s.safety = safety
+    swarms = _core.SwarmsParams()
+    if "swarms" in data:
+        rd.fill(swarms, rd.table(data, "swarms"), "swarms")
+    s.swarms = swarms
     strategy = _core.StrategyParams()
     if "strategy" in data:
         table = dict(rd.table(data, "strategy"))

@@ -98,7 +98,8 @@ def _structs() -> list[tuple[str, Any]]:
     return [("simulation", _core.SimulationParams()), ("environment", params.environment),
             ("attackers", params.attackers), ("defenders", params.defenders), ("finite_time", params.finite_time),
             ("formation", params.formation), ("herding", params.herding), ("strategy", _core.StrategyParams()),
-            ("sensing", _core.SensingParams()), ("strings", _core.StringsParams()), ("safety", _core.SafetyParams())]
+            ("sensing", _core.SensingParams()), ("strings", _core.StringsParams()), ("safety", _core.SafetyParams()),
+            ("swarms", _core.SwarmsParams())]
 
 
 def scenario_keys() -> list[ScenarioKey]:

@@ -13,6 +13,7 @@
 
 #include "stringnet/params.hpp"
 #include "stringnet/safety.hpp"
+#include "stringnet/swarms.hpp"
 #include "stringnet/superellipse.hpp"
 #include "stringnet/types.hpp"
 
@@ -171,6 +172,7 @@ struct Scenario {
   StrategyParams strategy;
   StringsParams strings;
   SafetyParams safety;  // the filter on the defenders' inputs (safety.hpp)
+  SwarmsParams swarms;  // how sub-swarms are found and tracked (swarms.hpp)
 
   // Numeric rules and geometry, naming the scenario key: ParameterError. A start state
   // in collision (agents within a safety distance of each other or of an obstacle) is

@@ -27,6 +27,7 @@
 #include "stringnet/defense.hpp"
 #include "stringnet/metrics.hpp"
 #include "stringnet/scenario.hpp"
+#include "stringnet/swarms.hpp"
 #include "stringnet/world.hpp"
 
 namespace stringnet {
@@ -112,6 +113,17 @@ struct RunSummary {
   SaturationCounts saturation;
   FilterReport safety_filter;
   std::vector<PlanEvent> replans;  // the supervisor's changes of plan, in time order
+  // The attackers' sub-swarms as the referee sees them (true states, swarms.hpp): the
+  // eps in use and the net geometry's guaranteed one, every split, merge, formation and
+  // dispersal, and the swarms at the last clustering.
+  struct SwarmReport {
+    double eps = 0.0, eps_guaranteed = 0.0;
+    int largest_count = 0;
+    double last_clustered = 0.0;
+    std::vector<SwarmEvent> events;
+    std::vector<Swarm> swarms;
+    std::vector<int> unclustered;
+  } swarms;
   // The recording's final stride (record_every doubled `decimations` times to stay
   // within simulation.record_budget) and its steps; zeros when nothing was recorded.
   struct RecordingStats {
@@ -170,6 +182,8 @@ class Simulator {
   FilterStep filtered_;  // what the safety filter did in the last step
   Vec2 u_herd_ = Vec2::Zero();
   NeighborGrid grid_;
+  SwarmTracker swarm_tracker_;
+  void track_swarms();
   Ratios ratios_{};
   BarrierContacts contacts_;
   bool holds_net_ = true;  // S can hold the net: herded is the goal, else contained

@@ -1,0 +1,86 @@
+"""The referee's sub-swarms (cpp/include/stringnet/swarms.hpp) as a run reports them, and
+the [swarms] table's errors. The clustering itself is proved in cpp/tests/test_swarms.cpp."""
+
+import math
+
+import pytest
+
+import stringnet as sn
+from stringnet.cli import swarm_lines
+from stringnet.scenario import ScenarioError
+from scenario_helpers import modified
+
+
+def summary(mod=None) -> dict:
+    return sn.simulate(modified(mod), record=False).summary
+
+
+def two_groups(d: dict) -> None:
+    """The paper's four attackers and four more 600 m south of them, flying the same way."""
+    d["attackers"]["positions"] += [[x, y - 600.0] for x, y in d["attackers"]["positions"]]
+    d["attackers"]["velocities"] += d["attackers"]["velocities"]
+    d["simulation"]["duration"] = 5.0
+
+
+def test_the_paper_scenario_reports_its_eps_and_the_guaranteed_one():
+    s = summary(lambda d: d["simulation"].update(duration=5.0))
+    sw = s["swarms"]
+    assert sw["eps"] == 60.0  # attackers.neighbor_radius, the default
+    # The net geometry's eps, by hand: 5 defenders hold (rho_sn_max - b_d) cos(pi / 5) - b_d;
+    # 4 attackers: eps = 2 rho_bar / 3.
+    d = s["derived"]
+    rho_bar = (d["rho_sn_max"] - d["b_d"]) * math.cos(math.pi / 5) - d["b_d"]
+    assert sw["eps_guaranteed"] == pytest.approx(2 * rho_bar / 3, rel=1e-12)
+    assert [e["kind"] for e in sw["events"]] == ["formed"]
+    assert sw["swarms"][0]["members"] == [0, 1, 2, 3] and sw["unclustered"] == []
+
+
+def test_two_groups_far_apart_are_two_swarms_from_the_start():
+    sw = summary(two_groups)["swarms"]
+    assert [w["members"] for w in sw["swarms"]] == [[0, 1, 2, 3], [4, 5, 6, 7]]
+    assert sw["largest_count"] == 2
+    assert [(e["t"], e["kind"]) for e in sw["events"]] == [(0.0, "formed"), (0.0, "formed")]
+    assert swarm_lines(sw) == []  # the start's swarms are the world's, not events
+
+
+def test_a_split_is_said_in_words():
+    sw = {"events": [{"t": 93.1, "kind": "split", "from": [0], "into": [0, 2]},
+                     {"t": 120.0, "kind": "merge", "from": [0, 2], "into": [0]}]}
+    assert swarm_lines(sw) == ["swarm 0 split into swarms 0, 2 at t = 93.10 s",
+                               "swarms 0, 2 merged into swarm 0 at t = 120.00 s"]
+
+
+def test_velocity_counts_toward_the_distance():
+    """Attackers 0 and 1 of the first group fly at 6 m/s east and north, 8.5-11.6 m/s off the
+    others: with a 10 s horizon that is over 100 m, past eps (60 m), so the first group is
+    noise and a pair (below min_points): unclustered; with no horizon, still one swarm."""
+    def apart(horizon):
+        def mod(d):
+            two_groups(d)
+            d["attackers"]["velocities"][0] = [6.0, 0.0]
+            d["attackers"]["velocities"][1] = [0.0, 6.0]
+            d["simulation"]["duration"] = 0.5
+            d["swarms"] = {"velocity_horizon": horizon}
+        return mod
+    weighted = summary(apart(10.0))["swarms"]
+    assert [w["members"] for w in weighted["swarms"]] == [[4, 5, 6, 7]]
+    assert weighted["unclustered"] == [0, 1, 2, 3]
+    plain = summary(apart(0.0))["swarms"]
+    assert [w["members"] for w in plain["swarms"]] == [[0, 1, 2, 3], [4, 5, 6, 7]]
+
+
+@pytest.mark.parametrize("table, field, reason", [
+    ({"eps": 0.0}, "swarms.eps", "must be"),
+    ({"eps": -5.0}, "swarms.eps", "must be"),
+    ({"min_points": 0}, "swarms.min_points", "at least 1"),
+    ({"period": 0.0}, "swarms.period", "must be"),
+    ({"check_period": 2.0, "period": 1.0}, "swarms.check_period", "swarms.period"),
+    ({"velocity_horizon": -1.0}, "swarms.velocity_horizon", "must be"),
+    ({"radius": 3.0}, "swarms.radius", "swarms.radius"),
+])
+def test_a_bad_swarms_table_names_the_key(table, field, reason):
+    with pytest.raises((ScenarioError, ValueError)) as err:
+        modified(lambda d: d.update(swarms=table))
+    text = str(err.value)
+    assert field in text, text
+    assert reason in text, text
