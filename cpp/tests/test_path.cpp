@@ -40,3 +40,46 @@ TEST(Path, LastEntryIntoTheDisc) {
   const PathPoint inside = last_entry({{1, 0}, {0, 0}}, Vec2::Zero(), 30.0);
   EXPECT_FALSE(inside.found);
 }
+
+TEST(Path, DistanceToARectangleIsEuclideanPastItsCorner) {
+  // (4, 5) is 3 m right of and 4 m above the corner (1, 1) of the 2 x 2 square: 5 m away.
+  const Rectangle r{{0.0, 0.0}, 2.0, 2.0};
+  EXPECT_DOUBLE_EQ(rectangle_distance(r, {4.0, 5.0}), 5.0);
+  EXPECT_DOUBLE_EQ(rectangle_distance(r, {-4.0, -5.0}), 5.0);
+  EXPECT_DOUBLE_EQ(rectangle_distance(r, {4.0, 0.5}), 3.0);  // beside a side: the offset from it
+  EXPECT_DOUBLE_EQ(rectangle_distance(r, {0.5, -0.5}), 0.0);  // inside
+}
+
+TEST(Path, ASegmentThroughARectangleIsAtDistanceZero) {
+  // Both ends 2 m clear of the square and the segment through its middle: it meets the
+  // square, whatever its ends' or the corners' distances (1 m from the segment).
+  const Rectangle r{{0.0, 0.0}, 2.0, 2.0};
+  EXPECT_DOUBLE_EQ(segment_rectangle_distance({-3, 0}, {3, 0}, r), 0.0);
+  EXPECT_DOUBLE_EQ(segment_rectangle_distance({-3, -3}, {3, 3}, r), 0.0);
+  // Passing beside it: the nearest corner's distance from the segment.
+  EXPECT_NEAR(segment_rectangle_distance({-3, 2}, {3, 2}, r), 1.0, 1e-12);
+  EXPECT_NEAR(segment_rectangle_distance({-1, 5}, {5, -1}, r), std::sqrt(2.0), 1e-12);  // x + y = 4, past (1, 1)
+}
+
+TEST(Path, ARectangleHoldingAnEndIsIgnored) {
+  // The start inside a grown wall, the goal inside another: the planner drops both and
+  // goes straight (the documented rule), rather than finding no way out.
+  const std::vector<Rectangle> walls{{{0.0, 0.0}, 4.0, 4.0}, {{20.0, 0.0}, 4.0, 4.0}};
+  for (double margin : {0.0, 3.0}) {
+    bool found = false;
+    const auto path = shortest_path({0.5, 0.5}, {20.0, -0.5}, walls, margin, &found);
+    EXPECT_TRUE(found) << "margin " << margin;
+    ASSERT_EQ(path.size(), 2u);
+    EXPECT_EIGEN_NEAR(path.front(), Vec2(0.5, 0.5), 0.0);
+    EXPECT_EIGEN_NEAR(path.back(), Vec2(20.0, -0.5), 0.0);
+  }
+  // Only the one that holds an end: a third wall between them is still gone round.
+  std::vector<Rectangle> three = walls;
+  three.push_back({{10.0, 0.0}, 2.0, 10.0});
+  bool found = false;
+  const auto around = shortest_path({0.5, 0.5}, {20.0, -0.5}, three, 1.0, &found);
+  EXPECT_TRUE(found);
+  EXPECT_GT(around.size(), 2u);
+  for (std::size_t k = 1; k < around.size(); ++k)
+    EXPECT_FALSE(segment_hits_rectangle(around[k - 1], around[k], Rectangle{{10.0, 0.0}, 4.0 - 1e-6, 12.0 - 1e-6}));
+}
