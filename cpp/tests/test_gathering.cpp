@@ -1,9 +1,12 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "eigen_testing.hpp"
 #include "stringnet/gathering.hpp"
+#include "stringnet/path.hpp"
+#include "stringnet/reference.hpp"
 
 using namespace stringnet;
 
@@ -140,4 +143,108 @@ TEST(ChooseGathering, EveryDefenderCountsNotOnlyEachSlotsNearest) {
   ASSERT_TRUE(c.found);
   EXPECT_NEAR(c.from_p, 720.0, 1e-9);
   EXPECT_NEAR(c.lead, (1000.0 - 720 - 50) / 6 - std::hypot(2000.0 + 720, 50.0) / 100, 1e-9);
+}
+
+TEST(ChooseGathering, AStringBetweenSlotsKeepsItsMarginFromAnObstacle) {
+  // A small net (room round the centre 1 + 0.5 + 10 = 11.5 m) and a 2 m square just
+  // outside the string between the slots (840, 50) and (790, 0) of the candidate that
+  // timing allows (840): its nearest corner 5 m from the string, within the 10 m string
+  // margin, while every slot keeps its 15 m and the centre its room. That candidate is
+  // out; the one chosen keeps every string 10 m from the square.
+  GatheringRules g = rules();
+  g.rho_sn = 1.0;
+  g.b_d = 0.0;
+  const Vec2 a(840, 50), b(790, 0), out = Vec2(-1, 1).normalized();
+  const Rectangle square{Vec2(0.5 * (a + b) + (5.0 + std::sqrt(2.0)) * out), 2.0, 2.0};
+  const std::vector<Rectangle> obstacles{square};
+  const std::vector<Vec2> at_840 = gathering_slots({840, 0}, {-1, 0}, g.rho_df_s, 3);
+  ASSERT_NEAR(segment_rectangle_distance(at_840[0], at_840[1], square), 5.0, 1e-9);
+  for (const Vec2& slot : at_840) ASSERT_GT(rectangle_distance(square, slot), g.slot_margin);
+  ASSERT_GT(rectangle_distance(square, {840, 0}), g.rho_sn + g.b_d + g.rho_d + g.string_margin);
+  ASSERT_NEAR(choose_gathering(kPath, {}, defenders(), g).from_p, 840.0, 1e-9);  // timing alone
+
+  const GatheringChoice c = choose_gathering(kPath, obstacles, defenders(), g);
+  ASSERT_TRUE(c.found);
+  EXPECT_FALSE(c.degraded);
+  EXPECT_LT(c.from_p, 840.0);
+  const std::vector<Vec2> slots = gathering_slots(c.center, c.direction, g.rho_df_s, 3);
+  for (std::size_t k = 0; k + 1 < slots.size(); ++k)
+    EXPECT_GE(segment_rectangle_distance(slots[k], slots[k + 1], square), g.string_margin) << "string " << k;
+}
+
+TEST(ChooseGathering, TheDefendersOrderDoesNotMatter) {
+  // The formation is in place when the slowest defender is: the same choice and lead for
+  // every order of the defenders (the far one first, last, in the middle).
+  Points d(3, 2);
+  d << 0, 60, 0, 40, -2000, 0;
+  const GatheringChoice reference = choose_gathering(kPath, {}, d, rules());
+  ASSERT_TRUE(reference.found);
+  EXPECT_NEAR(reference.from_p, 720.0, 1e-9);  // as in EveryDefenderCountsNotOnlyEachSlotsNearest
+  std::vector<int> order{0, 1, 2};
+  do {
+    Points shuffled(3, 2);
+    for (int k = 0; k < 3; ++k) shuffled.row(k) = d.row(order[static_cast<std::size_t>(k)]);
+    const GatheringChoice c = choose_gathering(kPath, {}, shuffled, rules());
+    EXPECT_NEAR(c.from_p, reference.from_p, 1e-9) << order[0] << order[1] << order[2];
+    EXPECT_NEAR(c.lead, reference.lead, 1e-9) << order[0] << order[1] << order[2];
+  } while (std::next_permutation(order.begin(), order.end()));
+}
+
+namespace {
+
+// A scenario with one obstacle and three defenders, as gathering_rules reads it.
+Scenario rules_scenario() {
+  Scenario s;
+  s.obstacles = {{{300, 0}, 40, 80}};
+  s.defender_positions = Points::Zero(3, 2);
+  s.defender_velocities = Points::Zero(3, 2);
+  return s;
+}
+
+Derived rules_derived(const Scenario& s) {
+  Derived d;
+  d.v_ma = s.params.environment.top_speed(s.params.attackers.max_accel);
+  d.v_md = s.params.environment.top_speed(s.params.defenders.max_accel);
+  return d;
+}
+
+}  // namespace
+
+TEST(GatheringRules, ThePlanningSpeedIsTheTopSpeedOfTheRoutesReferences) {
+  // The defenders follow references that ask path_input u_md of them (Defense::route):
+  // on a long straight route the reference tops out at the speed the timing assumes, not
+  // at the defenders' own top speed v_md.
+  for (const DragModel model : {DragModel::Linear, DragModel::Quadratic}) {
+    Scenario s = rules_scenario();
+    s.params.environment.drag_model = model;
+    if (model == DragModel::Quadratic) s.params.environment.drag = 0.2;
+    s.strategy.path_input = 0.6;
+    const Derived d = rules_derived(s);
+    const GatheringRules g = gathering_rules(s, d);
+    PathProfile profile;
+    profile.input = s.strategy.path_input * s.params.defenders.max_accel;
+    profile.drag = s.params.environment.drag;
+    profile.drag_model = model;
+    const PathReference route({{0, 0}, {3000, 0}}, profile, 0.0);
+    double top = 0.0;
+    for (double t = 0.0; t < route.duration(); t += 0.05) top = std::max(top, route.at(t).velocity.norm());
+    EXPECT_NEAR(g.defender_speed, top, 1e-3 * top) << static_cast<int>(model);
+    EXPECT_LT(g.defender_speed, d.v_md);
+  }
+}
+
+TEST(GatheringRules, SlotsKeepTheRoutesClearanceBeyondTheStringMargin) {
+  // A slot is where a route ends: it keeps the string margin plus the routes' clearance
+  // (path_clearance), so that a defender in it is as clear as along its route. The string
+  // margin does not depend on the clearance.
+  Scenario s = rules_scenario();
+  s.strategy.path_clearance = 10.0;
+  const GatheringRules ten = gathering_rules(s, rules_derived(s));
+  s.strategy.path_clearance = 25.0;
+  const GatheringRules twenty_five = gathering_rules(s, rules_derived(s));
+  EXPECT_NEAR(ten.slot_margin - ten.string_margin, 10.0, 1e-12);
+  EXPECT_NEAR(twenty_five.slot_margin - twenty_five.string_margin, 25.0, 1e-12);
+  EXPECT_DOUBLE_EQ(ten.string_margin, twenty_five.string_margin);
+  // The string margin: at least the defenders' obstacle R_hat beyond the rectangle.
+  EXPECT_GE(ten.string_margin, s.params.defenders.obstacle.potential.R_hat);
 }
