@@ -143,3 +143,78 @@ TEST(PathReference, WithTheQuadraticDragTheProfileKeepsItsInputAndTopSpeed) {
   EXPECT_GT(top, 0.95 * std::sqrt(profile.input / profile.drag));
   EXPECT_LE(most, profile.input * 1.02);
 }
+
+namespace {
+
+double length_of(const std::vector<Vec2>& samples) {
+  double L = 0.0;
+  for (std::size_t k = 1; k < samples.size(); ++k) L += (samples[k] - samples[k - 1]).norm();
+  return L;
+}
+
+double nearest_to(const std::vector<Vec2>& samples, const Vec2& p) {
+  double best = INFINITY;
+  for (const Vec2& q : samples) best = std::min(best, (q - p).norm());
+  return best;
+}
+
+}  // namespace
+
+TEST(PathReference, ACornerArcComesNoNearerItsCornerThanTheCornerCutAllows) {
+  // A right-angle corner at (100, 0), long segments: the arc of radius R passes its corner
+  // at R (1 / cos 45 - 1) = 0.414 R. With a 2 m corner cut R = 4.83 m (the 20 m fillet
+  // would pass it at 8.28 m); with a loose cut the fillet radius rules.
+  PathProfile profile;
+  profile.fillet_radius = 20.0;
+  const std::vector<Vec2> path{{0, 0}, {100, 0}, {100, 100}};
+  profile.corner_cut = 2.0;
+  const PathReference tight(path, profile, 0.0);
+  EXPECT_NEAR(nearest_to(tight.sampled(0.01), {100, 0}), 2.0, 1e-4);
+  EXPECT_NEAR(tight.length(), 200.0 - 2 * 2.0 / (std::sqrt(2.0) - 1) + M_PI / 2 * 2.0 / (std::sqrt(2.0) - 1), 1e-9);
+  profile.corner_cut = 50.0;
+  const PathReference loose(path, profile, 0.0);
+  EXPECT_NEAR(nearest_to(loose.sampled(0.01), {100, 0}), 20.0 * (std::sqrt(2.0) - 1), 1e-4);
+}
+
+TEST(PathReference, ACornerArcTakesAtMostHalfOfEitherSegment) {
+  // Three sides of a 10 m square, a 20 m fillet and no corner-cut limit: each right-angle
+  // arc may take half of the middle side, so R = 5 m and the two quarter circles meet in
+  // its middle: 5 + 5 pi / 2 + 5 pi / 2 + 5 m, from the first vertex to the last.
+  PathProfile profile;
+  profile.fillet_radius = 20.0;
+  profile.corner_cut = 1e6;
+  const PathReference ref({{0, 0}, {10, 0}, {10, 10}, {0, 10}}, profile, 0.0);
+  EXPECT_NEAR(ref.length(), 10.0 + 5.0 * M_PI, 1e-9);
+  const std::vector<Vec2> samples = ref.sampled(0.01);
+  EXPECT_NEAR(length_of(samples), 10.0 + 5.0 * M_PI, 1e-3);
+  EXPECT_EIGEN_NEAR(samples.front(), Vec2(0, 0), 1e-12);
+  EXPECT_EIGEN_NEAR(samples.back(), Vec2(0, 10), 1e-12);
+  EXPECT_LT(nearest_to(samples, {10, 5}), 0.01);  // the arcs meet on the middle side (samples 1 cm apart)
+  for (const Vec2& p : samples) {  // within the square: no arc overshoots a segment's end
+    EXPECT_GE(p.x(), -1e-9);
+    EXPECT_LE(p.x(), 10 + 1e-9);
+    EXPECT_GE(p.y(), -1e-9);
+    EXPECT_LE(p.y(), 10 + 1e-9);
+  }
+}
+
+TEST(PathReference, TheProfileStartsAtTheStartSpeedAndEndsAtRest) {
+  PathProfile profile;
+  profile.input = 0.8 * 18.4;
+  profile.drag = 1.5;
+  const double top = profile.input / profile.drag;  // 9.81 m/s
+  const std::vector<Vec2> path{{0, 0}, {300, 0}};
+  for (const double v0 : {0.0, 4.0, 2.0 * top}) {
+    const PathReference ref(path, profile, 10.0, v0);
+    // Just after the start: the defender's speed (at most the path's limit), along the path.
+    EXPECT_NEAR(ref.at(10.0 + 1e-6).velocity.x(), std::min(v0, top), 1e-3) << "v0 " << v0;
+    EXPECT_NEAR(ref.at(10.0 + 1e-6).velocity.y(), 0.0, 1e-12);
+    // Just before the end: at rest on the last vertex (its velocity continuous there).
+    const double end = 10.0 + ref.duration();
+    EXPECT_LT(ref.at(end - 1e-4).velocity.norm(), 1e-2) << "v0 " << v0;
+    EXPECT_NEAR(ref.at(end - 1e-4).position.x(), 300.0, 1e-3);
+  }
+  // A delayed copy waits, then starts from rest.
+  const PathReference late = PathReference(path, profile, 10.0, 4.0).delayed(5.0);
+  EXPECT_NEAR(late.at(15.0 + 1e-6).velocity.norm(), 0.0, 1e-3);
+}
