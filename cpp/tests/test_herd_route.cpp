@@ -6,6 +6,7 @@
 #include "stringnet/herd_route.hpp"
 #include "stringnet/path.hpp"
 #include "stringnet/reference.hpp"
+#include "stringnet/world.hpp"
 
 using namespace stringnet;
 
@@ -119,4 +120,66 @@ TEST(PathReference, BrakingBoundsTheDeceleration) {
     if (ref.at(t).position.x() <= 900.0) speed_100_before = ref.at(t).velocity.x();
   EXPECT_NEAR(speed_100_before, std::sqrt(2.0 * 0.05 * 100.0), 0.05);
   EXPECT_NEAR(ref.at(ref.duration() + 1.0).position.x(), 1000.0, 1e-9);
+}
+
+namespace {
+
+// A scenario whose herding route runs from (0, 0) to S at (600, 0), with the plan's
+// quantities the growths read (rho_sn, rho_bar and the herd clearance, by derive()'s rule).
+Scenario herd_scenario(const std::vector<Rectangle>& obstacles, const Disc& p) {
+  Scenario s;
+  s.obstacles = obstacles;
+  s.protected_area = p;
+  s.safe_area = kS;
+  s.strategy.path_corner_cut = 5.0;
+  return s;
+}
+
+Derived herd_derived(const Scenario& s) {
+  Derived d;
+  d.rho_sn = 40.0;
+  d.rho_bar = 3.0;
+  d.herd_clearance = d.rho_sn + s.params.defenders.radius + d.rho_bar + s.params.herding.obstacle.clearance;
+  return d;
+}
+
+}  // namespace
+
+TEST(HerdRoute, AScenariosRouteKeepsTheContourTheRHatAndTheCornerCutFromAnObstacle) {
+  // A 40 x 200 m wall across the way: the net's centre keeps, from the rectangle, the
+  // herding contour's widest extent beyond it (world.hpp's herd_contour), then the
+  // obstacle potential's R_hat (where the virtual agent's avoidance starts), then what
+  // the route's corner arcs may cut back.
+  const std::vector<Rectangle> wall{{{300, 0}, 40, 200}};
+  const Scenario s = herd_scenario(wall, kP);
+  const Derived d = herd_derived(s);
+  const Vec2 half = herd_contour(wall[0], s, d).half_extent();
+  const double contour = std::max(half.x() - 20.0, half.y() - 100.0);
+  ASSERT_GE(contour, d.herd_clearance);  // the contour holds the rectangle grown by the herd clearance
+  const double keep = contour + s.params.herding.obstacle.potential.R_hat + s.strategy.path_corner_cut;
+  const HerdRoute r = herd_route({0, 0}, s, d);
+  ASSERT_TRUE(r.found);
+  EXPECT_GE(clearance(r.path, wall), keep - 1e-6);
+  EXPECT_NEAR(clearance(r.path, wall), keep, 1e-3);  // the shortest way round: along that growth
+  // The rounded route, its arcs cutting at most path_corner_cut, still clears the contour by R_hat.
+  PathProfile profile;
+  profile.corner_cut = s.strategy.path_corner_cut;
+  const PathReference ref(r.path, profile, 0.0);
+  EXPECT_GE(clearance(ref.sampled(0.1), wall), contour + s.params.herding.obstacle.potential.R_hat - 1e-6);
+}
+
+TEST(HerdRoute, AScenariosRouteKeepsTheNetsFootprintFromP) {
+  // P (radius 50 m) straight between the start and S: the centre keeps Theorem 2's
+  // footprint rho_sn + rho_d + rho_bar, the P term's R_hat and the corner cut from P's square.
+  const Disc p{{300, 0}, 50};
+  const Scenario s = herd_scenario({}, p);
+  const Derived d = herd_derived(s);
+  const double keep = d.rho_sn + s.params.defenders.radius + d.rho_bar +
+                      s.params.herding.protected_area.potential.R_hat + s.strategy.path_corner_cut;
+  EXPECT_DOUBLE_EQ(herd_route_p_growth(s, d) + s.strategy.path_corner_cut, keep);
+  const HerdRoute r = herd_route({0, 0}, s, d);
+  ASSERT_TRUE(r.found);
+  const Rectangle square{p.center, 100, 100};
+  EXPECT_GE(clearance(r.path, {square}), keep - 1e-6);
+  EXPECT_NEAR(clearance(r.path, {square}), keep, 1e-3);
 }
