@@ -251,6 +251,43 @@ def test_derived_parameters_follow_their_documented_rules():
     assert d.n_d_min == sn.minimum_defenders(d.rho_ac, d.b_d, d.rho_sn_max) <= len(s.defender_positions)
     assert d.v_ma == pytest.approx(6.0) and d.epsilon == pytest.approx(d.rho_df_s - p.attackers.defender.potential.R_hat)
     assert set(d.as_dict()) >= {"rho_ac", "rho_sn", "rho_sn_max", "rho_df_g", "rho_df_s", "d_ac_max", "b_d", "n_d_min"}
+    # The virtual agent's contours keep the net's footprint (Theorem 2's overshoot included) and the margin.
+    assert d.herd_clearance == pytest.approx(d.rho_sn + p.defenders.radius + d.rho_bar + p.herding.obstacle.clearance)
+    assert d.rho_bar > 0
+
+
+def test_rho_ac_is_the_swarms_spread_when_that_is_wider_than_its_lattice():
+    """rho_ac = max(spread about the ACoM, (R^_aa + R~_aa) sqrt(N_a) / 2) + R^_aa: four
+    attackers 60 m from their centre (the lattice of four is 36 m) take the spread."""
+    def spread_out(d):
+        c = np.mean(d["attackers"]["positions"], axis=0)
+        d["attackers"]["positions"] = [[c[0] - 60, c[1]], [c[0] + 60, c[1]], [c[0], c[1] - 60], [c[0], c[1] + 60]]
+    s = modified(spread_out)
+    aa = s.params.attackers.neighbor.potential
+    lattice = 0.5 * (aa.R_hat + aa.R_tilde) * math.sqrt(4)
+    assert lattice < 60.0
+    assert sn.derive(s).rho_ac == pytest.approx(60.0 + aa.R_hat)
+    # Huddled closer than the lattice: the lattice.
+    assert sn.derive(modified()).rho_ac == pytest.approx(lattice + aa.R_hat)
+
+
+@pytest.mark.parametrize("rule", ["peak", "theorem", None])
+def test_the_tracking_bound_named_by_its_rule_is_the_one_in_use(rule):
+    """strategy.tracking_bound = "peak" (the default when unset) takes the worst case of the
+    formation's error dynamics, "theorem" Theorem 1's bound; the two differ."""
+    def named(d):
+        if rule is None:
+            del d["strategy"]["tracking_bound"]
+        else:
+            d["strategy"]["tracking_bound"] = rule
+    s = modified(named)
+    d = sn.derive(s)
+    f, u_ma = s.params.formation, s.params.attackers.max_accel
+    peak = sn.peak_tracking_error(f.k_sn_position, f.k_sn_velocity, f.disturbance(u_ma))
+    theorem = sn.tracking_error_bound(f.k_sn_position, f.k_sn_velocity, f.disturbance(u_ma), f.c0).bound
+    assert d.b_d_peak == pytest.approx(peak) and d.b_d_theorem == pytest.approx(theorem)
+    assert abs(peak - theorem) > 1.0
+    assert d.b_d == pytest.approx(theorem if rule == "theorem" else peak)
 
 
 def test_scenario_objects_and_struct_bindings():
