@@ -5,7 +5,7 @@ import pytest
 
 import stringnet as sn
 from stringnet.plot import net_snapshots
-from scenario_helpers import modified
+from scenario_helpers import modified, polygon_angles
 
 
 @pytest.fixture(scope="module")
@@ -258,3 +258,52 @@ def test_sensing_noise_is_seeded_and_changes_what_the_defenders_see():
     assert params.velocity_noise == 0.0
     with pytest.raises(ValueError, match="position_noise = -1: must be non-negative"):
         sn.SensingParams(position_noise=-1.0)
+
+
+def test_with_the_swarm_coasting_the_net_closes_on_its_arc_references_with_no_lag():
+    """Formation along arcs (eq. def_control2 with the arcs' acceleration fed forward): with
+    the ACoM not accelerating (the swarm made to coast at its velocity from the formation's
+    start) the error obeys e'' = -k2 e' - k1 e with no forcing. Each arc's reference starts
+    where its defender is, so the only error is the free response to the defenders' velocity
+    mismatch dv = v_d - v_ac at the start: |e(t)| = |dv| h(t), h the impulse response
+    exp(-a t) sin(w t) / w (a = k2 / 2, w^2 = k1 - a^2), at most |dv| max h."""
+    scenario = sn.load_scenario(sn.bundled_scenario())
+    f = scenario.params.formation
+    a = f.k_sn_velocity / 2
+    w = np.sqrt(f.k_sn_position - a * a)
+    t = np.linspace(0.0, 20.0, 200001)
+    peak = np.max(np.exp(-a * t) * np.sin(w * t) / w)
+    sim = sn.Simulator(scenario)
+    while sim.phase != sn.Phase.formation:
+        assert sim.step()
+    r0 = sim.attacker_positions.copy()
+    v_ac = sim.attacker_velocities.mean(axis=0)
+    dv = np.linalg.norm(sim.defender_velocities - v_ac, axis=1).max()
+    assert dv > 1.0  # the defenders wait in their slots while the swarm comes on: a real transient
+    t0 = sim.time
+    while sim.phase == sn.Phase.formation:
+        sim.set_attackers(r0 + v_ac * (sim.time - t0), np.tile(v_ac, (len(r0), 1)))
+        assert sim.step()
+    assert sim.phase == sn.Phase.herding and sim.summary()["phase_times"]["net_closed"] is not None
+    assert sim.summary()["tracking_error"]["formation"] <= peak * dv + 0.05
+
+
+def test_herding_defenders_settle_on_their_places_and_stay_there(paper):
+    """Herding (eq. def_control1 with the virtual agent's acceleration fed forward): the
+    finite-time tracker brings each defender onto its place round the virtual agent in
+    finite time, and then it stays there whatever the virtual agent does (braking at
+    route_braking, turning round the route's corners): to within a millimetre (the
+    integration) from 20 s into herding on. A lag would show at once: holding a 0.03 m/s^2
+    deceleration takes k1 |e|^alpha1 = 0.03, |e| = 5 mm."""
+    scenario, r = paper
+    s = r.summary
+    roles = s["roles"]
+    n = len(roles)
+    herding = np.flatnonzero(r.phase == sn.Phase.herding.value)
+    angles = polygon_angles(s["path_heading"] - np.pi / 2, n)
+    places = s["derived"]["rho_sn"] * np.column_stack([np.cos(angles), np.sin(angles)])
+    error = np.linalg.norm(r.defender_positions[herding][:, roles] - r.virtual_agent[herding][:, None, :] - places,
+                           axis=2).max(axis=1)
+    since = r.time[herding] - r.time[herding[0]]
+    assert since[-1] > 100.0 and error[since < 5.0].max() > 0.1  # it does have an error to remove at first
+    assert error[since >= 20.0].max() < 1e-3
