@@ -307,3 +307,26 @@ def test_herding_defenders_settle_on_their_places_and_stay_there(paper):
     since = r.time[herding] - r.time[herding[0]]
     assert since[-1] > 100.0 and error[since < 5.0].max() > 0.1  # it does have an error to remove at first
     assert error[since >= 20.0].max() < 1e-3
+
+
+def test_herded_by_the_papers_law_the_net_goes_round_p_to_a_safe_area_behind_it():
+    """S moved behind P, herding by eq. def_des_control3 alone (no route): the straight way
+    from where herding starts to r_s crosses P's footprint circle (radius rho_p + rho_sn +
+    rho_d + rho_bar, Theorem 2's), and the virtual agent's P term takes it round: it never
+    enters that circle, so the net and its overshoot never reach P."""
+    def behind(d):
+        d["safe_area"]["center"] = [-1000.0, -200.0]
+        d["strategy"]["herding_route"] = "direct"
+    scenario = modified(behind)
+    r = sn.simulate(scenario)
+    s = r.summary
+    assert s["outcome"] == "herded", s["reason"]
+    d = s["derived"]
+    footprint = scenario.protected_area.radius + d["rho_sn"] + scenario.params.defenders.radius + d["rho_bar"]
+    p = np.asarray(scenario.protected_area.center)
+    herding = r.phase == sn.Phase.herding.value
+    va = r.virtual_agent[herding]
+    start, goal = va[0], np.asarray(scenario.safe_area.center)
+    along = np.clip(np.dot(p - start, goal - start) / np.dot(goal - start, goal - start), 0.0, 1.0)
+    assert np.linalg.norm(start + along * (goal - start) - p) < 0.5 * footprint  # straight on would cross it
+    assert (np.linalg.norm(va - p, axis=1) - footprint).min() > 0.0
