@@ -242,3 +242,29 @@ def test_no_herding_route_is_a_warning_before_the_run():
     assert any(w.startswith("no herding route for the net from the expected gathering center to S") for w in notes)
     plain = sn.load_scenario(sn.bundled_scenario())
     assert not any("no herding route" in w for w in sn.broken_assumptions(plain, sn.derive(plain)))
+
+
+def test_route_deconfliction_starts_the_longest_route_at_once_and_holds_back_one_that_would_meet_it():
+    """Routes are fixed longest first (the formation is in place when the longest ends):
+    it leaves at once, and a route whose reference would come within the defenders'
+    blending distance of one already fixed waits at its start (its defender at rest, no
+    input) until it clears. Starts where the second longest route would meet the longest."""
+    starts = [[49.2, 112.9], [81.7, 69.6], [-50.3, -31.4], [-44.7, -73.6], [-21.5, 86.1]]
+    def mod(d):
+        d["defenders"]["positions"] = starts
+        d["obstacles"].append(dict(BLOCK))
+    scenario = modified(mod)
+    sim = sn.Simulator(scenario)
+    while sim.phase != sn.Phase.gathering:
+        assert sim.step()
+    for _ in range(30):  # 0.3 s into the gathering
+        assert sim.step()
+    roles = sim.roles
+    lengths = [np.sum(np.linalg.norm(np.diff(np.asarray(r), axis=0), axis=1)) for r in sim.summary()["defender_routes"]]
+    u = np.linalg.norm(sim.defender_controls, axis=1)[roles]  # by role
+    speed = np.linalg.norm(sim.defender_velocities, axis=1)[roles]
+    longest = int(np.argmax(lengths))
+    asked = scenario.strategy.path_input * scenario.params.defenders.max_accel
+    assert u[longest] > 0.5 * asked and speed[longest] > 1.0  # under way
+    waiting = [k for k in range(len(roles)) if u[k] < 1e-6 and speed[k] < 1e-6]
+    assert waiting and longest not in waiting  # someone does wait: the de-confliction acted
