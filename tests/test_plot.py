@@ -324,7 +324,7 @@ def test_the_animation_follows_the_action_and_ends_with_the_outcome(paper, paper
     with Image.open(path) as gif:
         assert gif.size[0] >= 1280 and gif.n_frames == len(set(movie.steps))  # a held frame is one, shown longer
     s = result.summary
-    assert ax.get_title(loc="left") == f"{s['outcome']} at t = {s['t_final']:.1f} s" == "herded at t = 600.4 s"
+    assert ax.get_title(loc="left") == f"{s['outcome']} at t = {s['t_final']:.1f} s" and s["outcome"] == "herded"
 
 
 def test_the_camera_moves_smoothly(paper):

@@ -288,14 +288,16 @@ def test_with_the_swarm_coasting_the_net_closes_on_its_arc_references_with_no_la
     assert sim.summary()["tracking_error"]["formation"] <= peak * dv + 0.05
 
 
-def test_herding_defenders_settle_on_their_places_and_stay_there(paper):
-    """Herding (eq. def_control1 with the virtual agent's acceleration fed forward): the
+def test_herding_defenders_settle_on_their_places_and_stay_there():
+    """Herding (eq. def_control1 with the virtual agent's acceleration fed forward), the
+    paper's rigid formation (strategy.face_p_share = 0: no turn toward P): the
     finite-time tracker brings each defender onto its place round the virtual agent in
     finite time, and then it stays there whatever the virtual agent does (braking at
     route_braking, turning round the route's corners): to within a millimetre (the
     integration) from 20 s into herding on. A lag would show at once: holding a 0.03 m/s^2
     deceleration takes k1 |e|^alpha1 = 0.03, |e| = 5 mm."""
-    scenario, r = paper
+    scenario = modified(lambda d: d["strategy"].update(face_p_share=0.0))
+    r = sn.simulate(scenario)
     s = r.summary
     roles = s["roles"]
     n = len(roles)
@@ -330,3 +332,41 @@ def test_herded_by_the_papers_law_the_net_goes_round_p_to_a_safe_area_behind_it(
     along = np.clip(np.dot(p - start, goal - start) / np.dot(goal - start, goal - start), 0.0, 1.0)
     assert np.linalg.norm(start + along * (goal - start) - p) < 0.5 * footprint  # straight on would cross it
     assert (np.linalg.norm(va - p, axis=1) - footprint).min() > 0.0
+
+
+def test_the_herding_net_turns_a_string_toward_p_and_keeps_its_shape(paper):
+    """By default (strategy.face_p_share) the herding polygon turns so that the middle of a
+    string, not a defender, faces P (the attackers, pulled toward P, slide along the
+    strings to the net's point nearest P), its places moving round the virtual agent at
+    no more than face_p_share v_md. The formation stays a regular polygon of radius rho_sn
+    round the virtual agent (the turn's velocity and centripetal acceleration fed
+    forward: within 5 cm from 20 s on), and at the end P's bearing from the net's centre
+    is within 2 degrees of a string's middle."""
+    scenario, r = paper
+    s = r.summary
+    roles = s["roles"]
+    n = len(roles)
+    herding = np.flatnonzero(r.phase == sn.Phase.herding.value)
+    since = r.time[herding] - r.time[herding[0]]
+    arms = r.defender_positions[herding][:, roles] - r.virtual_agent[herding][:, None, :]
+    late = since >= 20.0
+    rho_sn = s["derived"]["rho_sn"]
+    assert np.abs(np.linalg.norm(arms[late], axis=2) - rho_sn).max() < 0.05
+    angles = np.arctan2(arms[..., 1], arms[..., 0])
+    spacing = np.angle(np.exp(1j * (np.roll(angles, -1, axis=1) - angles)))
+    assert np.abs(np.abs(spacing[late]) - 2 * np.pi / n).max() < 0.05 / rho_sn
+    # At the end: P's bearing against the string middles (between consecutive places).
+    end = arms[-1]
+    middles = np.angle(np.exp(1j * angles[-1]) + np.exp(1j * np.roll(angles[-1], -1)))
+    to_p = np.asarray(scenario.protected_area.center) - r.virtual_agent[herding][-1]
+    bearing = np.arctan2(to_p[1], to_p[0])
+    assert np.degrees(np.abs(np.angle(np.exp(1j * (middles - bearing)))).min()) < 2.0
+    # The paper's rigid net (face_p_share = 0) keeps the orientation it closed with: a
+    # defender, not a string, is what faced P there at the end of this run.
+    rigid = sn.simulate(modified(lambda d: d["strategy"].update(face_p_share=0.0)), record=True)
+    h = np.flatnonzero(rigid.phase == sn.Phase.herding.value)
+    a = rigid.defender_positions[h[-1]][rigid.summary["roles"]] - rigid.virtual_agent[h[-1]]
+    ang = np.arctan2(a[:, 1], a[:, 0])
+    mid = np.angle(np.exp(1j * ang) + np.exp(1j * np.roll(ang, -1)))
+    to_p = np.asarray(scenario.protected_area.center) - rigid.virtual_agent[h[-1]]
+    assert np.degrees(np.abs(np.angle(np.exp(1j * (mid - np.arctan2(to_p[1], to_p[0]))))).min()) > 5.0

@@ -84,3 +84,13 @@ def test_a_bad_swarms_table_names_the_key(table, field, reason):
     text = str(err.value)
     assert field in text, text
     assert reason in text, text
+
+
+def test_the_swarms_params_are_a_core_struct_with_documented_defaults():
+    p = sn.SwarmsParams()
+    assert p.eps is None and p.min_points == 3 and p.velocity_horizon == 0.5
+    assert p.period == 1.0 and p.check_period == 0.1
+    with pytest.raises(ValueError, match="SwarmsParams.period"):
+        sn.SwarmsParams(period=-1.0)
+    with pytest.raises(TypeError, match="min_points"):
+        sn.SwarmsParams(min_points=2.5)

@@ -842,6 +842,7 @@ void bind_simulation(py::module_& m) {
       .field("late_margin", &StrategyParams::late_margin, "a defender or the closing net this late is replanned for [s]")
       .field("stall_time", &StrategyParams::stall_time, "a swarm or net that comes no nearer for this long has stalled [s]")
       .field("stall_distance", &StrategyParams::stall_distance, "... by this much [m]")
+      .field("face_p_share", &StrategyParams::face_p_share, "herding: the polygon turns a string's middle toward P, its places at most this share of v_md (0: rigid) [-]")
       .finish();
   py::enum_<StringModel>(m, "StringModel", "What a closed string is to the attackers.")
       .value("barrier", StringModel::Barrier)
@@ -856,6 +857,7 @@ void bind_simulation(py::module_& m) {
       .field("attacker_margin", &SafetyParams::attacker_margin, "beyond the attackers' R_hat [m]")
       .field("braking", &SafetyParams::braking, "the share of u_md the barriers count on for braking [-]")
       .field("sensing_radius", &SafetyParams::sensing_radius, "each defender's own sensing of the attackers near it, for its barriers [m]")
+      .field("push_rate", &SafetyParams::push_rate, "a defender moves toward the obstacle an attacker near it is gap from at most this rate x gap (0: off) [1/s]")
       .finish();
   StructBinder<SwarmsParams>(m, "SwarmsParams", "How the attackers' sub-swarms are found (DBSCAN) and tracked.")
       .field("eps", &SwarmsParams::eps, "DBSCAN's neighbourhood in the weighted state distance; not given: attackers.neighbor_radius [m]")

@@ -249,7 +249,7 @@ void Defense::plan_path(const SwarmState& s) {
     // Nothing fits along the new path: a formation already chosen stays (the defenders
     // are on their way, and the swarm may still come); else the paper's place.
     if (choice_.found) return;
-    gathering_farthest_ = derived_.rho_df_g;  // the paper's place from now on, never back out
+    gathering_farthest_ = std::min(gathering_farthest_, derived_.rho_df_g);  // the paper's place from now on, never back out
   }
   // The paper's place, rho_df^g from P; nearer once the supervisor has moved it inward
   // (never so near that the semicircle reaches P).
@@ -284,7 +284,35 @@ void Defense::assign_slots(const SwarmState& s) {
 double Defense::angle(int role) const {
   const double theta_g = theta_ac_ - M_PI / 2;  // theta_df^{g*}; theta_df^{s*} = theta_df^{g*}
   if (phase_ == Phase::Gathering || phase_ == Phase::Idle) return theta_g + M_PI * role / (nd_ - 1);
-  return theta_g + polygon_offset(scenario_.strategy.formation_split, nd_) + turn_ + M_PI * (2.0 * role + 1.0) / nd_;
+  const double face = phase_ == Phase::Herding ? face_turn_ : 0.0;
+  return theta_g + polygon_offset(scenario_.strategy.formation_split, nd_) + turn_ + face + M_PI * (2.0 * role + 1.0) / nd_;
+}
+
+void Defense::face_p(double t, const Vec2& herd_r, bool start) {
+  const Vec2 to_p = world_.protected_area.center - herd_r;
+  if (to_p.norm() == 0.0) return;
+  const double bearing = std::atan2(to_p.y(), to_p.x());
+  const double theta_g = theta_ac_ - M_PI / 2;
+  const double base = theta_g + polygon_offset(scenario_.strategy.formation_split, nd_) + turn_;
+  if (start) {
+    // String middles at base + 2 pi m / N: the least turn that puts one on P's bearing.
+    face_turn_ = 0.0;
+    face_target_ = std::remainder(bearing - base, 2.0 * M_PI / nd_);
+    face_bearing_ = bearing;
+    face_time_ = t;
+    face_rate_ = 0.0;
+    return;
+  }
+  face_target_ += std::remainder(bearing - face_bearing_, 2.0 * M_PI);
+  face_bearing_ = bearing;
+  // The places move round the centre no faster than a share of the defenders' top speed.
+  const double face_speed = scenario_.strategy.face_p_share * derived_.v_md;
+  const double step = face_speed / derived_.rho_sn * (t - face_time_);
+  const double dt = t - face_time_;
+  face_time_ = t;
+  const double turn = std::clamp(face_target_ - face_turn_, -step, step);
+  face_turn_ += turn;
+  face_rate_ = dt > 0.0 ? turn / dt : 0.0;
 }
 
 MovingPoint Defense::formation_state() const {
@@ -352,6 +380,7 @@ void Defense::update(double t, const SwarmState& s, const Vec2& herd_r, const Ve
     last_plan_ = t;
   }
   if (scenario_.strategy.supervise && phase_ != Phase::Idle) supervise(t, s, herd_r);
+  if (phase_ == Phase::Herding) face_p(t, herd_r, false);
   if (phase_ == Phase::Herding)
     for (int k = 0; k < nd_; ++k) {
       const Vec2 r = s.defender_r.row(roles_[static_cast<std::size_t>(k)]).transpose();
@@ -389,6 +418,7 @@ void Defense::update(double t, const SwarmState& s, const Vec2& herd_r, const Ve
       if (net_closed()) times_.net_closed = t;
     }
   if (net_closed() && (all_close || herd_unsettled(t, close))) {
+    face_p(t, formation_center(), true);
     phase_ = Phase::Herding;
     plan_herding(t, formation_center(), formation_velocity());
     watch_since_ = t;
@@ -440,6 +470,21 @@ Vec2 Defense::collision_avoidance(int j, const SwarmState& s, std::vector<Barrie
       const Vec2 r = s.attacker_r.row(i).transpose();
       if ((r - self.position).squaredNorm() <= seen * seen)
         hazards.attacker({r, s.attacker_v.row(i).transpose()}, R_ad, static_cast<int>(i), phase_ == Phase::Herding);
+    }
+    // Attackers near an obstacle whose velocity term toward this defender is felt.
+    const double felt = scenario_.safety.push_rate > 0.0 ? scenario_.params.attackers.defender.blend.hi : 0.0;
+    const double R_ao = scenario_.params.attackers.obstacle.potential.R_hat;
+    for (Eigen::Index i = 0; i < s.attacker_r.rows(); ++i) {
+      const Vec2 r = s.attacker_r.row(i).transpose();
+      if ((r - self.position).squaredNorm() >= felt * felt) continue;
+      for (const ObstacleZone& zone : world_.attacker_zones) {
+        double E, sigma;
+        ContourPoint q;
+        if (!zone.active(r, &E, &sigma, &q)) continue;
+        const double from = (r - q.point).norm();
+        hazards.pinned_attacker({r, s.attacker_v.row(i).transpose()}, q.normal, (q.inside ? -from : from) - R_ao,
+                                static_cast<int>(i));
+      }
     }
   }
   return u;
@@ -531,9 +576,15 @@ void Defense::controls(const SwarmState& s, const Vec2& herd_r, const Vec2& herd
         }
         break;
       }
-      case Phase::Herding:
-        u = finite_time(P.finite_time, env, r, v, place(k, herd_r), herd_v, u_herd - env.accel(herd_v));
+      case Phase::Herding: {
+        // The place turns round the virtual agent at face_rate_ while the net turns to
+        // face P: its velocity and centripetal acceleration fed forward too.
+        const Vec2 arm = place(k, herd_r) - herd_r;
+        const Vec2 v_place = herd_v + face_rate_ * Vec2(-arm.y(), arm.x());
+        const Vec2 a_place = u_herd - env.accel(herd_v) - face_rate_ * face_rate_ * arm;
+        u = finite_time(P.finite_time, env, r, v, herd_r + arm, v_place, a_place);
         break;
+      }
     }
     const bool filter = scenario_.safety.filter;
     std::vector<Barrier>& barriers = barrier_buffer_;

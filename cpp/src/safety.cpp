@@ -17,6 +17,7 @@ void SafetyParams::validate(std::string_view name) const {
   check::less_equal(join(name, "braking"), braking, "1 (all of u_md)", 1.0);
   check::positive(join(name, "sensing_radius"), sensing_radius);
   check::non_negative(join(name, "attacker_margin"), attacker_margin);
+  check::non_negative(join(name, "push_rate"), push_rate);
 }
 
 std::string Barrier::name() const {
@@ -114,6 +115,21 @@ void HazardBarriers::attacker(const MovingPoint& attacker, double R_hat, int ind
   double closing = -n.dot(self_.velocity - attacker.velocity);
   if (!herding) closing = std::max(closing, -n.dot(self_.velocity));
   add(gap, n, closing, braking_, 1.0, n.dot(drag_self_), HazardKind::Attacker, index);
+}
+
+void HazardBarriers::pinned_attacker(const MovingPoint& attacker, const Vec2& n, double gap, int index) {
+  // h = kappa gap + n . v >= 0, held over the step: n . u >= F(v) . n - kappa n . v_a - alpha h.
+  const double kappa = safety_.push_rate;
+  if (!(kappa > 0.0)) return;  // off
+  const double h = kappa * gap + n.dot(self_.velocity);
+  const double bound = n.dot(drag_self_) - kappa * n.dot(attacker.velocity) - safety_.rate * h;
+  if (bound <= -u_md_) return;
+  Barrier bar;
+  bar.normal = n;
+  bar.bound = bound;
+  bar.kind = HazardKind::Attacker;
+  bar.index = index;
+  out_->push_back(bar);
 }
 
 namespace {

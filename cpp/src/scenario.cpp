@@ -77,6 +77,8 @@ void StrategyParams::validate(std::string_view name) const {
   check::positive(check::join(name, "late_margin"), late_margin);
   check::positive(check::join(name, "stall_time"), stall_time);
   check::positive(check::join(name, "stall_distance"), stall_distance);
+  check::non_negative(check::join(name, "face_p_share"), face_p_share);
+  check::less_equal(check::join(name, "face_p_share"), face_p_share, "1 (all of v_md)", 1.0);
   // Each step is a candidate formation checked against every obstacle: finer than 0.1 m
   // changes nothing but the time it takes (1e-9 m would never finish).
   check::greater_equal(check::join(name, "gathering_step"), gathering_step, "0.1 m", 0.1);

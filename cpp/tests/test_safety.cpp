@@ -315,3 +315,49 @@ TEST(HazardBarriers, ADefenderMayPressSlowlyOnAnAttackerThatMovesWithIt) {
   opening.attacker({Vec2::Zero(), Vec2::Zero()}, 8.4, 3);
   EXPECT_TRUE(opening.barriers().empty());
 }
+
+TEST(HazardBarriers, ADefenderDoesNotSweepAnAttackerOntoAnObstacle) {
+  // An attacker g beyond its safety distance from a wall (outward normal +x), a defender
+  // beside it whose law drives it at the wall with all of u_md, from any angle and any
+  // start speed up to its top speed, under linear and quadratic drag: once filtered, its
+  // speed toward the wall comes down to push_rate g (h = push_rate g + n . v won back at
+  // the barrier's rate where it starts negative) and stays there; the attacker is held
+  // where it is.
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (DragModel model : {DragModel::Linear, DragModel::Quadratic}) {
+    Flight f;
+    f.env = {model == DragModel::Linear ? 1.5 : 0.2, model};
+    const double top = f.env.top_speed(f.u_md), dt = 0.01;
+    const Vec2 n(1.0, 0.0);
+    for (int trial = 0; trial < 60; ++trial) {
+      const double g = 1.0 + 30.0 * unit(rng);  // [m]
+      const double heading = M_PI / 2 + M_PI * unit(rng);  // any direction with a part toward the wall
+      Vec2 v = top * unit(rng) * Vec2(std::cos(heading), std::sin(heading));
+      Vec2 r(20.0, 0.0);
+      const Vec2 drive = -f.u_md * n;
+      const MovingPoint attacker{Vec2(g, 0.0), Vec2::Zero()};
+      double worst_late = -INFINITY;
+      for (int k = 0; k < 600; ++k) {
+        HazardBarriers hazards(f.safety, f.env, f.u_md, dt, {r, v});
+        hazards.pinned_attacker(attacker, n, g, 0);
+        const FilteredInput out = safe_input(drive, f.u_md, hazards.barriers());
+        ASSERT_TRUE(out.feasible) << "trial " << trial;
+        integrate(Integrator::RK4, f.env, dt, r, v, out.u);
+        // h < 0 at the start (already too fast) is won back as exp(-alpha t): from any
+        // speed up to the top one, 9 / alpha on.
+        if (k * dt > 9.0 / f.safety.rate) worst_late = std::max(worst_late, -n.dot(v) - f.safety.push_rate * g);
+      }
+      EXPECT_LE(worst_late, 1e-3 + 1e-3 * top) << "trial " << trial << ": toward the wall at " << -n.dot(v) << " m/s";
+      // Not stopped either: it still closes at about push_rate g.
+      EXPECT_GT(-n.dot(v), 0.5 * f.safety.push_rate * g) << "trial " << trial;
+    }
+  }
+  // push_rate = 0 switches it off: no barrier.
+  Flight f;
+  f.env = {1.5, DragModel::Linear};
+  f.safety.push_rate = 0.0;
+  HazardBarriers none(f.safety, f.env, f.u_md, 0.01, {Vec2(20, 0), Vec2(-10, 0)});
+  none.pinned_attacker({Vec2(5, 0), Vec2::Zero()}, Vec2(1, 0), 5.0, 0);
+  EXPECT_TRUE(none.barriers().empty());
+}

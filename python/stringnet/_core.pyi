@@ -1398,7 +1398,7 @@ class StrategyParams:
     """
     The defenders' plan; None: derived.
     """
-    fields: typing.ClassVar[tuple] = ('rho_ac', 'tracking_bound', 'tracking_rule', 'rho_sn', 'rho_sn_max', 'rho_df_s', 'rho_df_g', 'd_ac_max', 'epsilon', 'b_close', 'replan_period', 'gathering_route', 'path_clearance', 'path_input', 'path_fillet', 'path_corner_cut', 'gathering_lead', 'gathering_step', 'formation_route', 'formation_split', 'herding_route', 'supervise', 'late_margin', 'stall_time', 'stall_distance')
+    fields: typing.ClassVar[tuple] = ('rho_ac', 'tracking_bound', 'tracking_rule', 'rho_sn', 'rho_sn_max', 'rho_df_s', 'rho_df_g', 'd_ac_max', 'epsilon', 'b_close', 'replan_period', 'gathering_route', 'path_clearance', 'path_input', 'path_fillet', 'path_corner_cut', 'gathering_lead', 'gathering_step', 'formation_route', 'formation_split', 'herding_route', 'supervise', 'late_margin', 'stall_time', 'stall_distance', 'face_p_share')
     def __copy__(self) -> StrategyParams:
         ...
     def __deepcopy__(self, memo: dict) -> StrategyParams:
@@ -1440,6 +1440,14 @@ class StrategyParams:
         """
     @epsilon.setter
     def epsilon(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def face_p_share(self) -> float:
+        """
+        herding: the polygon turns a string's middle toward P, its places at most this share of v_md (0: rigid) [-]
+        """
+    @face_p_share.setter
+    def face_p_share(self, arg1: typing.Any) -> None:
         ...
     @property
     def formation_route(self) -> FormationRoute:
@@ -1699,7 +1707,7 @@ class SafetyParams:
     """
     The safety filter on the defenders' inputs (control barrier functions).
     """
-    fields: typing.ClassVar[tuple] = ('filter', 'rate', 'margin', 'attacker_margin', 'braking', 'sensing_radius')
+    fields: typing.ClassVar[tuple] = ('filter', 'rate', 'margin', 'attacker_margin', 'braking', 'sensing_radius', 'push_rate')
     def __copy__(self) -> SafetyParams:
         ...
     def __deepcopy__(self, memo: dict) -> SafetyParams:
@@ -1749,6 +1757,14 @@ class SafetyParams:
         """
     @margin.setter
     def margin(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def push_rate(self) -> float:
+        """
+        a defender moves toward the obstacle an attacker near it is gap from at most this rate x gap (0: off) [1/s]
+        """
+    @push_rate.setter
+    def push_rate(self, arg1: typing.Any) -> None:
         ...
     @property
     def rate(self) -> float:

@@ -173,6 +173,12 @@ class Defense {
   double formation_due_ = INFINITY;    // the net closed by then [s]
   int closing_plans_ = 0;              // closings planned in this formation
   double turn_ = 0.0;                  // the polygon turned from its planned angles [rad]
+  // While herding: the polygon turned further so that a string's middle, not a defender,
+  // faces P (the attackers press toward P and slide along a string to its lowest point),
+  // at most face_rate; the turn it aims at follows P's bearing from the net's centre.
+  double face_turn_ = 0.0, face_target_ = 0.0, face_bearing_ = 0.0, face_time_ = 0.0;
+  double face_rate_ = 0.0;  // the turn's rate over the last update [rad/s]
+  void face_p(double t, const Vec2& herd_r, bool start);
   std::vector<PlanEvent> events_;
   // One defender's barriers at a time, kept from step to step (no allocation in a step).
   mutable std::vector<Barrier> barrier_buffer_;

@@ -75,6 +75,12 @@ struct SafetyParams {
   // Each defender's own sensing of the attackers near it, for its barriers (exact states:
   // the defence's zone Z_d^s round P and its noise are for the plan) [m].
   double sensing_radius = 150.0;
+  // An attacker within an obstacle's term (its blending zone), gap g beyond its safety
+  // distance from the contour: a defender whose velocity that attacker matches (within
+  // the attackers' defender doublet) moves toward the obstacle along its normal no
+  // faster than push_rate g (the attackers' velocity terms would carry them onto it);
+  // 0 turns the barrier off [1/s].
+  double push_rate = 0.25;
 
   void validate(std::string_view name = "safety") const;
 };
@@ -127,6 +133,10 @@ class HazardBarriers {
   void defender(const MovingPoint& other, double R_hat, int index);
   // herding: the defender holds a closed net round the swarm (see above).
   void attacker(const MovingPoint& attacker, double R_hat, int index, bool herding = false);
+  // An attacker `gap` beyond its safety distance from an obstacle's contour (outward
+  // normal n there): this defender's speed toward the obstacle along n stays within
+  // push_rate gap (the attackers match the velocity of the defenders near them).
+  void pinned_attacker(const MovingPoint& attacker, const Vec2& n, double gap, int index);
 
   std::vector<Barrier>& barriers() { return *out_; }
 

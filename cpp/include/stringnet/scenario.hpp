@@ -127,6 +127,11 @@ struct StrategyParams {
   double late_margin = 15.0;    // [s]
   double stall_time = 30.0;     // [s]
   double stall_distance = 10.0; // [m]
+  // While herding the polygon turns so that a string's middle, not a defender, faces P
+  // (attackers pulled toward P slide along the strings to the net's point nearest P), its
+  // places moving round the centre at no more than this share of v_md; 0: it keeps the
+  // orientation it closed with (the paper's rigid formation).
+  double face_p_share = 0.05;   // [-]
 
   // Each given quantity positive and finite (the paper's inequalities: Scenario::validate).
   void validate(std::string_view name = "strategy") const;
