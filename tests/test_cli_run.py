@@ -28,6 +28,8 @@ def test_run_writes_the_summary_arrays_and_figures(tmp_path, capsys):
     assert summary["derived"]["n_d_min"] == 5
     assert set(summary["saturation"]) == {"idle", "gathering", "formation", "herding"}
     assert "saturated:" not in out  # no phase whose proof assumes unsaturated inputs ran at u_md
+    # The paper's four attackers part round the middle obstacle before the net forms.
+    assert "  swarm 0 dispersed (its attackers unclustered) at t = 84.00 s" in out.splitlines()
     data = np.load(tmp_path / "trajectory.npz")
     assert set(sn.SimulationResult.ARRAYS) <= set(data.files)
     assert data["attacker_positions"].shape[1:] == (4, 2)

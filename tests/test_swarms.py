@@ -6,7 +6,7 @@ import math
 import pytest
 
 import stringnet as sn
-from stringnet.cli import swarm_lines
+from stringnet.cli import swarm_lines, timeline_events
 from stringnet.scenario import ScenarioError
 from scenario_helpers import modified
 
@@ -94,3 +94,14 @@ def test_the_swarms_params_are_a_core_struct_with_documented_defaults():
         sn.SwarmsParams(period=-1.0)
     with pytest.raises(TypeError, match="min_points"):
         sn.SwarmsParams(min_points=2.5)
+
+
+def test_the_timeline_puts_replans_and_swarm_events_in_time_order():
+    summary = {"replans": [{"t": 50.0, "why": "a", "what": "b"}, {"t": 120.0, "why": "c", "what": "d"}],
+               "swarms": {"events": [{"t": 0.0, "kind": "formed", "from": [], "into": [0]},
+                                     {"t": 90.0, "kind": "split", "from": [0], "into": [0, 1]},
+                                     {"t": 120.0, "kind": "merge", "from": [0, 1], "into": [0]}]}}
+    assert timeline_events(summary) == ["replanned at t = 50.00 s: a: b",
+                                        "swarm 0 split into swarms 0, 1 at t = 90.00 s",
+                                        "replanned at t = 120.00 s: c: d",
+                                        "swarms 0, 1 merged into swarm 0 at t = 120.00 s"]

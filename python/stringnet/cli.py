@@ -94,15 +94,24 @@ def _scenario_path(arg: str | None) -> Path:
     return scenario_argument(arg) if arg else bundled_scenario("cdc2019")
 
 
-def swarm_lines(swarms: dict) -> list[str]:
-    """The referee's sub-swarm events after the start, in words (the start's swarms are the world's)."""
+def timeline_events(summary: dict) -> list[str]:
+    """The supervisor's re-plans and the swarms' events, in time order (a re-plan first at a tie)."""
+    events = [(e["t"], 0, f"replanned at t = {e['t']:.2f} s: {e['why']}: {e['what']}") for e in summary["replans"]]
+    events += [(t, 1, line) for t, line in swarm_lines(summary["swarms"], timed=True)]
+    return [line for _, _, line in sorted(events, key=lambda e: e[:2])]
+
+
+def swarm_lines(swarms: dict, timed: bool = False) -> list:
+    """The referee's sub-swarm events after the start, in words (the start's swarms are the
+    world's); with `timed`, (t, line) pairs."""
     ids = lambda xs: ", ".join(str(x) for x in xs)  # noqa: E731
     words = {"split": lambda e: f"swarm {e['from'][0]} split into swarms {ids(e['into'])}",
              "merge": lambda e: f"swarms {ids(e['from'])} merged into swarm {e['into'][0]}",
              "formed": lambda e: f"swarm {e['into'][0]} formed of unclustered attackers",
              "dispersed": lambda e: f"swarm {e['from'][0]} dispersed (its attackers unclustered)",
              "regrouped": lambda e: f"swarm {e['into'][0]} together again"}
-    return [f"{words[e['kind']](e)} at t = {e['t']:.2f} s" for e in swarms["events"] if e["t"] > 0]
+    lines = [(e["t"], f"{words[e['kind']](e)} at t = {e['t']:.2f} s") for e in swarms["events"] if e["t"] > 0]
+    return lines if timed else [line for _, line in lines]
 
 
 def _describe(path: Path) -> str:
@@ -181,9 +190,7 @@ def _run(args: argparse.Namespace) -> int:
     for label, key in rows:
         theirs = f"   {_fmt(published.get(key))}" if published else ""
         print(f"  {label:30s} {_fmt(times[key])}{theirs}")
-    for event in s["replans"]:
-        print(f"  replanned at t = {event['t']:.2f} s: {event['why']}: {event['what']}")
-    for line in swarm_lines(s["swarms"]):
+    for line in timeline_events(s):
         print(f"  {line}")
     for rule in s["given_up"]:
         print(f"given up: {rule}")
