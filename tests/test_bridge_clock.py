@@ -192,3 +192,84 @@ def test_the_jump_is_measured_from_the_last_fix_and_a_short_silence_is_none():
         clock.observe(0, 0.1 + clock.tracks[0].newest_t, wall + 0.01 * k, reference=True)
     clock.observe(0, clock.tracks[0].newest_t + 0.1, wall + 0.29 + 0.2, reference=True)
     assert clock.tracks[0].pauses == 2
+
+
+# The boundaries of a track's rules, each met exactly (binary-exact times), as the module
+# states them: "or more", "over RATE_WINDOW", "while the window fills" (span under 2 s).
+def _anchored_track():
+    from stringnet.bridge.clock import Track
+
+    track = Track()
+    track.add(10.0, 100.0, 1.0)  # anchored at once; no rate yet (span 0)
+    assert track.anchor == (100.0, 10.0) and track.rate is None
+    return track
+
+
+def test_a_silence_of_exactly_paused_clock_wall_may_be_a_pause():
+    from stringnet.bridge.clock import PAUSED_CLOCK_WALL
+
+    track = _anchored_track()
+    track.add(10.0, 100.0 + PAUSED_CLOCK_WALL, 1.0, silence=PAUSED_CLOCK_WALL)  # the clock did not move
+    assert track.pauses == 1
+
+
+def test_a_clock_that_moved_exactly_half_the_rate_over_the_silence_did_not_stand_still():
+    # "less than half": 0.0625 s of vehicle time over 0.125 s of silence at rate 1 is not less.
+    track = _anchored_track()
+    track.add(10.0625, 100.125, 1.0, silence=0.125)
+    assert track.pauses == 0
+    track.add(10.0625 + 0.0625 - 2.0 ** -20, 100.25, 1.0, silence=0.125)  # a hair less: it stood still
+    assert track.pauses == 1
+
+
+def test_a_fix_exactly_rate_window_old_stays_in_the_window():
+    from stringnet.bridge.clock import RATE_WINDOW, Track
+
+    track = Track()
+    track.add(0.0, 0.0, 1.0)
+    track.add(RATE_WINDOW, RATE_WINDOW, 1.0)
+    assert [w for w, _ in track.fixes] == [0.0, RATE_WINDOW]
+    track.add(RATE_WINDOW + 0.5, RATE_WINDOW + 0.5, 1.0)
+    assert [w for w, _ in track.fixes] == [RATE_WINDOW, RATE_WINDOW + 0.5]
+
+
+def test_the_rate_is_measured_from_a_span_of_exactly_rate_min_span():
+    from stringnet.bridge.clock import RATE_MIN_SPAN, Track
+
+    track = Track()
+    track.add(0.0, 0.0, 1.0)
+    track.add(0.5 * RATE_MIN_SPAN, 0.5 * RATE_MIN_SPAN, 1.0)
+    assert track.rate is None  # too short a span
+    track.add(2.0 * RATE_MIN_SPAN, RATE_MIN_SPAN, 1.0)  # span exactly RATE_MIN_SPAN: measured
+    assert track.rate is not None and track.rate > 0
+
+
+def test_once_the_span_reaches_two_seconds_the_fit_waits_refit_every():
+    from stringnet.bridge.clock import REFIT_EVERY, Track
+
+    track = Track()
+    for k in range(8):  # walls 0, 0.25, ..., 1.75: span under 2 s, refit at every fix
+        track.add(0.25 * k, 0.25 * k, 1.0)
+        assert track.fitted_wall == 0.25 * k
+    track.add(2.0, 2.0, 1.0)  # span exactly 2 s, 0.25 s since the last fit (< REFIT_EVERY): none
+    assert track.fitted_wall == 1.75 and 2.0 - 1.75 <= REFIT_EVERY
+    track.add(1.75 + REFIT_EVERY, 1.75 + REFIT_EVERY, 1.0)  # exactly REFIT_EVERY since: not yet
+    assert track.fitted_wall == 1.75
+    track.add(2.5, 2.5, 1.0)  # more than REFIT_EVERY: refitted
+    assert track.fitted_wall == 2.5
+
+
+def test_a_stamp_that_stands_or_goes_back_is_no_rate():
+    from stringnet.bridge.clock import Track
+
+    for stamps in ([5.0, 5.0, 5.0, 5.0], [5.0, 4.75, 4.5, 4.25]):  # slope 0, slope < 0
+        track = Track()
+        for k, t in enumerate(stamps):
+            track.add(t, 0.25 * k, 1.0)
+        assert track.rate is None, stamps
+
+
+def test_a_fix_given_no_silence_is_never_a_pause():
+    track = _anchored_track()
+    track.add(10.0, 100.5, 1.0)  # the same stamp, but the caller said nothing of a silence
+    assert track.pauses == 0
