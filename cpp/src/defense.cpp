@@ -438,6 +438,27 @@ PathReference::Sample Defense::formation_reference(int role, const Vec2& herd_r)
   return ref;
 }
 
+void Defense::find_pinned(const SwarmState& s) const {
+  pinned_.clear();
+  if (!scenario_.safety.filter || !(scenario_.safety.push_rate > 0.0)) return;
+  const double R_ao = scenario_.params.attackers.obstacle.potential.R_hat;
+  const double felt = scenario_.params.attackers.defender.blend.hi;
+  for (Eigen::Index i = 0; i < s.attacker_r.rows(); ++i) {
+    const Vec2 r = s.attacker_r.row(i).transpose();
+    bool near = false;  // only an attacker some defender's velocity term reaches matters
+    for (Eigen::Index j = 0; j < s.defender_r.rows() && !near; ++j)
+      near = (s.defender_r.row(j).transpose() - r).squaredNorm() < felt * felt;
+    if (!near) continue;
+    for (const ObstacleZone& zone : world_.attacker_zones) {
+      double E, sigma;
+      ContourPoint q;
+      if (!zone.active(r, &E, &sigma, &q)) continue;
+      const double from = (r - q.point).norm();
+      pinned_.push_back({{r, s.attacker_v.row(i).transpose()}, q.normal, (q.inside ? -from : from) - R_ao, static_cast<int>(i)});
+    }
+  }
+}
+
 Vec2 Defense::collision_avoidance(int j, const SwarmState& s, std::vector<Barrier>* barriers) const {
   const DefenderParams& p = scenario_.params.defenders;
   const MovingPoint self{s.defender_r.row(j).transpose(), s.defender_v.row(j).transpose()};
@@ -472,20 +493,10 @@ Vec2 Defense::collision_avoidance(int j, const SwarmState& s, std::vector<Barrie
         hazards.attacker({r, s.attacker_v.row(i).transpose()}, R_ad, static_cast<int>(i), phase_ == Phase::Herding);
     }
     // Attackers near an obstacle whose velocity term toward this defender is felt.
-    const double felt = scenario_.safety.push_rate > 0.0 ? scenario_.params.attackers.defender.blend.hi : 0.0;
-    const double R_ao = scenario_.params.attackers.obstacle.potential.R_hat;
-    for (Eigen::Index i = 0; i < s.attacker_r.rows(); ++i) {
-      const Vec2 r = s.attacker_r.row(i).transpose();
-      if ((r - self.position).squaredNorm() >= felt * felt) continue;
-      for (const ObstacleZone& zone : world_.attacker_zones) {
-        double E, sigma;
-        ContourPoint q;
-        if (!zone.active(r, &E, &sigma, &q)) continue;
-        const double from = (r - q.point).norm();
-        hazards.pinned_attacker({r, s.attacker_v.row(i).transpose()}, q.normal, (q.inside ? -from : from) - R_ao,
-                                static_cast<int>(i));
-      }
-    }
+    const double felt = scenario_.params.attackers.defender.blend.hi;
+    for (const PinnedAttacker& a : pinned_)
+      if ((a.state.position - self.position).squaredNorm() < felt * felt)
+        hazards.pinned_attacker(a.state, a.normal, a.gap, a.index);
   }
   return u;
 }
@@ -533,6 +544,7 @@ void Defense::controls(const SwarmState& s, const Vec2& herd_r, const Vec2& herd
     }
     u_herd = saturate(u, derived_.u_md_h);
   }
+  find_pinned(s);
   for (int k = 0; k < nd_; ++k) {
     const int j = roles_[static_cast<std::size_t>(k)];
     const Vec2 r = s.defender_r.row(j).transpose(), v = s.defender_v.row(j).transpose();

@@ -182,6 +182,17 @@ class Defense {
   std::vector<PlanEvent> events_;
   // One defender's barriers at a time, kept from step to step (no allocation in a step).
   mutable std::vector<Barrier> barrier_buffer_;
+  // This step's attackers within an obstacle's term (the push barrier's hazards, found
+  // once for every defender): the attacker, the contour's outward normal, its gap beyond
+  // its safety distance.
+  struct PinnedAttacker {
+    MovingPoint state;
+    Vec2 normal;
+    double gap;
+    int index;
+  };
+  mutable std::vector<PinnedAttacker> pinned_;
+  void find_pinned(const SwarmState& s) const;
 };
 
 }  // namespace stringnet
