@@ -285,15 +285,18 @@ double Defense::angle(int role) const {
   const double theta_g = theta_ac_ - M_PI / 2;  // theta_df^{g*}; theta_df^{s*} = theta_df^{g*}
   if (phase_ == Phase::Gathering || phase_ == Phase::Idle) return theta_g + M_PI * role / (nd_ - 1);
   const double face = phase_ == Phase::Herding ? face_turn_ : 0.0;
-  return theta_g + polygon_offset(scenario_.strategy.formation_split, nd_) + turn_ + face + M_PI * (2.0 * role + 1.0) / nd_;
+  return polygon_base() + face + M_PI * (2.0 * role + 1.0) / nd_;
+}
+
+double Defense::polygon_base() const {
+  return (theta_ac_ - M_PI / 2) + polygon_offset(scenario_.strategy.formation_split, nd_) + turn_;
 }
 
 void Defense::face_p(double t, const Vec2& herd_r, bool start) {
   const Vec2 to_p = world_.protected_area.center - herd_r;
   if (to_p.norm() == 0.0) return;
   const double bearing = std::atan2(to_p.y(), to_p.x());
-  const double theta_g = theta_ac_ - M_PI / 2;
-  const double base = theta_g + polygon_offset(scenario_.strategy.formation_split, nd_) + turn_;
+  const double base = polygon_base();
   if (start) {
     // String middles at base + 2 pi m / N: the least turn that puts one on P's bearing.
     face_turn_ = 0.0;

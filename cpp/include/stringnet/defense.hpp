@@ -129,6 +129,9 @@ class Defense {
   // When each role should be in its slot, from its route (or straight-line travel).
   void set_dues(const SwarmState& s, double t);
   double angle(int role) const;
+  // The StringNet polygon's turn before herding's face_turn_: theta_df^{g*}, the split's
+  // offset and the supervisor's turn_ (angle() and face_p() both start from it).
+  double polygon_base() const;
   // Role k's reference in the formation phase: its arc's place round the ACoM while the
   // arc lasts, then its polygon place (position, velocity, acceleration).
   PathReference::Sample formation_reference(int role, const Vec2& herd_r) const;
