@@ -218,6 +218,7 @@ class Bridge:
         self.velocity_lag = cfg.velocity_lag
         self.flying = False  # the mission loop runs: an invalid parameter is then a failsafe
         self.arming = False  # an arm command has been sent: from then on every failure ends in the safe stop
+        self.stopping = False  # the safe stop has begun: a signal from then on must not cut it short
         self.log: list[str] = []
         self.tlog = TLog(cfg.tlog, on_error=self.say) if cfg.tlog else None
         self.clock = MissionClock()
@@ -766,6 +767,7 @@ class Bridge:
         """Zero velocity to every vehicle still ours, at once, then the final action; a dead
         link is skipped (its sends would be dropped anyway: Link.send never blocks or raises).
         Never raises: one vehicle's failure to be commanded must not keep it from the others."""
+        self.stopping = True
         mode = FINAL_ACTIONS[self.cfg.final_action]
         ours = [v for v in self.vehicles if v is not lost and v.sysid and not v.link.lost]
         stamp = int(self.clock.now() * 1000)
@@ -930,8 +932,23 @@ def command_attempts(lost: int, received: int) -> int:
     return max(MIN_ATTEMPTS, min(MAX_ATTEMPTS, needed))
 
 
-def _term(signum, frame):
-    raise SystemExit(143)
+def _end_on_signals(bridge: "Bridge") -> dict:
+    """SIGTERM (exit 143) and Ctrl-C (130, unless the shell made the bridge ignore it) end the
+    mission until its safe stop begins; one arriving later is said and the stop, the outputs
+    and the first cause's exit status go on (a stop cut short leaves vehicles flying their
+    last setpoint, and the outputs unwritten). Returns the handlers it replaced."""
+    def on_signal(signum, frame):
+        if bridge.stopping:
+            bridge.say(f"{signal.Signals(signum).name} during the safe stop: the stop goes on")
+        elif signum == signal.SIGTERM:
+            raise SystemExit(143)
+        else:
+            raise KeyboardInterrupt
+
+    previous = {signal.SIGTERM: signal.signal(signal.SIGTERM, on_signal)}
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        previous[signal.SIGINT] = signal.signal(signal.SIGINT, on_signal)
+    return previous
 
 
 def run_bridge(cfg: BridgeConfig) -> int:
@@ -940,7 +957,7 @@ def run_bridge(cfg: BridgeConfig) -> int:
     (Bridge()); once an arm command has been sent, whatever ends the mission ends it in the
     safe stop, and summary.json says why."""
     emulators: list[subprocess.Popen] = []
-    bridge = None
+    bridge, previous = None, {}
     try:
         bridge = Bridge(cfg)
         if cfg.sim:
@@ -950,8 +967,11 @@ def run_bridge(cfg: BridgeConfig) -> int:
         if warning:
             print(warning, file=sys.stderr, flush=True)
             bridge.log.append(warning)  # and in the summary's warnings
-        previous = signal.signal(signal.SIGTERM, _term)
+        # Ours until the emulators are reaped: a signal while the outputs are written or the
+        # emulators wait must not end the process half-way.
+        previous = _end_on_signals(bridge)
         status, summary = 0, {}
+        # (each handler marks the stop begun first: a signal arriving while it says why is then not fatal)
         try:
             bridge.open()
             bridge.preflight()
@@ -960,23 +980,26 @@ def run_bridge(cfg: BridgeConfig) -> int:
             bridge.say(f"outcome: {summary['outcome']} at t = {summary['t_final']:.1f} s ({summary['reason']})")
             bridge.safe_stop(None)
         except Abort as exc:
+            bridge.stopping = True
             bridge.say(f"abort: {exc.reason}")
             summary, status = bridge.stop(exc.reason, exc.lost), exc.status
         except KeyboardInterrupt:
+            bridge.stopping = True
             summary, status = bridge.stop("Ctrl-C"), 130
         except SystemExit as exc:
+            bridge.stopping = True
             summary, status = bridge.stop("SIGTERM"), int(exc.code or 143)
         except BridgeInputError as exc:
             if not bridge.arming:
                 raise  # nothing has armed: one line and exit 2
+            bridge.stopping = True
             bridge.say(f"abort: {exc}")
             summary, status = bridge.stop(str(exc)), 2
         except Exception:
+            bridge.stopping = True
             traceback.print_exc()
             summary = bridge.stop("exception: " + traceback.format_exc().strip().splitlines()[-1])
             status = 1
-        finally:
-            signal.signal(signal.SIGTERM, previous)
         bridge.write_outputs(summary)
         return status
     except (BridgeInputError, ValueError) as exc:
@@ -984,6 +1007,7 @@ def run_bridge(cfg: BridgeConfig) -> int:
         return 2
     finally:
         if bridge is not None:
+            bridge.stopping = True  # nothing left to end early: the links close and the emulators go
             bridge.close()
         for p in emulators:
             p.terminate()
@@ -992,6 +1016,8 @@ def run_bridge(cfg: BridgeConfig) -> int:
                 p.wait(5)
             except subprocess.TimeoutExpired:
                 p.kill()
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
 
 
 def start_emulators(cfg: BridgeConfig, scenario: sn.Scenario) -> tuple[BridgeConfig, list[subprocess.Popen]]:

@@ -370,6 +370,42 @@ def test_an_exception_in_the_loop_stops_safely_then_shows_the_traceback(tmp_path
     check_safe_stop(tlog)
 
 
+def test_signals_during_the_safe_stop_do_not_cut_it_short(tmp_path, monkeypatch, capsys):
+    """A SIGTERM as the stop begins and a Ctrl-C while the outputs are written (a supervisor
+    repeating its request, an impatient operator): both said, the stop, the outputs and the
+    first cause's exit status go on, and the handlers are given back."""
+    from stringnet.bridge import runner
+
+    calls = {"n": 0}
+    real = runner.setpoints.lead_setpoint
+
+    def failing(*args, **kwargs):
+        calls["n"] += 1
+        if calls["n"] == 400:
+            raise RuntimeError("injected failure")
+        return real(*args, **kwargs)
+
+    def signalled(method, signum):
+        def wrapped(self, *args):
+            os.kill(os.getpid(), signum)
+            return method(self, *args)
+        return wrapped
+
+    monkeypatch.setattr(runner.setpoints, "lead_setpoint", failing)
+    monkeypatch.setattr(runner.Bridge, "safe_stop", signalled(runner.Bridge.safe_stop, signal.SIGTERM))
+    monkeypatch.setattr(runner.Bridge, "write_outputs", signalled(runner.Bridge.write_outputs, signal.SIGINT))
+    handlers = signal.getsignal(signal.SIGTERM), signal.getsignal(signal.SIGINT)
+    tlog, out = tmp_path / "t.tlog", tmp_path / "o"
+    cfg = runner.BridgeConfig(scenario=Path(COPTER), defenders=[], sim=True, speedup=float(SPEEDUP), tlog=tlog, out=out,
+                              telemetry_timeout=3.0, sim_faults=[f"--warmup {WARMUP:g}"] * 4)
+    assert runner.run_bridge(cfg) == 1
+    said = capsys.readouterr().out
+    assert "SIGTERM during the safe stop: the stop goes on" in said and "SIGINT during the safe stop" in said, said
+    assert json.loads((out / "summary.json").read_text())["reason"] == "exception: RuntimeError: injected failure"
+    assert (signal.getsignal(signal.SIGTERM), signal.getsignal(signal.SIGINT)) == handlers
+    check_safe_stop(tlog)
+
+
 def key_file(tmp_path, text="correct horse battery staple"):
     path = tmp_path / "key"
     path.write_text(text)
