@@ -76,6 +76,7 @@ from __future__ import annotations
 import copy
 import json
 import math
+import os
 import signal
 import subprocess
 import sys
@@ -1035,7 +1036,7 @@ def start_emulators(cfg: BridgeConfig, scenario: sn.Scenario) -> tuple[BridgeCon
         lat, lon, _ = frames.enu_to_geodetic(np.array([x, y, 0.0]), origin)
         sysid = cfg.sysids[k] if cfg.sysids and k < len(cfg.sysids) else k + 1
         cmd = [sys.executable, "-m", "stringnet", "vehicle", "--listen", f"udpin:127.0.0.1:{port}", "--sysid", str(sysid),
-               "--home", f"{lat:.9f},{lon:.9f},0", "--speedup", f"{cfg.speedup:g}", "--response", cfg.sim_response]
+               "--home", f"{lat:.9f},{lon:.9f},0", "--speedup", f"{cfg.speedup:g}", "--response", cfg.sim_response, "--parent", str(os.getpid())]
         if cfg.signing_key:
             cmd += ["--signing-key", str(cfg.signing_key)]
         if k < len(cfg.sim_faults) and cfg.sim_faults[k]:

@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import random
 import sys
 import time
@@ -477,6 +478,8 @@ def main(args) -> int:
             t, item = parse_at(args.param_at, "--param-at", "T:NAME=VALUE")
             param_at = (t, *parse_param(item, "--param-at"))
         key = read_signing_key(args.signing_key) if args.signing_key else None
+        if args.parent is not None and args.parent != os.getppid():
+            raise ValueError(f"--parent {args.parent}: not this process's parent (that is {os.getppid()})")
         copter = Copter(args.sysid, home, warmup=args.warmup, lag=args.lag, params=params, response=args.response)
         record = open(args.record, "w", buffering=1) if args.record else None  # line by line: a SIGKILL loses no line
     except OSError as exc:
@@ -496,7 +499,13 @@ def main(args) -> int:
     if key is not None:
         conn.setup_signing(key, sign_outgoing=True, allow_unsigned_callback=lambda mav, msg_id: False)
     stopping = []
-    _signal.signal(_signal.SIGTERM, lambda *a: stopping.append(1))
+    _signal.signal(_signal.SIGTERM, lambda *a: stopping.append("SIGTERM"))
+
+    def stop() -> bool:
+        # An orphan is re-parented: its parent's id is then another's (a SIGKILLed bridge).
+        if args.parent is not None and not stopping and os.getppid() != args.parent:
+            stopping.append(f"its parent, process {args.parent}, is gone")
+        return bool(stopping)
 
     def say(line: str) -> None:
         try:
@@ -510,9 +519,9 @@ def main(args) -> int:
           f"{home[2]:g}, speedup {args.speedup:g}{faults}", flush=True)
     try:
         serve(conn, copter, speedup=args.speedup, loss=args.loss, latency=args.latency,
-              silent_at=args.silent_at, mode_change_at=mode_at, seed=seed, stop=lambda: bool(stopping),
+              silent_at=args.silent_at, mode_change_at=mode_at, seed=seed, stop=stop,
               reboot_at=args.reboot_at, param_at=param_at, record=record, say=say, lockstep=args.lockstep)
-        say(f"t = {copter.t:7.2f} s: stopped (SIGTERM)")
+        say(f"t = {copter.t:7.2f} s: stopped ({stopping[0]})")
     except KeyboardInterrupt:
         say(f"t = {copter.t:7.2f} s: stopped (Ctrl-C)")
     finally:

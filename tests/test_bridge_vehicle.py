@@ -359,3 +359,61 @@ def test_a_starved_emulator_makes_up_the_time_it_missed_unless_lock_step(monkeyp
     copter = Copter(5, HOME)
     serve(Silent(), copter, speedup=5.0, duration=15.0, stop=lambda: wall[0] > 103.0, lockstep=lockstep)
     assert copter.t == pytest.approx(5.0 * (wall[0] - 100.0) - behind, abs=0.3)
+
+
+def test_an_emulator_whose_parent_is_killed_outright_stops(tmp_path):
+    """--parent (what bridge --sim passes): a parent gone by SIGKILL, which can reap no child,
+    leaves no emulator flying behind; the emulator says why it stopped."""
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    log = tmp_path / "vehicle.log"
+    spawn = ("import os, subprocess, sys, time\n"
+             f"cmd = [sys.executable, '-m', 'stringnet', 'vehicle', '--listen', 'udpin:127.0.0.1:{free_port()}',"
+             " '--sysid', '3', '--home', '42.2936,-83.7166', '--parent', str(os.getpid())]\n"
+             f"child = subprocess.Popen(cmd, stdout=open({str(log)!r}, 'w'))\n"
+             "print(child.pid, flush=True)\n"
+             "time.sleep(600)\n")
+    parent = subprocess.Popen([sys.executable, "-c", spawn], stdout=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        child = int(parent.stdout.readline())
+        deadline = time.monotonic() + 60
+        while "listening on" not in (log.read_text() if log.exists() else "") and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert "listening on" in log.read_text()
+        parent.kill()
+        parent.wait(10)
+        deadline = time.monotonic() + 30
+        while "stopped" not in log.read_text() and time.monotonic() < deadline:
+            time.sleep(0.05)
+    finally:
+        parent.kill()
+        parent.stdout.close()
+    last = log.read_text().splitlines()[-1]
+    assert last.startswith("system 3, t = ") and last.endswith(f": stopped (its parent, process {parent.pid}, is gone)")
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline:  # gone, or a zombie that nobody in this container reaps
+        try:
+            with open(f"/proc/{child}/stat") as stat:
+                state = stat.read().rsplit(")", 1)[1].split()[0]
+        except (FileNotFoundError, ProcessLookupError):
+            break
+        if state == "Z":
+            break
+        time.sleep(0.05)
+    else:
+        os.kill(child, signal.SIGKILL)
+        raise AssertionError(f"the emulator, process {child}, still runs after its parent's death")
+
+
+def test_a_parent_that_is_not_the_parent_is_refused():
+    import subprocess
+    import sys
+
+    done = subprocess.run([sys.executable, "-m", "stringnet", "vehicle", "--listen", f"udpin:127.0.0.1:{free_port()}",
+                           "--sysid", "3", "--home", "42.2936,-83.7166", "--parent", "1"],
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2
+    assert done.stderr.startswith("stringnet vehicle: bad argument: --parent 1: not this process's parent (that is ")

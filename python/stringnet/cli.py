@@ -535,6 +535,9 @@ def _parser() -> argparse.ArgumentParser:
                          help="arming is refused for this long after boot [vehicle s] (ArduCopter SITL: about 43)")
     vehicle.add_argument("--lockstep", action="store_true",
                          help="keep time as ArduCopter SITL does: wall time missed while starved of CPU is not made up")
+    vehicle.add_argument("--parent", type=int, default=None, metavar="PID",
+                         help="stop once process PID, its parent, is gone (bridge --sim passes its own: a bridge "
+                              "killed outright leaves no emulator behind)")
     vehicle.add_argument("--record", default=None, metavar="FILE",
                          help="write one JSON line per setpoint or command taken (wall and vehicle time)")
     vehicle.set_defaults(run=_vehicle)
