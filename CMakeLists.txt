@@ -41,6 +41,7 @@ add_library(stringnet_core STATIC
   cpp/src/supervision.cpp
   cpp/src/metrics.cpp
   cpp/src/swarms.cpp
+  cpp/src/teams.cpp
   cpp/src/simulator.cpp
 )
 target_include_directories(stringnet_core PUBLIC

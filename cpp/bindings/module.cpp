@@ -27,6 +27,7 @@
 #include "stringnet/scenario.hpp"
 #include "stringnet/simulator.hpp"
 #include "stringnet/superellipse.hpp"
+#include "stringnet/teams.hpp"
 #include "stringnet/validate.hpp"
 #include "stringnet/vector_ops.hpp"
 #include "stringnet/virtual_agent.hpp"
@@ -962,6 +963,32 @@ void bind_simulation(py::module_& m) {
       "attacker_start"_a, "attacker_end"_a, "end0_start"_a, "end0_end"_a, "end1_start"_a, "end1_end"_a,
       "Does the attacker's center cross the string while all three points move linearly over the step?");
   m.def("min_cost_assignment", &min_cost_assignment, "cost"_a, "Column for each row of a square cost matrix, least total.");
+  py::class_<TeamPlan>(m, "TeamPlan", "Which defenders take which swarm (assign_teams).")
+      .def_readonly("team_of", &TeamPlan::team_of, "per defender, the swarm it joins (-1: none)")
+      .def_readonly("served", &TeamPlan::served, "the swarms given a team, in priority order")
+      .def_readonly("left", &TeamPlan::left, "the swarms left for want of defenders, in priority order")
+      .def_readonly("left_why", &TeamPlan::left_why, "one line per left swarm")
+      .def_readonly("cost", &TeamPlan::cost, "the teams' total travel")
+      .def("__repr__", [](const TeamPlan& t) {
+        return "TeamPlan(served=" + std::to_string(t.served.size()) + " swarms, left=" + std::to_string(t.left.size()) +
+               ", cost=" + std::to_string(t.cost) + ")";
+      });
+  m.def("assign_teams", &assign_teams, "travel"_a, "needed"_a, "priority"_a,
+        "Teams for the swarms: served in priority order while their needs fit, every defender used, each served "
+        "swarm k given at least needed[k], the total travel(j, k) least (exact).");
+  m.attr("EXACT_SPLIT_CHILDREN") = kExactSplitChildren;  // split_line exact up to this many children
+  py::class_<LineSplit>(m, "LineSplit", "An open line cut into consecutive pieces, one per child swarm (split_line).")
+      .def_readonly("team_of", &LineSplit::team_of, "per defender in line order, the child it joins")
+      .def_readonly("order", &LineSplit::order, "the children along the line, first to last")
+      .def_readonly("cost", &LineSplit::cost, "the summed distance of each defender to its child's centre")
+      .def_readonly("exact", &LineSplit::exact, "every order of the children was tried")
+      .def("__repr__", [](const LineSplit& t) {
+        return "LineSplit(children=" + std::to_string(t.order.size()) + ", cost=" + std::to_string(t.cost) +
+               (t.exact ? ", exact)" : ", ordered)");
+      });
+  m.def("split_line", &split_line, "line"_a, "centres"_a, "needed"_a, "exact_limit"_a = kExactSplitChildren,
+        "Cut a team's open line into consecutive pieces, child c's of at least needed[c] defenders, least summed "
+        "distance to the children's centres (exact up to exact_limit children, else in the centres' order along the line).");
   m.def(
       "shortest_path",
       [](const Vec2& start, const Vec2& goal, const std::vector<Rectangle>& obstacles, double margin) {

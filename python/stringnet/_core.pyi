@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Circle', 'DefenderParams', 'Derived', 'Disc', 'Doublet', 'DragModel', 'EnvironmentParams', 'FiniteTimeParams', 'FlockingParams', 'FormationParams', 'FormationRoute', 'FormationSplit', 'GatheringRoute', 'HerdingParams', 'HerdingRoute', 'Integrator', 'ObstacleAvoidance', 'ObstacleBlend', 'PairAvoidance', 'ParameterError', 'Phase', 'Potential', 'RecordOverflow', 'Rectangle', 'SafetyParams', 'Scenario', 'SensingParams', 'SimulationParams', 'Simulator', 'StrategyParams', 'StringModel', 'StringNetParams', 'StringsParams', 'Superellipse', 'SwarmsParams', 'TrackingBound', 'TrackingRule', 'blend', 'blend_coefficients', 'blend_derivative', 'blended_avoidance', 'broken_assumptions', 'circle_agents', 'contour_agents', 'crosses_string', 'derive', 'given_up', 'herding_overshoot', 'integrate', 'min_cost_assignment', 'minimum_defenders', 'peak_tracking_error', 'potential_control', 'potential_derivative', 'potential_gradient', 'potential_value', 'run', 'run_batch', 'safe_area_holds_net', 'saturate', 'shortest_path', 'sig', 'solve_lyapunov', 'string_agents', 'tracking_error_bound']
+__all__: list[str] = ['Circle', 'DefenderParams', 'Derived', 'Disc', 'Doublet', 'DragModel', 'EXACT_SPLIT_CHILDREN', 'EnvironmentParams', 'FiniteTimeParams', 'FlockingParams', 'FormationParams', 'FormationRoute', 'FormationSplit', 'GatheringRoute', 'HerdingParams', 'HerdingRoute', 'Integrator', 'LineSplit', 'ObstacleAvoidance', 'ObstacleBlend', 'PairAvoidance', 'ParameterError', 'Phase', 'Potential', 'RecordOverflow', 'Rectangle', 'SafetyParams', 'Scenario', 'SensingParams', 'SimulationParams', 'Simulator', 'StrategyParams', 'StringModel', 'StringNetParams', 'StringsParams', 'Superellipse', 'SwarmsParams', 'TeamPlan', 'TrackingBound', 'TrackingRule', 'assign_teams', 'blend', 'blend_coefficients', 'blend_derivative', 'blended_avoidance', 'broken_assumptions', 'circle_agents', 'contour_agents', 'crosses_string', 'derive', 'given_up', 'herding_overshoot', 'integrate', 'min_cost_assignment', 'minimum_defenders', 'peak_tracking_error', 'potential_control', 'potential_derivative', 'potential_gradient', 'potential_value', 'run', 'run_batch', 'safe_area_holds_net', 'saturate', 'shortest_path', 'sig', 'solve_lyapunov', 'split_line', 'string_agents', 'tracking_error_bound']
 class ParameterError(ValueError):
     pass
 class Doublet:
@@ -2026,6 +2026,63 @@ class Derived:
     @property
     def v_md(self) -> float:
         ...
+class TeamPlan:
+    """
+    Which defenders take which swarm (assign_teams).
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def cost(self) -> float:
+        """
+        the teams' total travel
+        """
+    @property
+    def left(self) -> list[int]:
+        """
+        the swarms left for want of defenders, in priority order
+        """
+    @property
+    def left_why(self) -> list[str]:
+        """
+        one line per left swarm
+        """
+    @property
+    def served(self) -> list[int]:
+        """
+        the swarms given a team, in priority order
+        """
+    @property
+    def team_of(self) -> list[int]:
+        """
+        per defender, the swarm it joins (-1: none)
+        """
+class LineSplit:
+    """
+    An open line cut into consecutive pieces, one per child swarm (split_line).
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def cost(self) -> float:
+        """
+        the summed distance of each defender to its child's centre
+        """
+    @property
+    def exact(self) -> bool:
+        """
+        every order of the children was tried
+        """
+    @property
+    def order(self) -> list[int]:
+        """
+        the children along the line, first to last
+        """
+    @property
+    def team_of(self) -> list[int]:
+        """
+        per defender in line order, the child it joins
+        """
 class Simulator:
     """
     Step-by-step access to the closed loop.
@@ -2101,6 +2158,10 @@ class Simulator:
 def _buffer_address(points: typing.Any) -> int:
     """
     Address of the data the core sees for an (N, 2) argument (tests that no copy was made).
+    """
+def assign_teams(travel: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], needed: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], priority: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> TeamPlan:
+    """
+    Teams for the swarms: served in priority order while their needs fit, every defender used, each served swarm k given at least needed[k], the total travel(j, k) least (exact).
     """
 def blend(doublet: Doublet, delta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
     """
@@ -2212,6 +2273,10 @@ def solve_lyapunov(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[
     """
     P with A^T P + P A = -Q.
     """
+def split_line(line: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 2]"], centres: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 2]"], needed: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], exact_limit: typing.SupportsInt | typing.SupportsIndex = 6) -> LineSplit:
+    """
+    Cut a team's open line into consecutive pieces, child c's of at least needed[c] defenders, least summed distance to the children's centres (exact up to exact_limit children, else in the centres' order along the line).
+    """
 def string_agents(end0_positions: typing.Any, end0_velocities: typing.Any, end1_positions: typing.Any, end1_velocities: typing.Any, points: typing.Any) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
     """
     Projection of each point on its string: (positions, velocities, t).
@@ -2220,3 +2285,4 @@ def tracking_error_bound(k_position: typing.SupportsFloat | typing.SupportsIndex
     """
     Theorem 1: b_d = (c4/c3) sqrt(c2/c1) disturbance / c0.
     """
+EXACT_SPLIT_CHILDREN: int = 6
