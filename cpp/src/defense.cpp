@@ -289,7 +289,7 @@ double Defense::angle(int role) const {
 }
 
 double Defense::polygon_base() const {
-  return (theta_ac_ - M_PI / 2) + polygon_offset(scenario_.strategy.formation_split, nd_) + turn_;
+  return (theta_ac_ - M_PI / 2) + polygon_offset(scenario_.strategy.formation_split, nd_);
 }
 
 void Defense::face_p(double t, const Vec2& herd_r, bool start) {

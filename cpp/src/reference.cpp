@@ -104,8 +104,11 @@ PathReference::PathReference(const std::vector<Vec2>& path, const PathProfile& p
   // that no cell straddles a line and an arc (a short arc would slip between nodes):
   // each node's limit is that of the curvature on either side, forward (speeding up
   // within the input left after the drag and the turn), backward (slowing down to rest).
+  // At least two cells: a path that starts and ends at rest needs a node between with a
+  // speed (one cell from rest to rest would take 2 L / 0, and held the supervisor, which
+  // waits for the longest route, for 10^11 s).
   const double L = s;
-  const int cells = std::clamp(static_cast<int>(std::ceil(L / kGridSpacing)), 1, kMaxGrid);
+  const int cells = std::clamp(static_cast<int>(std::ceil(L / kGridSpacing)), 2, kMaxGrid);
   s_.clear();
   for (int k = 0; k <= cells; ++k) s_.push_back(L * k / cells);
   for (const Piece& p : pieces_) s_.push_back(p.s0), s_.push_back(p.s0 + p.length);

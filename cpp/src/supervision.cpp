@@ -66,8 +66,6 @@ void Defense::start_formation(const SwarmState& s, double t) {
   }
   times_.gathered = t;
   phase_ = Phase::Formation;
-  turn_ = 0.0;
-  closing_plans_ = 1;
   plan_closing(s, t);
   // The closing's predicted end: its arcs, or the time the paper budgets (d_ac_max at v_ma).
   double duration = derived_.d_ac_max / std::max(derived_.v_ma, 1e-9);
@@ -160,14 +158,10 @@ void Defense::supervise(double t, const SwarmState& s, const Vec2& herd_r) {
       const double e = (s.defender_r.row(roles_[static_cast<std::size_t>(k)]).transpose() - place(k, herd_r)).norm();
       if (e > off) off = e, worst = roles_[static_cast<std::size_t>(k)];
     }
-    ++closing_plans_;
-    // From the second re-plan on, the polygon turns by half a string each time (the
-    // other way each time): other places beside whatever holds a defender off its own.
-    std::string what = "the closing planned again from where the defenders are";
-    if (closing_plans_ >= 3) {
-      turn_ += (closing_plans_ % 2 ? 1.0 : -1.0) * (closing_plans_ - 2) * M_PI / nd_;
-      what = "the polygon turned by half a string and " + what;
-    }
+    // The same places, new arcs from where the defenders are. Not the polygon turned to
+    // other places: every defender then moves at once, and on every_world the swarm went
+    // through the gaps that opened (167 herded against 186).
+    const std::string what = "the closing planned again from where the defenders are";
     const std::string why = "the net did not close by t = " + num(formation_due_) + " s (defender " +
                             std::to_string(worst) + " still " + num(off) + " m from its place)";
     plan_closing(s, t);

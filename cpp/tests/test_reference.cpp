@@ -218,3 +218,22 @@ TEST(PathReference, TheProfileStartsAtTheStartSpeedAndEndsAtRest) {
   const PathReference late = PathReference(path, profile, 10.0, 4.0).delayed(5.0);
   EXPECT_NEAR(late.at(15.0 + 1e-6).velocity.norm(), 0.0, 1e-3);
 }
+
+TEST(PathReference, APathShorterThanItsGridTakesTheRestToRestTime) {
+  // With (next to) no drag the two-cell profile is bang-bang exactly: 2 sqrt(L / u), half
+  // speeding up and half braking; with drag a little longer, never the 2 L / 0 of one cell.
+  PathProfile profile;
+  profile.input = 9.2;
+  profile.drag = 1e-12;
+  for (double L : {1e-6, 0.1, 0.3, 0.49}) {
+    const PathReference ref({{0, 0}, {L, 0}}, profile, 0.0);
+    const double bang_bang = 2.0 * std::sqrt(L / profile.input);
+    EXPECT_NEAR(ref.duration(), bang_bang, 1e-9 * bang_bang) << "L = " << L;
+    EXPECT_EIGEN_NEAR(ref.at(ref.duration()).position, Vec2(L, 0), 1e-12);
+    EXPECT_NEAR(ref.at(0.5 * ref.duration()).position.x(), 0.5 * L, 1e-9 * L);  // symmetric
+  }
+  profile.drag = 1.5;
+  const PathReference ref({{0, 0}, {0.1, 0.05}}, profile, 0.0);
+  EXPECT_GT(ref.duration(), 2.0 * std::sqrt(std::hypot(0.1, 0.05) / profile.input));
+  EXPECT_LT(ref.duration(), 1.0);
+}

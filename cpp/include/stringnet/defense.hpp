@@ -130,7 +130,7 @@ class Defense {
   void set_dues(const SwarmState& s, double t);
   double angle(int role) const;
   // The StringNet polygon's turn before herding's face_turn_: theta_df^{g*}, the split's
-  // offset and the supervisor's turn_ (angle() and face_p() both start from it).
+  // offset (angle() and face_p() both start from it).
   double polygon_base() const;
   // Role k's reference in the formation phase: its arc's place round the ACoM while the
   // arc lasts, then its polygon place (position, velocity, acceleration).
@@ -174,8 +174,6 @@ class Defense {
   bool watch_pressing_ = false;        // gathering: the swarm pressing on the semicircle (else on its way)
   Vec2 herd_v_ = Vec2::Zero();         // the virtual agent's velocity at the last update
   double formation_due_ = INFINITY;    // the net closed by then [s]
-  int closing_plans_ = 0;              // closings planned in this formation
-  double turn_ = 0.0;                  // the polygon turned from its planned angles [rad]
   // While herding: the polygon turned further so that a string's middle, not a defender,
   // faces P (the attackers press toward P and slide along a string to its lowest point),
   // at most face_rate; the turn it aims at follows P's bearing from the net's centre.

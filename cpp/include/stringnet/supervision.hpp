@@ -21,8 +21,8 @@
 //    it, outward as well as inward.
 // Formation: the net not closed (or not every defender in place) by the closing arcs'
 // predicted end plus late_margin (at least half their duration): the closing is planned
-// again from where the defenders are, the second time with the polygon turned by half a
-// string (another split of the closing net, other places beside the obstacles).
+// again from where the defenders are, the same places (a polygon turned to other places
+// moves every defender at once: the swarm went through the gaps, see docs/design.md).
 // Herding: the net's centre coming no nearer S by stall_distance in stall_time: the
 // herding route is planned again from where the centre is.
 #pragma once
