@@ -77,7 +77,7 @@ def test_a_regular_file_within_the_cap_is_read_whole(tmp_path):
 
 @pytest.mark.parametrize("case", ["/dev/zero", "fifo", "huge"])
 def test_the_signing_key_is_read_the_same_way(bad_files, case):
-    from bridge.link import BridgeInputError, read_signing_key
+    from stringnet.bridge.link import BridgeInputError, read_signing_key
 
     path, reason = bad_files[case]
     if case == "huge":
@@ -100,8 +100,8 @@ def test_an_output_that_is_a_file_is_refused_before_anything_runs(tmp_path, comm
 
 
 def test_the_bridge_checks_its_output_before_any_vehicle_arms(tmp_path):
-    from bridge.link import BridgeInputError
-    from bridge.runner import Bridge, BridgeConfig
+    from stringnet.bridge.link import BridgeInputError
+    from stringnet.bridge.runner import Bridge, BridgeConfig
 
     taken = tmp_path / "taken"
     taken.write_text("mine\n")

@@ -132,10 +132,13 @@ def test_too_few_defenders_lose_the_swarm():
     assert any("fewer defenders (2) than N_d^min" in w for w in s["warnings"])
 
 
-def test_slow_defenders_let_the_attackers_breach():
+def test_slow_defenders_never_close_the_net():
+    """Defenders a third as quick as the attackers hold the swarm off P with the open net but
+    cannot close round it: the supervisor plans the closing again and again (said in the
+    timeline), and the run ends in a timeout, warned of up front."""
     s = _outcome(lambda d: (d["defenders"].update(max_accel=3.0), d.update(herding={"max_accel_herd": 2.0})))
-    assert s["outcome"] == "breached" and "entered the protected area" in s["reason"]
-    assert s["phase_times"]["net_closed"] is None
+    assert s["outcome"] == "timeout" and s["phase_times"]["net_closed"] is None
+    assert sum("the net did not close" in r["why"] for r in s["replans"]) >= 3
     assert any("defenders are not faster than the attackers" in w for w in s["warnings"])
 
 
