@@ -96,3 +96,50 @@ def test_every_bench_swarm_size_starts_clear_of_p_and_the_obstacles(n):
 def test_animate_needs_out():
     proc = subprocess.run([sys.executable, "-m", "stringnet", "run", "--animate"], capture_output=True, text=True)
     assert proc.returncode == 2 and "--animate needs --out" in proc.stderr
+
+
+def test_bench_json_records_each_case_with_its_spread_and_the_machine(tmp_path, capsys):
+    import json
+
+    record = tmp_path / "bench.json"
+    assert main(["bench", "--seconds", "2", "--sizes", "16", "--campaign-runs", "0", "--repeat", "3",
+                 "--json", str(record)]) == 0
+    out = capsys.readouterr().out
+    assert "(slowest-fastest)" in out and f"wrote {record}" in out
+    data = json.loads(record.read_text())
+    assert [c["case"] for c in data["cases"]] == ["cdc2019 (4 attackers, 5 defenders)", "16 attackers"]
+    for c in data["cases"]:
+        assert len(c["walls"]) == 3 and c["wall"] == sorted(c["walls"])[1]  # the median
+        assert c["steps_per_s"] == c["steps"] / c["wall"] and c["steps"] == 200
+    assert data["options"] == {"seconds": 2.0, "sizes": [16], "campaign_runs": 0, "repeat": 3}
+    assert data["machine"]["cpus"] >= 1 and data["campaign"] is None
+    # The record compares against itself and against an older one with a case it lacks.
+    assert main(["bench", "--seconds", "2", "--sizes", "16", "--campaign-runs", "0", "--compare", str(record)]) == 0
+    out = capsys.readouterr().out
+    assert f"against {record}" in out and out.count(" x") >= 2
+
+
+def test_bench_compare_pairs_the_cases_by_name():
+    from stringnet.bench import compare
+
+    now = {"cases": [{"case": "a", "steps_per_s": 200.0}, {"case": "new", "steps_per_s": 1.0}], "campaign": {"pool": 90.0}}
+    then = {"cases": [{"case": "gone", "steps_per_s": 5.0}, {"case": "a", "steps_per_s": 100.0}], "campaign": {"pool": 60.0}}
+    assert compare(now, then) == [("a", 100.0, 200.0), ("new", None, 1.0), ("gone", 5.0, None),
+                                  ("campaign runs/min", 60.0, 90.0)]
+    assert compare({"cases": [], "campaign": None}, {"cases": []}) == []
+
+
+@pytest.mark.parametrize("text, why", [
+    (None, "cannot read it"),
+    ("{", "not a bench record (not JSON"),
+    ('{"cases": [{"case": "a", "steps_per_s": "fast"}]}', "a positive 'steps_per_s'"),
+    ('[1, 2]', "it needs 'cases'"),
+    ('{"cases": [], "campaign": {"pool": -1}}', "its 'campaign' needs a positive 'pool'"),
+])
+def test_bench_compare_refuses_a_bad_record_before_measuring(tmp_path, capsys, text, why):
+    path = tmp_path / "old.json"
+    if text is not None:
+        path.write_text(text)
+    assert main(["bench", "--compare", str(path)]) == 2  # the default minutes of cases never start
+    err = capsys.readouterr().err
+    assert err.startswith(f"stringnet bench: --compare {path}: ") and why in err, err

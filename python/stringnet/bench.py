@@ -10,11 +10,20 @@ set-up, about 0.1 ms, and the first steps' cold caches weigh in its rate): it is
 beside its figures. The campaign's throughput and parallel efficiency are not measured
 when its runs add up to less than ``SHORTEST_CAMPAIGN`` of one core's time, since the
 pool's start-up and dispatch would then dominate them.
+
+With ``repeat`` each case is timed that many times: its figures are the median, with the
+slowest and fastest beside them. ``report`` gathers a run's figures, the machine and the
+options in one dict (``stringnet bench --json``), and ``compare`` prints each case's speed
+against such a record (``--compare``), so that a change's cost is measured, not guessed.
 """
 
 from __future__ import annotations
 
+import json
+import os
+import platform
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -56,9 +65,7 @@ def campaign_throughput(single_run_seconds: float, runs: int = 64, workers: int 
     `duration` if given) as a campaign on the local pool, and the parallel efficiency
     against the single-run rate of the paper scenario measured the same way (60 / its wall
     seconds, one core)."""
-    import os
     import tempfile
-    from pathlib import Path
 
     from .campaign import load_campaign, run_campaign  # here: campaigns import nothing of bench
 
@@ -83,44 +90,127 @@ def _shortened(s, seconds: float):
     return s
 
 
-def run_benchmarks(seconds: float | None = None, sizes=(16, 64, 256, 1024), campaign_runs: int = 0) -> list[dict]:
-    """`seconds`: simulated time of every case; None: the paper scenario to its end and
-    60 s of each swarm. Each row says whether its case was too short to measure."""
-    rows = []
+def _timed(scenario, repeat: int) -> tuple[dict, list[float]]:
+    walls = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        summary, _ = _core.run(scenario, False)
+        walls.append(time.perf_counter() - start)
+    return summary, walls
+
+
+def _case(name: str, summary: dict, walls: list[float]) -> dict:
+    wall = float(np.median(walls))
+    return {"case": name, "steps": summary["steps"], "sim": summary["t_final"], "wall": wall, "walls": walls,
+            "steps_per_s": summary["steps"] / wall, "real_time": summary["t_final"] / wall, "too_short": wall < SHORTEST}
+
+
+def measure(seconds: float | None = None, sizes=(16, 64, 256, 1024), campaign_runs: int = 0, repeat: int = 1) -> dict:
+    """Every case's figures (``cases``) and the campaign's (``campaign``, None when not
+    measured, with ``not_measured`` saying why); nothing printed."""
+    if repeat < 1:
+        raise ValueError(f"repeat = {repeat}: must be an integer >= 1")
+    cases = []
     base = load_scenario(bundled_scenario("cdc2019"))
     if seconds is not None:
         base = _shortened(base, seconds)
     _core.run(base, False)  # warm-up: caches and the allocator, so the timed run below is steady
-    start = time.perf_counter()
-    summary, _ = _core.run(base, False)
-    rows.append({"case": "cdc2019 (4 attackers, 5 defenders)", "steps": summary["steps"], "sim": summary["t_final"],
-                 "wall": time.perf_counter() - start})
+    cases.append(_case("cdc2019 (4 attackers, 5 defenders)", *_timed(base, repeat)))
     p = base.params.attackers.neighbor.potential
     spacing = p.R_hat + p.R_tilde
     for n in sizes:
         s = load_scenario(bundled_scenario("cdc2019"))
-        pos = bench_swarm(n, spacing)
-        s.attacker_positions = pos
+        s.attacker_positions = bench_swarm(n, spacing)
         s.attacker_velocities = np.tile(base.attacker_velocities[:1], (n, 1))
         s = _shortened(s, 60.0 if seconds is None else seconds)
-        start = time.perf_counter()
-        summary, _ = _core.run(s, False)
-        wall = time.perf_counter() - start
-        rows.append({"case": f"{n} attackers", "steps": summary["steps"], "sim": summary["t_final"], "wall": wall})
-    print(f"{'case':38s} {'steps':>8s} {'steps/s':>10s} {'x real time':>12s}")
-    for r in rows:
-        r["too_short"] = r["wall"] < SHORTEST
-        short = (f"  too short to measure: {1000 * r['wall']:.1f} ms of wall time, {1000 * SHORTEST:.0f} ms needed "
-                 "(more --seconds)") if r["too_short"] else ""
-        print(f"{r['case']:38s} {r['steps']:8d} {r['steps'] / r['wall']:10.0f} {r['sim'] / r['wall']:12.1f}{short}")
-    work = campaign_runs * rows[0]["wall"]
+        cases.append(_case(f"{n} attackers", *_timed(s, repeat)))
+    out = {"cases": cases, "campaign": None, "not_measured": None}
+    work = campaign_runs * cases[0]["wall"]
     if campaign_runs and work < SHORTEST_CAMPAIGN:
-        print(f"campaign throughput and parallel efficiency: not measured: {campaign_runs} runs of {rows[0]['sim']:g} s "
-              f"simulated are {work:.2f} s of one core, less than the {SHORTEST_CAMPAIGN:g} s needed for the pool's "
-              "start-up and dispatch not to dominate (more --seconds or --campaign-runs)")
+        out["not_measured"] = (f"{campaign_runs} runs of {cases[0]['sim']:g} s simulated are {work:.2f} s of one core, "
+                               f"less than the {SHORTEST_CAMPAIGN:g} s needed for the pool's start-up and dispatch not "
+                               "to dominate (more --seconds or --campaign-runs)")
     elif campaign_runs:
-        t = campaign_throughput(rows[0]["wall"], campaign_runs, duration=base.simulation.duration)
-        print(f"campaign of {campaign_runs} paper-scenario variants on a local pool of {t['workers']}: {t['pool']:.0f} runs/min; "
+        out["campaign"] = {"runs": campaign_runs,
+                           **campaign_throughput(cases[0]["wall"], campaign_runs, duration=base.simulation.duration)}
+    return out
+
+
+def print_figures(figures: dict) -> None:
+    spread = any(len(c["walls"]) > 1 for c in figures["cases"])
+    print(f"{'case':38s} {'steps':>8s} {'steps/s':>10s} {'x real time':>12s}" + ("  (slowest-fastest)" if spread else ""))
+    for c in figures["cases"]:
+        short = (f"  too short to measure: {1000 * c['wall']:.1f} ms of wall time, {1000 * SHORTEST:.0f} ms needed "
+                 "(more --seconds)") if c["too_short"] else ""
+        extra = (f"  ({c['sim'] / max(c['walls']):.1f}-{c['sim'] / min(c['walls']):.1f})" if spread else "")
+        print(f"{c['case']:38s} {c['steps']:8d} {c['steps_per_s']:10.0f} {c['real_time']:12.1f}{extra}{short}")
+    if figures["not_measured"]:
+        print(f"campaign throughput and parallel efficiency: not measured: {figures['not_measured']}")
+    t = figures["campaign"]
+    if t:
+        print(f"campaign of {t['runs']} paper-scenario variants on a local pool of {t['workers']}: {t['pool']:.0f} runs/min; "
               f"single run (the paper scenario above) {t['single']:.0f} runs/min; parallel efficiency "
               f"{100 * t['efficiency']:.0f} % (cores busy {100 * t['busy_efficiency']:.0f} % of the time)")
+
+
+def run_benchmarks(seconds: float | None = None, sizes=(16, 64, 256, 1024), campaign_runs: int = 0,
+                   repeat: int = 1) -> list[dict]:
+    """`seconds`: simulated time of every case; None: the paper scenario to its end and
+    60 s of each swarm. Prints the table; returns the cases, each saying whether it was
+    too short to measure."""
+    figures = measure(seconds, sizes, campaign_runs, repeat)
+    print_figures(figures)
+    return figures["cases"]
+
+
+def report(figures: dict, options: dict) -> dict:
+    """What `stringnet bench --json` writes: the figures, the options and the machine."""
+    from . import __version__
+
+    return {"stringnet": __version__, "when": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+            "machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "processor": platform.machine(),
+                        "python": platform.python_version(), "numpy": np.__version__},
+            "options": options, **figures}
+
+
+def read_report(path: str | Path) -> dict:
+    """A record written by --json; ValueError naming the file and what is wrong with it."""
+    try:
+        data = json.loads(Path(path).read_text())
+    except OSError as exc:
+        raise ValueError(f"--compare {path}: cannot read it ({exc.strerror or exc})") from None
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ValueError(f"--compare {path}: not a bench record (not JSON: {exc})") from None
+    cases = data.get("cases") if isinstance(data, dict) else None
+    if not isinstance(cases, list) or not all(
+            isinstance(c, dict) and isinstance(c.get("case"), str) and isinstance(c.get("steps_per_s"), (int, float))
+            and not isinstance(c.get("steps_per_s"), bool) and c["steps_per_s"] > 0 for c in cases):
+        raise ValueError(f"--compare {path}: not a bench record (it needs 'cases', each with a 'case' name and a "
+                         "positive 'steps_per_s', as --json writes)")
+    campaign = data.get("campaign")
+    pool = campaign.get("pool") if isinstance(campaign, dict) else None
+    if campaign is not None and (not isinstance(pool, (int, float)) or isinstance(pool, bool) or not pool > 0):
+        raise ValueError(f"--compare {path}: its 'campaign' needs a positive 'pool' (runs per minute), as --json writes")
+    return data
+
+
+def compare(figures: dict, old: dict) -> list[tuple[str, float | None, float | None]]:
+    """Each case's steps per second now against `old` (a --json record), and the
+    campaign's runs per minute: (name, old, new); None where one side lacks it."""
+    before = {c["case"]: c["steps_per_s"] for c in old["cases"]}
+    now = {c["case"]: c["steps_per_s"] for c in figures["cases"]}
+    rows = [(name, before.get(name), now.get(name)) for name in [*now, *(n for n in before if n not in now)]]
+    old_pool = (old.get("campaign") or {}).get("pool")
+    new_pool = (figures.get("campaign") or {}).get("pool")
+    if old_pool is not None or new_pool is not None:
+        rows.append(("campaign runs/min", old_pool, new_pool))
     return rows
+
+
+def print_comparison(rows, path) -> None:
+    print(f"against {path} (steps/s; the campaign in runs/min):")
+    for name, before, now in rows:
+        if before is None or now is None:
+            print(f"  {name:36s} {'only now' if before is None else 'only then'}")
+        else:
+            print(f"  {name:36s} {before:10.0f} -> {now:10.0f}  x{now / before:.3f}")

@@ -296,9 +296,19 @@ def _list(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from .bench import run_benchmarks
+    from .bench import compare, measure, print_comparison, print_figures, read_report, report
+    from .outdir import write_atomic
 
-    run_benchmarks(seconds=args.seconds, sizes=args.sizes, campaign_runs=args.campaign_runs)
+    old = read_report(args.compare) if args.compare else None  # a bad record is said before the minutes of measuring
+    figures = measure(seconds=args.seconds, sizes=args.sizes, campaign_runs=args.campaign_runs, repeat=args.repeat)
+    print_figures(figures)
+    if old is not None:
+        print_comparison(compare(figures, old), args.compare)
+    if args.json:
+        options = {"seconds": args.seconds, "sizes": args.sizes, "campaign_runs": args.campaign_runs, "repeat": args.repeat}
+        text = json.dumps(report(figures, options), indent=1) + "\n"
+        write_atomic(args.json, lambda tmp: Path(tmp).write_text(text), option="--json")
+        print(f"wrote {args.json}")
     return 0
 
 
@@ -462,6 +472,10 @@ def _parser() -> argparse.ArgumentParser:
                        help="simulated seconds of every case (default: the paper scenario to its end, 60 s of each swarm)")
     bench.add_argument("--sizes", type=SWARM_SIZE, nargs="*", default=[16, 64, 256, 1024], help="swarm sizes")
     bench.add_argument("--campaign-runs", type=COUNT_OR_ZERO, default=64, help="runs for the campaign throughput figure (0: skip)")
+    bench.add_argument("--repeat", type=COUNT, default=1, help="time each case this many times: the median, and the spread")
+    bench.add_argument("--json", default=None, metavar="FILE", help="also write the figures, the options and the machine here")
+    bench.add_argument("--compare", default=None, metavar="OLD.json",
+                       help="print each case's speed against a record written by --json")
     bench.set_defaults(run=_bench)
     sweep = sub.add_parser("sweep", help="run a seeded Monte Carlo campaign (resumes from its journal)")
     sweep.add_argument("campaign", help="campaign TOML file, or the name of a bundled campaign")
