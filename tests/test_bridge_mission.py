@@ -348,9 +348,8 @@ def test_ctrl_c_and_sigterm_stop_safely(tmp_path, sig, status):
     check_safe_stop(tlog)
 
 
-def test_an_exception_in_the_loop_stops_safely_then_shows_the_traceback(tmp_path, monkeypatch, capsys):
-    from stringnet.bridge import runner
-
+def fail_the_400th_setpoint(monkeypatch, runner) -> None:
+    """An exception inside the control loop, 400 setpoints in (the vehicles armed and flying)."""
     calls = {"n": 0}
     real = runner.setpoints.lead_setpoint
 
@@ -361,6 +360,12 @@ def test_an_exception_in_the_loop_stops_safely_then_shows_the_traceback(tmp_path
         return real(*args, **kwargs)
 
     monkeypatch.setattr(runner.setpoints, "lead_setpoint", failing)
+
+
+def test_an_exception_in_the_loop_stops_safely_then_shows_the_traceback(tmp_path, monkeypatch, capsys):
+    from stringnet.bridge import runner
+
+    fail_the_400th_setpoint(monkeypatch, runner)
     tlog = tmp_path / "t.tlog"
     cfg = runner.BridgeConfig(scenario=Path(COPTER), defenders=[], sim=True, speedup=float(SPEEDUP), tlog=tlog,
                               telemetry_timeout=3.0, sim_faults=[f"--warmup {WARMUP:g}"] * 4)
@@ -376,14 +381,7 @@ def test_signals_during_the_safe_stop_do_not_cut_it_short(tmp_path, monkeypatch,
     first cause's exit status go on, and the handlers are given back."""
     from stringnet.bridge import runner
 
-    calls = {"n": 0}
-    real = runner.setpoints.lead_setpoint
-
-    def failing(*args, **kwargs):
-        calls["n"] += 1
-        if calls["n"] == 400:
-            raise RuntimeError("injected failure")
-        return real(*args, **kwargs)
+    fail_the_400th_setpoint(monkeypatch, runner)
 
     def signalled(method, signum):
         def wrapped(self, *args):
@@ -391,7 +389,6 @@ def test_signals_during_the_safe_stop_do_not_cut_it_short(tmp_path, monkeypatch,
             return method(self, *args)
         return wrapped
 
-    monkeypatch.setattr(runner.setpoints, "lead_setpoint", failing)
     monkeypatch.setattr(runner.Bridge, "safe_stop", signalled(runner.Bridge.safe_stop, signal.SIGTERM))
     monkeypatch.setattr(runner.Bridge, "write_outputs", signalled(runner.Bridge.write_outputs, signal.SIGINT))
     handlers = signal.getsignal(signal.SIGTERM), signal.getsignal(signal.SIGINT)
