@@ -165,3 +165,25 @@ def test_a_closed_net_held_off_p_herds_though_a_defender_is_off_its_place():
     (unsettled,) = [e for e in s["replans"] if e["what"] == "herding starts with the defenders where they are"]
     assert unsettled["why"].startswith("the net closed at t = ")
     assert unsettled["t"] == pytest.approx(s["phase_times"]["net_closed"] + world.strategy.stall_time, abs=0.011)
+
+
+def test_a_net_that_lags_its_places_as_a_whole_still_forms_its_strings():
+    """frontier's c012-r001 (5 defenders, 0.6 of the attackers' accel): the swarm stalls at
+    the semicircle before one open-net string has formed, and the net then circles P
+    behind its places, its two ends never in place at once. The string forms once the two
+    stand to each other as their places do, and the net closes (it never did when each
+    end had to be in place)."""
+    from stringnet.campaign import build_scenario, bundled_campaign, load_campaign
+
+    campaign = load_campaign(bundled_campaign("frontier"))
+    run = {r["run_id"]: r for r in campaign.runs()}["c012-r001"]
+    values = {k: v for k, v in run.items() if k not in ("run_id", "seed", "cell")}
+    sim = sn.Simulator(build_scenario(campaign.spec(), values, run["seed"]))
+    while sim.phase != sn.Phase.formation:
+        sim.step()
+    missing = [k for k, formed in enumerate(sim.strings) if not formed]
+    assert 0 in missing  # the open net's first string: not formed while gathering
+    while sim.phase == sn.Phase.formation and sim.summary()["t_final"] < 900.0:
+        sim.step()
+    s = sim.summary()
+    assert s["phase_times"]["net_closed"] is not None and all(sim.strings), s["outcome"]

@@ -414,12 +414,22 @@ void Defense::update(double t, const SwarmState& s, const Vec2& herd_r, const Ve
   }
   // The closing string, and any open-net string that did not form while gathering (a
   // formation the supervisor started early): each once both its ends are in place.
-  for (int k = 0; k < nd_; ++k)
-    if (!edges_[static_cast<std::size_t>(k)] && close[static_cast<std::size_t>(k)] &&
-        close[static_cast<std::size_t>((k + 1) % nd_)]) {
+  // An open-net string also once its two ends stand to each other as their places do
+  // (their offset within b_close of the polygon's side): a net that lags its places as a
+  // whole, circling P, may never have both ends in place at once.
+  for (int k = 0; k < nd_; ++k) {
+    if (edges_[static_cast<std::size_t>(k)]) continue;
+    bool form = close[static_cast<std::size_t>(k)] && close[static_cast<std::size_t>((k + 1) % nd_)];
+    if (!form && k + 1 < nd_) {
+      const Vec2 a = s.defender_r.row(roles_[static_cast<std::size_t>(k)]).transpose();
+      const Vec2 b = s.defender_r.row(roles_[static_cast<std::size_t>(k + 1)]).transpose();
+      form = ((b - a) - (place(k + 1, herd_r) - place(k, herd_r))).norm() <= derived_.b_close;
+    }
+    if (form) {
       edges_[static_cast<std::size_t>(k)] = true;
       if (net_closed()) times_.net_closed = t;
     }
+  }
   if (net_closed() && (all_close || herd_unsettled(t, close))) {
     face_p(t, formation_center(), true);
     phase_ = Phase::Herding;
