@@ -40,7 +40,8 @@ struct TeamPlan {
 // every swarm index once, first served first. Swarms are taken in priority order while
 // their needs fit the defenders left (one that does not fit is left, the later ones are
 // still tried); every defender then joins one served swarm, each served swarm k gets at
-// least needed[k], and the total travel is least. Ties go to the lower swarm index.
+// least needed[k], and the total travel is least (among equal totals, whichever the
+// Hungarian method reaches first: deterministic, no other rule).
 TeamPlan assign_teams(const Eigen::MatrixXd& travel, const std::vector<int>& needed,
                       const std::vector<int>& priority);
 
