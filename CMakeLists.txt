@@ -31,6 +31,7 @@ add_library(stringnet_core STATIC
   cpp/src/path.cpp
   cpp/src/reference.cpp
   cpp/src/gathering.cpp
+  cpp/src/net_fit.cpp
   cpp/src/herd_route.cpp
   cpp/src/assignment.cpp
   cpp/src/scenario.cpp

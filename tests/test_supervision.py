@@ -87,7 +87,8 @@ def test_run_prints_each_replan_in_the_timeline(tmp_path, capsys):
     assert main(["run", str(path)]) == 0
     out = capsys.readouterr().out
     replans = [line for line in out.splitlines() if line.startswith("  replanned at t = ")]
-    assert replans and all("is late for its slot" in line and ": the gathering moved" in line for line in replans)
+    late = [line for line in replans if "is late for its slot" in line]
+    assert late and all(": the gathering moved" in line for line in late)
 
 
 def test_a_scenario_written_as_toml_reads_back_the_same():
@@ -187,3 +188,37 @@ def test_a_net_that_lags_its_places_as_a_whole_still_forms_its_strings():
         sim.step()
     s = sim.summary()
     assert s["phase_times"]["net_closed"] is not None and all(sim.strings), s["outcome"]
+
+
+def every_world_run(run_id: str, net_fit: bool):
+    """One world of the every_world campaign as its sweep draws it."""
+    from stringnet.campaign import build_scenario, bundled_campaign, load_campaign
+
+    campaign = load_campaign(bundled_campaign("every_world"))
+    (run,) = [r for r in campaign.runs() if r["run_id"] == run_id]
+    values = {k: v for k, v in run.items() if k not in ("run_id", "seed", "cell")}
+    scenario = build_scenario(campaign.spec(), values, run["seed"])
+    scenario.strategy.net_fit = net_fit
+    return scenario
+
+
+def test_a_net_whose_place_an_obstacle_blocks_stands_off_it_and_is_herded():
+    # A short-warning world whose swarm stops beside an obstacle: the polygon round the
+    # held ACoM has a place inside the obstacle's zone, and its closing is re-planned to
+    # the end without ever closing. Fitted, the net stands off the obstacle and herds.
+    off = sn.simulate(every_world_run("c000-r005", net_fit=False), record=False).summary
+    assert off["outcome"] == "timeout"
+    assert off["replans"] and not any("place of the net" in e["why"] for e in off["replans"])
+    on = sn.simulate(every_world_run("c000-r005", net_fit=True), record=False).summary
+    assert on["outcome"] == "herded", on["reason"]
+    fits = [e for e in on["replans"] if e["why"] == "a place of the net is within its margin of an obstacle"]
+    assert fits and fits[0]["what"].startswith("the net stands ") and fits[0]["what"].endswith("(every place clear)")
+    assert fits[0]["t"] == pytest.approx(on["phase_times"]["gathered"])  # fitted as the formation starts
+
+
+def test_the_net_fit_is_a_documented_strategy_switch():
+    assert sn.StrategyParams().net_fit is True
+    d = paper()
+    d["strategy"]["net_fit"] = 1
+    with pytest.raises(ScenarioError, match=r"strategy\.net_fit: must be true or false, got 1"):
+        scenario_from_dict(d)

@@ -843,6 +843,7 @@ void bind_simulation(py::module_& m) {
       .field("late_margin", &StrategyParams::late_margin, "a defender or the closing net this late is replanned for [s]")
       .field("stall_time", &StrategyParams::stall_time, "a swarm or net that comes no nearer for this long has stalled [s]")
       .field("stall_distance", &StrategyParams::stall_distance, "... by this much [m]")
+      .field("net_fit", &StrategyParams::net_fit, "shift and turn the closed net's polygon off a place an obstacle blocks (off: round the ACoM)")
       .field("face_p_share", &StrategyParams::face_p_share, "herding: the polygon turns a string's middle toward P, its places at most this share of v_md (0: rigid) [-]")
       .finish();
   py::enum_<StringModel>(m, "StringModel", "What a closed string is to the attackers.")

@@ -44,6 +44,18 @@ Defense::Defense(const Scenario& s, const Derived& d, const World& w)
   route_profile_.drag_model = s.params.environment.drag_model;
   route_profile_.fillet_radius = st.path_fillet;
   route_profile_.corner_cut = st.path_corner_cut;
+  // The closed net's places: outside the defenders' safety zones (their contour offset
+  // and R_hat: a place within it cannot be reached); its strings clear of
+  // P's body by a defender and b_close; the attackers b_close inside it. Shifts up to a
+  // whole radius, every 5 m, six turns over a side.
+  net_rules_.rho_sn = d.rho_sn;
+  net_rules_.defenders = nd_;
+  net_rules_.place_margin = gathering_rules_.string_margin;
+  net_rules_.p_clearance = s.protected_area.radius + s.params.defenders.radius + d.b_close;
+  net_rules_.attacker_margin = d.b_close;
+  net_rules_.search_radius = d.rho_sn;
+  net_rules_.step = 5.0;
+  net_rules_.turns = 6;
 }
 
 PathReference Defense::route(const Vec2& from, const Vec2& velocity, int role, double t) const {
@@ -289,7 +301,7 @@ double Defense::angle(int role) const {
 }
 
 double Defense::polygon_base() const {
-  return (theta_ac_ - M_PI / 2) + polygon_offset(scenario_.strategy.formation_split, nd_);
+  return (theta_ac_ - M_PI / 2) + polygon_offset(scenario_.strategy.formation_split, nd_) + net_turn_;
 }
 
 void Defense::face_p(double t, const Vec2& herd_r, bool start) {
@@ -322,9 +334,9 @@ MovingPoint Defense::formation_state() const {
   const Vec2 r_p = world_.protected_area.center, out = r_ac_ - r_p;
   const double hold = world_.protected_area.radius + derived_.rho_sn + scenario_.params.defenders.radius + derived_.b_d;
   const double d = out.norm();
-  if (d >= hold || d == 0.0) return {r_ac_, v_ac_};
+  if (d >= hold || d == 0.0) return {r_ac_ + net_shift_, v_ac_};
   const Vec2 n = out / d;
-  return {r_p + hold * out / d, v_ac_ - std::min(0.0, v_ac_.dot(n)) * n};  // held: no nearer P, free round it
+  return {r_p + hold * out / d + net_shift_, v_ac_ - std::min(0.0, v_ac_.dot(n)) * n};  // held: no nearer P, free round it
 }
 
 Vec2 Defense::formation_center() const { return formation_state().position; }

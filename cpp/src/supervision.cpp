@@ -66,6 +66,7 @@ void Defense::start_formation(const SwarmState& s, double t) {
   }
   times_.gathered = t;
   phase_ = Phase::Formation;
+  fit_polygon(s, t);
   plan_closing(s, t);
   // The closing's predicted end: its arcs, or the time the paper budgets (d_ac_max at v_ma).
   double duration = derived_.d_ac_max / std::max(derived_.v_ma, 1e-9);
@@ -74,6 +75,33 @@ void Defense::start_formation(const SwarmState& s, double t) {
     for (const PathReference& r : closing_) duration = std::max(duration, r.duration());
   }
   formation_due_ = t + duration + std::max(scenario_.strategy.late_margin, 0.5 * duration);
+}
+
+bool Defense::fit_polygon(const SwarmState& s, double t) {
+  if (!scenario_.strategy.net_fit) return false;
+  std::vector<Vec2> by_role;
+  for (int k = 0; k < nd_; ++k) by_role.push_back(s.defender_r.row(roles_[static_cast<std::size_t>(k)]).transpose());
+  // The swarm's region as the formation's delta-agent has it (defense.cpp, controls).
+  const Disc region{r_ac_, std::max(derived_.rho_ac, spread_)};
+  // From the nominal polygon each time: a shift made for an obstacle the swarm has since
+  // left behind is not kept.
+  const Vec2 shift = net_shift_;
+  const double turn = net_turn_;
+  net_shift_ = Vec2::Zero();
+  net_turn_ = 0.0;
+  const NetFit f = fit_net(formation_center(), polygon_base(), net_rules_, by_role, sensed_r_, region, world_.obstacles,
+                           world_.protected_area);
+  net_shift_ = f.shift;
+  net_turn_ = f.turn;
+  if ((f.shift - shift).norm() < 1e-9 && std::abs(f.turn - turn) < 1e-12) return false;
+  if (!f.moved) {
+    record(t, "the net's nominal places are clear again", "the net stands round the ACoM again");
+    return true;
+  }
+  std::string what = "the net stands " + num(f.shift.norm()) + " m off and turned " + num(f.turn * 180.0 / M_PI) + " deg";
+  what += f.fits ? " (every place clear)" : " (the least broken there: " + f.broken + ")";
+  record(t, "a place of the net is within its margin of an obstacle", what);
+  return true;
 }
 
 std::string Defense::regather(const SwarmState& s, double t, double farthest) {
@@ -164,6 +192,8 @@ void Defense::supervise(double t, const SwarmState& s, const Vec2& herd_r) {
     const std::string what = "the closing planned again from where the defenders are";
     const std::string why = "the net did not close by t = " + num(formation_due_) + " s (defender " +
                             std::to_string(worst) + " still " + num(off) + " m from its place)";
+    record(t, why, what);
+    fit_polygon(s, t);
     plan_closing(s, t);
     double duration = derived_.d_ac_max / std::max(derived_.v_ma, 1e-9);
     if (!closing_.empty()) {
@@ -171,7 +201,6 @@ void Defense::supervise(double t, const SwarmState& s, const Vec2& herd_r) {
       for (const PathReference& r : closing_) duration = std::max(duration, r.duration());
     }
     formation_due_ = t + duration + std::max(st.late_margin, 0.5 * duration);
-    record(t, why, what);
     return;
   }
   if (phase_ == Phase::Herding) {

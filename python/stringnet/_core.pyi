@@ -1398,7 +1398,7 @@ class StrategyParams:
     """
     The defenders' plan; None: derived.
     """
-    fields: typing.ClassVar[tuple] = ('rho_ac', 'tracking_bound', 'tracking_rule', 'rho_sn', 'rho_sn_max', 'rho_df_s', 'rho_df_g', 'd_ac_max', 'epsilon', 'b_close', 'replan_period', 'gathering_route', 'path_clearance', 'path_input', 'path_fillet', 'path_corner_cut', 'gathering_lead', 'gathering_step', 'formation_route', 'formation_split', 'herding_route', 'supervise', 'late_margin', 'stall_time', 'stall_distance', 'face_p_share')
+    fields: typing.ClassVar[tuple] = ('rho_ac', 'tracking_bound', 'tracking_rule', 'rho_sn', 'rho_sn_max', 'rho_df_s', 'rho_df_g', 'd_ac_max', 'epsilon', 'b_close', 'replan_period', 'gathering_route', 'path_clearance', 'path_input', 'path_fillet', 'path_corner_cut', 'gathering_lead', 'gathering_step', 'formation_route', 'formation_split', 'herding_route', 'supervise', 'late_margin', 'stall_time', 'stall_distance', 'net_fit', 'face_p_share')
     def __copy__(self) -> StrategyParams:
         ...
     def __deepcopy__(self, memo: dict) -> StrategyParams:
@@ -1504,6 +1504,14 @@ class StrategyParams:
         """
     @late_margin.setter
     def late_margin(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def net_fit(self) -> bool:
+        """
+        shift and turn the closed net's polygon off a place an obstacle blocks (off: round the ACoM)
+        """
+    @net_fit.setter
+    def net_fit(self, arg0: bool) -> None:
         ...
     @property
     def path_clearance(self) -> float:

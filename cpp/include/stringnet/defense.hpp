@@ -22,6 +22,7 @@
 #include "stringnet/flocking.hpp"
 #include "stringnet/gathering.hpp"
 #include "stringnet/herd_route.hpp"
+#include "stringnet/net_fit.hpp"
 #include "stringnet/params.hpp"
 #include "stringnet/reference.hpp"
 #include "stringnet/safety.hpp"
@@ -93,7 +94,8 @@ class Defense {
   // The StringNet formation's centre and its velocity: the ACoM (eq. def_control2), but
   // held where the net clears P (rho_p + rho_sn + rho_d + b_d from its centre): a swarm
   // that reaches that close pushes against the net's front instead of taking the net,
-  // and P, along (a short warning gathers near P). Herding starts from it.
+  // and P, along (a short warning gathers near P); then shifted by net_fit's choice.
+  // Herding starts from it.
   Vec2 formation_center() const;
   Vec2 formation_velocity() const;
   // The supervisor's changes of plan so far (supervision.hpp).
@@ -123,6 +125,9 @@ class Defense {
   MovingPoint formation_state() const;
   // Start the formation at time t round the ACoM, from where the defenders are.
   void start_formation(const SwarmState& s, double t);
+  // strategy.net_fit: the polygon moved off a place an obstacle blocks (net_fit.hpp),
+  // recorded at time t; false if it stays.
+  bool fit_polygon(const SwarmState& s, double t);
   // Gather again: the formation chosen afresh no farther than `farthest` from P along the
   // path, the slots assigned again if no string has formed, new routes; the choice in words.
   std::string regather(const SwarmState& s, double t, double farthest);
@@ -179,6 +184,11 @@ class Defense {
   // at most face_rate; the turn it aims at follows P's bearing from the net's centre.
   double face_turn_ = 0.0, face_target_ = 0.0, face_bearing_ = 0.0, face_time_ = 0.0;
   double face_rate_ = 0.0;  // the turn's rate over the last update [rad/s]
+  // The closed net's polygon off its nominal one (fit_polygon): its centre's shift from
+  // the (held) ACoM and its turn, kept from the formation into herding.
+  Vec2 net_shift_ = Vec2::Zero();
+  double net_turn_ = 0.0;
+  NetFitRules net_rules_;
   void face_p(double t, const Vec2& herd_r, bool start);
   std::vector<PlanEvent> events_;
   // One defender's barriers at a time, kept from step to step (no allocation in a step).

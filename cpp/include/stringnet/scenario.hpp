@@ -132,6 +132,10 @@ struct StrategyParams {
   // places moving round the centre at no more than this share of v_md; 0: it keeps the
   // orientation it closed with (the paper's rigid formation).
   double face_p_share = 0.05;   // [-]
+  // The closed net's polygon shifted and turned (net_fit.hpp) when one of its places is
+  // within the slots' margin of an obstacle: at the formation's start and at each closing
+  // re-plan. Off: the polygon round the (held) ACoM, as the paper has it.
+  bool net_fit = true;
 
   // Each given quantity positive and finite (the paper's inequalities: Scenario::validate).
   void validate(std::string_view name = "strategy") const;
