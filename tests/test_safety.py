@@ -31,7 +31,9 @@ def straight_through_an_obstacle(filter_on: bool) -> dict:
 def test_the_defaults_and_their_rules():
     p = sn.SafetyParams()
     assert (p.filter, p.rate, p.margin, p.braking) == (True, 2.0, 1.0, 0.7)
+    assert (p.attacker_margin, p.herding_margin) == (0.25, 0.01)
     for bad, message in ((dict(rate=0.0), r"SafetyParams\.rate = 0: must be positive"),
+                         (dict(herding_margin=-0.01), r"SafetyParams\.herding_margin = -0\.01: must be non-negative"),
                          (dict(margin=-1.0), r"SafetyParams\.margin = -1: must be non-negative"),
                          (dict(braking=1.5), r"SafetyParams\.braking = 1\.5: must be at most 1 \(all of u_md\)")):
         with pytest.raises(ValueError, match=message):

@@ -857,6 +857,7 @@ void bind_simulation(py::module_& m) {
       .field("rate", &SafetyParams::rate, "alpha of h' >= -alpha h [1/s]")
       .field("margin", &SafetyParams::margin, "beyond the obstacles' and the other defenders' R_hat [m]")
       .field("attacker_margin", &SafetyParams::attacker_margin, "beyond the attackers' R_hat [m]")
+      .field("herding_margin", &SafetyParams::herding_margin, "beyond the attackers' R_hat while herding (their measured acceleration kept) [m]")
       .field("braking", &SafetyParams::braking, "the share of u_md the barriers count on for braking [-]")
       .field("sensing_radius", &SafetyParams::sensing_radius, "each defender's own sensing of the attackers near it, for its barriers [m]")
       .field("push_rate", &SafetyParams::push_rate, "a defender moves toward the obstacle an attacker near it is gap from at most this rate x gap (0: off) [1/s]")

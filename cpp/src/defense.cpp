@@ -365,9 +365,27 @@ bool Defense::net_closed() const {
   return nd_ > 0;
 }
 
+void Defense::measure_attackers(double t, const SwarmState& s) {
+  const Eigen::Index m = s.attacker_v.rows();
+  if (attacker_a_.rows() != m) attacker_a_.setZero(m, 2);
+  if (attacker_v_last_.rows() == m && t > attacker_v_time_) {
+    const double most = 2.0 * scenario_.params.attackers.max_accel;  // u_ma + F(v_ma)
+    attacker_a_ = (s.attacker_v - attacker_v_last_) / (t - attacker_v_time_);
+    for (Eigen::Index i = 0; i < m; ++i) {
+      const double a = attacker_a_.row(i).norm();
+      if (a > most) attacker_a_.row(i) *= most / a;
+    }
+  } else {
+    attacker_a_.setZero();
+  }
+  attacker_v_last_ = s.attacker_v;
+  attacker_v_time_ = t;
+}
+
 void Defense::update(double t, const SwarmState& s, const Vec2& herd_r, const Vec2& herd_v, bool* herd_started) {
   *herd_started = false;
   now_ = t;
+  measure_attackers(t, s);
   herd_v_ = herd_v;
   sense(s);
   if (phase_ == Phase::Idle && sensed_ever_) {
@@ -515,7 +533,8 @@ Vec2 Defense::collision_avoidance(int j, const SwarmState& s, std::vector<Barrie
     for (Eigen::Index i = 0; i < s.attacker_r.rows(); ++i) {
       const Vec2 r = s.attacker_r.row(i).transpose();
       if ((r - self.position).squaredNorm() <= seen * seen)
-        hazards.attacker({r, s.attacker_v.row(i).transpose()}, R_ad, static_cast<int>(i), phase_ == Phase::Herding);
+        hazards.attacker({r, s.attacker_v.row(i).transpose()}, R_ad, static_cast<int>(i), phase_ == Phase::Herding,
+                         attacker_a_.rows() > i ? Vec2(attacker_a_.row(i).transpose()) : Vec2::Zero());
     }
     // Attackers near an obstacle whose velocity term toward this defender is felt.
     const double felt = scenario_.params.attackers.defender.blend.hi;

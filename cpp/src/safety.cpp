@@ -17,6 +17,7 @@ void SafetyParams::validate(std::string_view name) const {
   check::less_equal(join(name, "braking"), braking, "1 (all of u_md)", 1.0);
   check::positive(join(name, "sensing_radius"), sensing_radius);
   check::non_negative(join(name, "attacker_margin"), attacker_margin);
+  check::non_negative(join(name, "herding_margin"), herding_margin);
   check::non_negative(join(name, "push_rate"), push_rate);
 }
 
@@ -102,11 +103,12 @@ void HazardBarriers::defender(const MovingPoint& other, double R_hat, int index)
       HazardKind::Defender, index);
 }
 
-void HazardBarriers::attacker(const MovingPoint& attacker, double R_hat, int index, bool herding) {
+void HazardBarriers::attacker(const MovingPoint& attacker, double R_hat, int index, bool herding,
+                              const Vec2& acceleration) {
   const Vec2 apart = self_.position - attacker.position;
   const double R = apart.norm();
   if (R == 0.0) return;
-  const double gap = R - R_hat - (herding ? 0.0 : safety_.attacker_margin);
+  const double gap = R - R_hat - (herding ? safety_.herding_margin : safety_.attacker_margin);
   const double speeds = self_.velocity.norm() + attacker.velocity.norm();
   if (gap > reach(speeds, inv_braking_, 1.0, drag_self_.norm())) return;
   const Vec2 n = apart / R;
@@ -114,7 +116,10 @@ void HazardBarriers::attacker(const MovingPoint& attacker, double R_hat, int ind
   // (the defender's own closing: an attacker that brakes ahead is not run into).
   double closing = -n.dot(self_.velocity - attacker.velocity);
   if (!herding) closing = std::max(closing, -n.dot(self_.velocity));
-  add(gap, n, closing, braking_, 1.0, n.dot(drag_self_), HazardKind::Attacker, index);
+  // While herding the attacker keeps its measured acceleration over the step: one
+  // slowing ahead of a corner is met beyond R_hat, not crept into a step late each time.
+  const double free = n.dot(drag_self_) + (herding ? n.dot(acceleration) : 0.0);
+  add(gap, n, closing, braking_, 1.0, free, HazardKind::Attacker, index);
 }
 
 void HazardBarriers::pinned_attacker(const MovingPoint& attacker, const Vec2& n, double gap, int index) {

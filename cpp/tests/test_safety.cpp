@@ -287,13 +287,13 @@ TEST(HazardBarriers, ADefenderNeverClosesOnAnAttackerThatHoldsItsCourse) {
 }
 
 TEST(HazardBarriers, ADefenderMayPressSlowlyOnAnAttackerThatMovesWithIt) {
-  // Both moving at 3 m/s a few centimetres beyond R_hat (a net's corner pushing a herded
-  // attacker): the pair does not close, and the defender may close in a little more (so
-  // that the attacker's potential moves it off) but not fast.
+  // Both moving at 3 m/s a few centimetres beyond R_hat and the herding margin (a net's
+  // corner pushing a herded attacker): the pair does not close, and the defender may
+  // close in a little more (so that the attacker's potential moves it off) but not fast.
   Flight f;
   f.env = {1.5, DragModel::Linear};
   const Vec2 v(0, 3);
-  HazardBarriers pushing(f.safety, f.env, f.u_md, 0.01, {Vec2(0, -8.45), v});
+  HazardBarriers pushing(f.safety, f.env, f.u_md, 0.01, {Vec2(0, -(8.45 + f.safety.herding_margin)), v});
   pushing.attacker({Vec2::Zero(), v}, 8.4, 3, /*herding=*/true);
   ASSERT_EQ(pushing.barriers().size(), 1u);
   const Barrier& b = pushing.barriers()[0];
@@ -314,6 +314,62 @@ TEST(HazardBarriers, ADefenderMayPressSlowlyOnAnAttackerThatMovesWithIt) {
   HazardBarriers opening(f.safety, f.env, f.u_md, 0.01, {Vec2(0, -8.9), Vec2(0, -1)});
   opening.attacker({Vec2::Zero(), Vec2::Zero()}, 8.4, 3);
   EXPECT_TRUE(opening.barriers().empty());
+}
+
+namespace {
+
+// A herding net's corner pressing on an attacker just ahead of it (both at `speed`, the
+// defender's law asking u_md at it, the barrier with `margin` and, if `measured`, the
+// attacker's acceleration over the last step): the least gap to R_hat over 3 s while the
+// attacker, from t = 1 s, slows at `decel` beyond what holds its speed (pulses: at its
+// hardest, u_ma against its velocity, one step in 50).
+double corner_behind_a_slowing_attacker(Flight f, double speed, double margin, bool measured, double decel,
+                                        bool pulses) {
+  const double R_hat = 8.4, dt = 0.01, u_ma = 9.0;
+  f.safety.herding_margin = margin;
+  Points r(2, 2), v(2, 2), u(2, 2);  // row 0 the defender, row 1 the attacker
+  r << 0.0, -(R_hat + margin + 0.02), 0.0, 0.0;
+  v << 0.0, speed, 0.0, speed;
+  Vec2 last_va = v.row(1).transpose();
+  double least = INFINITY;
+  for (int step = 0; step < 300; ++step) {
+    const Vec2 d = r.row(0).transpose(), a = r.row(1).transpose(), va = v.row(1).transpose();
+    least = std::min(least, (d - a).norm() - R_hat);
+    HazardBarriers hazards(f.safety, f.env, f.u_md, dt, {d, v.row(0).transpose()});
+    hazards.attacker({a, va}, R_hat, 0, /*herding=*/true, measured ? Vec2((va - last_va) / dt) : Vec2::Zero());
+    last_va = va;
+    u.row(0) = safe_input(f.u_md * (a - d).normalized(), f.u_md, hazards.barriers()).u.transpose();
+    Vec2 ua = f.env.accel(va);
+    if (va.norm() > 0.0 && step >= 100) {
+      if (!pulses) ua -= decel * va.normalized();
+      else if (step % 50 == 49) ua = -u_ma * va.normalized();
+    }
+    u.row(1) = ua.transpose();
+    integrate(Integrator::RK4, f.env, dt, r, v, u);
+  }
+  return least;
+}
+
+}  // namespace
+
+TEST(HazardBarriers, AHerdingCornerMeetsAnAttackerSlowingAheadBeyondRHat) {
+  // Held to its course (its velocity kept), an attacker that slows ahead of a corner is
+  // seen a step late each time and the corner creeps within R_hat; kept to its measured
+  // acceleration, with herding_margin, it stays out: slowing gently (an attacker
+  // pressed in a herded net), hard (2 m/s^2 beyond its drag), or braking at its hardest
+  // for a step now and then. (Braking at its hardest step after step it could still be
+  // met within R_hat: the corner holds the attacker's course, as herding asks.)
+  Flight f;
+  f.env = {1.5, DragModel::Linear};
+  const double margin = SafetyParams{}.herding_margin;
+  for (double speed : {2.0, 4.0, 6.0}) {
+    for (double decel : {0.35, 2.0}) {
+      EXPECT_GE(corner_behind_a_slowing_attacker(f, speed, margin, true, decel, false), 0.0) << speed << ", " << decel;
+      EXPECT_LT(corner_behind_a_slowing_attacker(f, speed, 0.0, false, decel, false), 0.0) << speed << ", " << decel;
+    }
+    EXPECT_GE(corner_behind_a_slowing_attacker(f, speed, margin, true, 0.0, true), 0.0) << speed << " m/s, pulses";
+    EXPECT_LT(corner_behind_a_slowing_attacker(f, speed, 0.0, false, 0.0, true), 0.0) << speed << " m/s, pulses";
+  }
 }
 
 TEST(HazardBarriers, ADefenderDoesNotSweepAnAttackerOntoAnObstacle) {

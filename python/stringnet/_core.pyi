@@ -1715,7 +1715,7 @@ class SafetyParams:
     """
     The safety filter on the defenders' inputs (control barrier functions).
     """
-    fields: typing.ClassVar[tuple] = ('filter', 'rate', 'margin', 'attacker_margin', 'braking', 'sensing_radius', 'push_rate')
+    fields: typing.ClassVar[tuple] = ('filter', 'rate', 'margin', 'attacker_margin', 'herding_margin', 'braking', 'sensing_radius', 'push_rate')
     def __copy__(self) -> SafetyParams:
         ...
     def __deepcopy__(self, memo: dict) -> SafetyParams:
@@ -1757,6 +1757,14 @@ class SafetyParams:
         """
     @filter.setter
     def filter(self, arg0: bool) -> None:
+        ...
+    @property
+    def herding_margin(self) -> float:
+        """
+        beyond the attackers' R_hat while herding (their measured acceleration kept) [m]
+        """
+    @herding_margin.setter
+    def herding_margin(self, arg1: typing.Any) -> None:
         ...
     @property
     def margin(self) -> float:

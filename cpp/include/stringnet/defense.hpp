@@ -203,6 +203,11 @@ class Defense {
     int index;
   };
   mutable std::vector<PinnedAttacker> pinned_;
+  // The attackers' accelerations measured between the last two updates (their velocity
+  // change over the time between), each at most 2 u_ma: the herding barrier's.
+  Points attacker_v_last_, attacker_a_;
+  double attacker_v_time_ = -INFINITY;
+  void measure_attackers(double t, const SwarmState& s);
   void find_pinned(const SwarmState& s) const;
 };
 

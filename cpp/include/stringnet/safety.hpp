@@ -33,9 +33,13 @@
 //     flies at it. An attacker that turns or accelerates into a defender is the one that
 //     collides (the referee says which of the two was closing). While herding, the net's
 //     corners press on the swarm they hold, slowly, as the paper's herding does (the
-//     attackers' own potential moves them off): there the attacker is taken to hold its
-//     course only, with no margin; standing still as well, a swarm pinned on a string
-//     at a defender would hold the whole net back.
+//     attackers' own potential moves them off): there the attacker is taken to keep its
+//     velocity and its acceleration as last measured (the change of its velocity over
+//     the last step, at most 2 u_ma), with a small margin of its own (herding_margin):
+//     an attacker that slows ahead of a corner is met beyond R_hat (held to its velocity
+//     alone, it was seen a step late each time and the corner crept within R_hat);
+//     standing still as well, a swarm pinned on a string at a defender would hold the
+//     whole net back.
 //
 // Where h < 0 already (a step overshot, or a state set from outside), an obstacle's and
 // a defender's barrier win the room back at (1 - alpha dt) per step; an attacker's only
@@ -69,6 +73,11 @@ struct SafetyParams {
   // Beyond the attackers' R_hat (8.4 m, already 7.4 m beyond the bodies' contact): what
   // a step may overshoot (that barrier wins no room back) [m].
   double attacker_margin = 0.25;
+  // The same while herding, where the barrier holds the attacker to its velocity and
+  // measured acceleration: what the acceleration's change over a step may overshoot.
+  // Small: the corners press on the swarm they hold (0.25 m stalled 19 of boldness's
+  // herds, 0.05 m four) [m].
+  double herding_margin = 0.01;
   // The share of u_md the barriers count on for braking. Below 1 so that two hazards at
   // right angles can be braked from at once (0.7 < 1 / sqrt 2).
   double braking = 0.7;  // [-]
@@ -132,7 +141,9 @@ class HazardBarriers {
   double obstacle_reach(double R_hat) const;
   void defender(const MovingPoint& other, double R_hat, int index);
   // herding: the defender holds a closed net round the swarm (see above).
-  void attacker(const MovingPoint& attacker, double R_hat, int index, bool herding = false);
+  // `acceleration`: the attacker's, as last measured (herding keeps it over the step).
+  void attacker(const MovingPoint& attacker, double R_hat, int index, bool herding = false,
+                const Vec2& acceleration = Vec2::Zero());
   // An attacker `gap` beyond its safety distance from an obstacle's contour (outward
   // normal n there): this defender's speed toward the obstacle along n stays within
   // push_rate gap (the attackers match the velocity of the defenders near them).
