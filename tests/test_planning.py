@@ -239,7 +239,10 @@ def test_no_herding_route_is_a_warning_before_the_run():
              {"center": [-330.0, 900.0], "size": [40.0, 160.0]}]    # east, south of it
     boxed = modified(lambda d: d["obstacles"].extend(walls))
     notes = sn.broken_assumptions(boxed, sn.derive(boxed))
-    assert any(w.startswith("no herding route for the net from the expected gathering center to S") for w in notes)
+    (note,) = [w for w in notes if w.startswith("no herding route for the net from the expected gathering center to S")]
+    # The widest route instead: through the 40 m opening, a small share of the net's growth.
+    share = float(note.split("the widest keeps ")[1].split(" %")[0])
+    assert 0.0 < share < 50.0, note
     plain = sn.load_scenario(sn.bundled_scenario())
     assert not any("no herding route" in w for w in sn.broken_assumptions(plain, sn.derive(plain)))
 

@@ -755,6 +755,7 @@ py::dict summary_dict(const RunSummary& s) {
   herding["found"] = s.herding_route.found;
   herding["length"] = s.herding_route.length;
   herding["duration"] = s.herding_route.duration;
+  herding["share"] = s.herding_route.share;
   std::vector<std::vector<double>> herd_path;
   for (const auto& v : s.herding_route.path) herd_path.push_back({v.x(), v.y()});
   herding["path"] = herd_path;

@@ -171,9 +171,11 @@ void Defense::plan_closing(const SwarmState& s, double t) {
 
 void Defense::plan_herding(double t, const Vec2& from, const Vec2& velocity) {
   herd_reference_.reset();
+  herd_share_ = 1.0;
   if (scenario_.strategy.herding_route != HerdingRoute::Planned) return;
   const HerdRoute plan = stringnet::herd_route(from, scenario_, derived_);
   if (!plan.found) return;  // the paper's law alone (the summary's herding_route: found = false)
+  herd_share_ = plan.share;
   const StrategyParams& st = scenario_.strategy;
   const HerdingParams& h = scenario_.params.herding;
   PathProfile profile;
@@ -567,7 +569,11 @@ void Defense::controls(const SwarmState& s, const Vec2& herd_r, const Vec2& herd
       u = env.accel(ref.velocity) + ref.acceleration - h.k_route_position * (herd_r - ref.position) -
           h.k_route_velocity * (herd_v - ref.velocity);
     }
+    // Along the widest route, narrower than the net, the route is the clearance: the
+    // virtual agent's obstacle terms would hold it at the first gap.
+    const bool narrow = herd_reference_ && herd_share_ < 1.0 && now_ < herd_reference_->start_time() + herd_reference_->duration();
     for (const auto& zone : world_.herd_zones) {
+      if (narrow) break;
       double E, sigma;
       ContourPoint q;
       if (!zone.active(herd_r, &E, &sigma, &q)) continue;

@@ -72,7 +72,31 @@ HerdRoute herd_route(const Vec2& start, const Scenario& s, const Derived& d) {
   const double cut = s.strategy.path_corner_cut;
   std::vector<double> growths = herd_route_growths(s, d);
   for (double& g : growths) g += cut;
-  return herd_route(start, s.protected_area, s.safe_area, s.obstacles, growths, herd_route_p_growth(s, d) + cut);
+  const double p_growth = herd_route_p_growth(s, d) + cut;
+  HerdRoute full = herd_route(start, s.protected_area, s.safe_area, s.obstacles, growths, p_growth);
+  if (full.found) return full;
+  auto scaled = [&](double share) {
+    std::vector<double> g = growths;
+    for (double& x : g) x *= share;
+    HerdRoute r = herd_route(start, s.protected_area, s.safe_area, s.obstacles, g, share * p_growth);
+    r.share = share;
+    return r;
+  };
+  HerdRoute best = scaled(0.0);
+  if (!best.found) return full;
+  constexpr double kShareTolerance = 1e-3;
+  double lo = 0.0, hi = 1.0;
+  while (hi - lo > kShareTolerance) {
+    const double mid = 0.5 * (lo + hi);
+    HerdRoute r = scaled(mid);
+    if (r.found) {
+      lo = mid;
+      best = std::move(r);
+    } else {
+      hi = mid;
+    }
+  }
+  return best;
 }
 
 }  // namespace stringnet

@@ -324,9 +324,16 @@ std::vector<std::string> broken_assumptions(const Scenario& s, const Derived& d)
   const std::vector<Vec2> path = initial_expected_path(s);
   const PathPoint entry = last_entry(path, s.protected_area.center, d.rho_df_g);
   // The herding route as the defence will plan it, from the expected gathering center.
-  if (s.strategy.herding_route == HerdingRoute::Planned && !herd_route(entry.point, s, d).found)
-    say("no herding route for the net from the expected gathering center to S (the obstacles and P grown by the "
-        "net's footprint close every way): the virtual agent will follow the paper's law alone");
+  if (s.strategy.herding_route == HerdingRoute::Planned) {
+    const HerdRoute route = herd_route(entry.point, s, d);
+    if (!route.found)
+      say("no herding route from the expected gathering center to S, not even narrower than the net: the virtual "
+          "agent will follow the paper's law alone");
+    else if (route.share < 1.0)
+      say("no herding route for the net from the expected gathering center to S (the obstacles and P grown by the "
+          "net's footprint close every way): the widest keeps " + num(100.0 * route.share) +
+          " % of that growth, and the net's footprint will meet the obstacles on it");
+  }
   if (s.strategy.gathering_route == GatheringRoute::Planned && path.size() > 1) {
     // The formation the defenders will look for at detection (the attackers at the edge of
     // Z_d^s, or where they start if that is inside it).

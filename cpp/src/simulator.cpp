@@ -397,6 +397,7 @@ void Simulator::plan_into(RunSummary& out) const {
   out.herding_route.found = herd.has_value();
   out.herding_route.length = herd ? herd->length() : 0.0;
   out.herding_route.duration = herd ? herd->duration() : 0.0;
+  out.herding_route.share = herd ? defense_.herd_share() : 1.0;
   out.herding_route.path = defense_.herd_route_sampled();
 }
 

@@ -208,8 +208,10 @@ void Defense::supervise(double t, const SwarmState& s, const Vec2& herd_r) {
     // Settled on S already: what holds the outcome back is not the route.
     if (d <= derived_.b_close || !stalled(d)) return;
     plan_herding(t, herd_r, herd_v_);
-    record(t, "herding stalled (the net's centre " + num(d) + " m from S for " + num(t - watch_since_) + " s)",
-           herd_reference_ ? "the herding route planned again from there" : "no herding route from there: the paper's law");
+    std::string what = herd_reference_ ? "the herding route planned again from there" : "no herding route from there: the paper's law";
+    if (herd_reference_ && herd_share_ < 1.0)
+      what += " (the widest, " + num(100.0 * herd_share_) + " % of the net's clearance: no gap on the way lets the net through)";
+    record(t, "herding stalled (the net's centre " + num(d) + " m from S for " + num(t - watch_since_) + " s)", what);
     rewatch(d);
   }
 }

@@ -183,3 +183,37 @@ TEST(HerdRoute, AScenariosRouteKeepsTheNetsFootprintFromP) {
   EXPECT_GE(clearance(r.path, {square}), keep - 1e-6);
   EXPECT_NEAR(clearance(r.path, {square}), keep, 1e-3);
 }
+
+TEST(HerdRoute, WithNoGapWideEnoughAScenariosRouteIsTheWidest) {
+  // S boxed in by four walls (no way round) with one 40 m gap: no route keeps the net's
+  // growth (some 80 m); the route taken keeps the largest share of it that passes, half
+  // the gap, through the gap.
+  const std::vector<Rectangle> box{{{600, 250}, 600, 100}, {{600, -250}, 600, 100},
+                                   {{900, 0}, 100, 600},   {{300, 130}, 40, 220},
+                                   {{300, -130}, 40, 220}};  // the west wall: a gap from y = -20 to 20
+  Scenario s = herd_scenario(box, kP);
+  s.safe_area = {{600, 0}, 60};
+  const Derived d = herd_derived(s);
+  std::vector<double> growths = herd_route_growths(s, d);
+  for (double& g : growths) g += s.strategy.path_corner_cut;
+  const double p_growth = herd_route_p_growth(s, d) + s.strategy.path_corner_cut;
+  ASSERT_FALSE(herd_route({0, 0}, s.protected_area, s.safe_area, s.obstacles, growths, p_growth).found);
+  const HerdRoute r = herd_route({0, 0}, s, d);
+  ASSERT_TRUE(r.found);
+  ASSERT_GT(r.share, 0.0);
+  ASSERT_LT(r.share, 1.0);
+  EXPECT_NEAR(r.share * growths[3], 20.0, 0.1);  // half the gap, within the bisection's 0.1 %
+  EXPECT_GE(clearance(r.path, box), r.share * growths[3] - 1e-6);
+  bool through = false;  // crosses the west wall's line within the gap
+  for (std::size_t k = 0; k + 1 < r.path.size(); ++k) {
+    const Vec2 a = r.path[k], b = r.path[k + 1];
+    if ((a.x() - 300) * (b.x() - 300) <= 0 && a.x() != b.x()) {
+      const double y = a.y() + (b.y() - a.y()) * (300 - a.x()) / (b.x() - a.x());
+      through = through || std::abs(y) < 20;
+    }
+  }
+  EXPECT_TRUE(through);
+  // A wider share has no way.
+  for (double& g : growths) g *= std::min(1.0, r.share + 2e-3);
+  EXPECT_FALSE(herd_route({0, 0}, s.protected_area, s.safe_area, s.obstacles, growths, p_growth * (r.share + 2e-3)).found);
+}

@@ -87,6 +87,9 @@ class Defense {
   const std::vector<std::vector<Vec2>>& first_routes() const { return first_routes_; }
   // The herding route's reference, set when herding started along a route that exists.
   const std::optional<PathReference>& herd_reference() const { return herd_reference_; }
+  // The share of the net's clearance the herding route keeps (herd_route.hpp: below 1,
+  // the widest route, narrower than the net).
+  double herd_share() const { return herd_share_; }
   std::vector<Vec2> herd_route_sampled() const;
 
   // Where role k should be now (slot, polygon place or herding place) and how it moves.
@@ -169,6 +172,7 @@ class Defense {
   std::vector<std::vector<Vec2>> first_routes_;
   std::vector<PathReference> closing_;  // by role, relative to r_ac, while forming the net
   std::optional<PathReference> herd_reference_;  // set while herding along a found route
+  double herd_share_ = 1.0;
   double route_margin_ = 0.0;          // obstacles grown by this for the defenders' paths [m]
   PathProfile route_profile_;
   double now_ = 0.0;                   // time of the state the last update saw

@@ -18,6 +18,7 @@ namespace stringnet {
 struct HerdRoute {
   std::vector<Vec2> path;  // from the start to r_s
   bool found = false;      // false: no route; `path` is the straight segment
+  double share = 1.0;      // the share of the growths the route keeps (below 1: the widest, narrower than the net)
 };
 
 // The route for a net centre that keeps growths[k] from obstacle k and `p_growth` from
@@ -39,7 +40,11 @@ std::vector<double> herd_route_growths(const Scenario& s, const Derived& d);
 double herd_route_p_growth(const Scenario& s, const Derived& d);
 
 // A scenario's herding route from `start`: those growths plus path_corner_cut (what the
-// reference's corner arcs may cut back).
+// reference's corner arcs may cut back). None keeps them (a gap on the way narrower
+// than the net, where no rho_sn fits): the widest, every growth scaled by the largest
+// share that leaves a way (bisection to 0.1 %): the route of most clearance, which
+// the net's footprint overlaps (the rule the summary's given_up names: the filter keeps
+// the defenders off the obstacles and the net gives way).
 HerdRoute herd_route(const Vec2& start, const Scenario& s, const Derived& d);
 
 }  // namespace stringnet

@@ -104,6 +104,7 @@ struct RunSummary {
   struct HerdingRoute {
     bool planned = false, found = false;
     double length = 0.0, duration = 0.0;  // of the tracked reference [m], [s]
+    double share = 1.0;                   // of the net's clearance the route keeps (below 1: the widest)
     std::vector<Vec2> path;               // the reference, sampled
   } herding_route;
   double wall_seconds = 0.0;
