@@ -37,6 +37,7 @@ add_library(stringnet_core STATIC
   cpp/src/scenario.cpp
   cpp/src/world.cpp
   cpp/src/flocking.cpp
+  cpp/src/adversary.cpp
   cpp/src/safety.cpp
   cpp/src/defense.cpp
   cpp/src/supervision.cpp

@@ -249,6 +249,19 @@ void bind_params(py::module_& m) {
       .field("blend_over", &ObstacleAvoidance::blend_over, "levels (superelliptic, the paper) or distance (from the contour)")
       .field("distance_blend", &ObstacleAvoidance::distance_blend, "blending distances from the contour [m]")
       .finish();
+  py::enum_<AttackerStrategy>(m, "AttackerStrategy", "The attackers' plan: the paper's flock, or a swarm that splits on purpose.")
+      .value("flock", AttackerStrategy::Flock)
+      .value("split", AttackerStrategy::Split);
+  py::enum_<SplitTrigger>(m, "SplitTrigger", "When a splitting swarm splits.")
+      .value("distance", SplitTrigger::Distance)
+      .value("detection", SplitTrigger::Detection)
+      .value("net", SplitTrigger::Net);
+  StructBinder<SplitParams>(m, "SplitParams", "The adversary that splits (strategy = split).")
+      .field("groups", &SplitParams::groups, "how many groups it parts into [-]")
+      .field("trigger", &SplitParams::trigger, "distance (a defender this near), detection (the defence's), net (a string within sensing)")
+      .field("distance", &SplitParams::distance, "the distance trigger: a defender this near some attacker [m]")
+      .field("aim_spread", &SplitParams::aim_spread, "the groups' aim points on P's boundary, over +- this about the swarm's bearing [rad]")
+      .finish();
   StructBinder<FlockingParams>(m, "FlockingParams", "The attackers' flocking controller (eqs. att_flock_control1-3).")
       .field("radius", &FlockingParams::radius, "rho_a [m]")
       .field("max_accel", &FlockingParams::max_accel, "u_ma [m/s^2]")
@@ -261,6 +274,8 @@ void bind_params(py::module_& m) {
       .field("defender", &FlockingParams::defender, "defender avoidance (eq. att_flock_control2)")
       .field("string", &FlockingParams::string, "string avoidance (eq. att_flock_control3)")
       .field("obstacle", &FlockingParams::obstacle, "obstacle avoidance via beta-agents")
+      .field("strategy", &FlockingParams::strategy, "flock (the paper's) or split (parts into groups once it senses the defenders)")
+      .field("split", &FlockingParams::split, "the splitting adversary's parameters")
       .finish();
   StructBinder<DefenderParams>(m, "DefenderParams", "The defenders' bodies and collision avoidance u_col.")
       .field("radius", &DefenderParams::radius, "rho_d [m]")
@@ -695,6 +710,10 @@ py::dict summary_dict(const RunSummary& s) {
     replans.append(event);
   }
   d["replans"] = replans;
+  py::dict split;
+  split["t"] = s.attackers_split ? py::object(py::float_(*s.attackers_split)) : py::object(py::none());
+  split["groups"] = s.attacker_groups;
+  d["attackers_split"] = split;
   py::dict swarms;
   swarms["eps"] = s.swarms.eps;
   swarms["eps_guaranteed"] = s.swarms.eps_guaranteed;

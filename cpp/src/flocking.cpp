@@ -7,16 +7,19 @@
 namespace stringnet {
 
 void attacker_controls(const FlockingParams& p, const EnvironmentParams& env, const World& world, const SwarmState& s,
-                       const std::vector<StringEdge>& strings, NeighborGrid& grid, Points& u) {
+                       const std::vector<StringEdge>& strings, NeighborGrid& grid, Points& u, const SplitGroups& split) {
+  const bool parted = split.group && split.aim && static_cast<Eigen::Index>(split.group->size()) == s.attacker_r.rows();
   const Eigen::Index na = s.attacker_r.rows(), nd = s.defender_r.rows();
   u.resize(na, 2);
   grid.build(s.attacker_r, p.neighbor_radius);
   for (Eigen::Index i = 0; i < na; ++i) {
     const MovingPoint self{s.attacker_r.row(i).transpose(), s.attacker_v.row(i).transpose()};
     // u^f: gamma-agent (position and velocity feedback, r_p at rest), neighbours, beta-agents.
-    Vec2 total = p.k_goal * (world.protected_area.center - self.position) - p.k_goal_velocity * self.velocity;
+    const int mine = parted ? (*split.group)[static_cast<std::size_t>(i)] : 0;
+    const Vec2 goal = parted ? (*split.aim)[static_cast<std::size_t>(mine)] : world.protected_area.center;
+    Vec2 total = p.k_goal * (goal - self.position) - p.k_goal_velocity * self.velocity;
     grid.for_each_within(s.attacker_r, self.position, p.neighbor_radius, [&](Eigen::Index j) {
-      if (j == i) return;
+      if (j == i || (parted && (*split.group)[static_cast<std::size_t>(j)] != mine)) return;
       const MovingPoint other{s.attacker_r.row(j).transpose(), s.attacker_v.row(j).transpose()};
       total += blended_avoidance(p.neighbor.potential, p.neighbor.blend, (self.position - other.position).norm(), self, other);
     });

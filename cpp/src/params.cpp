@@ -1,5 +1,6 @@
 #include "stringnet/params.hpp"
 
+#include <cmath>
 #include <string>
 
 #include "stringnet/validate.hpp"
@@ -30,7 +31,16 @@ void ObstacleAvoidance::validate(std::string_view name) const {
                          potential.R_hat);
 }
 
+void SplitParams::validate(std::string_view name) const {
+  check::greater_equal(join(name, "groups"), groups, "2", 2.0);
+  check::less_equal(join(name, "groups"), groups, "64", 64.0);
+  check::positive(join(name, "distance"), distance);
+  check::non_negative(join(name, "aim_spread"), aim_spread);
+  check::less_equal(join(name, "aim_spread"), aim_spread, "pi", M_PI);
+}
+
 void FlockingParams::validate(std::string_view name) const {
+  split.validate(join(name, "split"));
   check::positive(join(name, "radius"), radius);
   check::positive(join(name, "max_accel"), max_accel);
   check::positive(join(name, "k_goal"), k_goal);

@@ -40,6 +40,7 @@ Simulator::Simulator(Scenario scenario)
       swarm_tracker_(ClusterRule{scenario_.swarms.eps.value_or(scenario_.params.attackers.neighbor_radius),
                                  scenario_.swarms.min_points, scenario_.swarms.velocity_horizon},
                      scenario_.swarms.period, scenario_.swarms.check_period),
+      adversary_(scenario_.params.attackers, scenario_.protected_area),
       holds_net_(safe_area_holds_net(scenario_, derived_)) {
   state_.attacker_r = scenario_.attacker_positions;
   state_.attacker_v = scenario_.attacker_velocities;
@@ -231,7 +232,9 @@ bool Simulator::step() {
       return false;
     }
   }
-  stringnet::attacker_controls(p.attackers, env, world_, state_, strings, grid_, u_att_);
+  SplitGroups split;
+  if (adversary_.split()) split = {&adversary_.groups(), &adversary_.aims()};
+  stringnet::attacker_controls(p.attackers, env, world_, state_, strings, grid_, u_att_, split);
   defense_.controls(state_, herd_r_, herd_v_, u_def_, u_herd_, &filtered_);
   count_saturation();
 
@@ -252,6 +255,10 @@ bool Simulator::step() {
     if (herd_started) {
       herd_r_ = defense_.formation_center();
       herd_v_ = defense_.formation_velocity();
+    }
+    if (adversary_.update(t_, state_, defense_.strings(), defense_.times().detected.has_value())) {
+      summary_.attackers_split = t_;
+      summary_.attacker_groups = static_cast<int>(adversary_.aims().size());
     }
     if (step_index_ >= total_steps_) {
       summary_.outcome = Outcome::Timeout;

@@ -8,6 +8,7 @@ converted, and any other shape raises ``TypeError``. Bad parameters raise
 """
 
 from ._core import (
+    AttackerStrategy,
     Circle,
     DefenderParams,
     Derived,
@@ -38,6 +39,8 @@ from ._core import (
     SensingParams,
     SimulationParams,
     Simulator,
+    SplitParams,
+    SplitTrigger,
     StrategyParams,
     StringModel,
     StringNetParams,
@@ -88,6 +91,7 @@ from .sim import PHASE_NAMES, RATIO_NAMES, SimulationResult, saturation_notes, s
 __version__ = _package_version("stringnet")  # pyproject.toml's, the one source
 
 __all__ = [
+    "AttackerStrategy",
     "Circle",
     "DefenderParams",
     "Derived",
@@ -118,6 +122,8 @@ __all__ = [
     "SensingParams",
     "SimulationParams",
     "Simulator",
+    "SplitParams",
+    "SplitTrigger",
     "StrategyParams",
     "StringModel",
     "StringNetParams",

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Circle', 'DefenderParams', 'Derived', 'Disc', 'Doublet', 'DragModel', 'EXACT_SPLIT_CHILDREN', 'EnvironmentParams', 'FiniteTimeParams', 'FlockingParams', 'FormationParams', 'FormationRoute', 'FormationSplit', 'GatheringRoute', 'HerdingParams', 'HerdingRoute', 'Integrator', 'LineSplit', 'ObstacleAvoidance', 'ObstacleBlend', 'PairAvoidance', 'ParameterError', 'Phase', 'Potential', 'RecordOverflow', 'Rectangle', 'SafetyParams', 'Scenario', 'SensingParams', 'SimulationParams', 'Simulator', 'StrategyParams', 'StringModel', 'StringNetParams', 'StringsParams', 'Superellipse', 'SwarmsParams', 'TeamPlan', 'TrackingBound', 'TrackingRule', 'assign_teams', 'blend', 'blend_coefficients', 'blend_derivative', 'blended_avoidance', 'broken_assumptions', 'circle_agents', 'contour_agents', 'crosses_string', 'derive', 'given_up', 'herding_overshoot', 'integrate', 'min_cost_assignment', 'minimum_defenders', 'peak_tracking_error', 'potential_control', 'potential_derivative', 'potential_gradient', 'potential_value', 'run', 'run_batch', 'safe_area_holds_net', 'saturate', 'shortest_path', 'sig', 'solve_lyapunov', 'split_line', 'string_agents', 'tracking_error_bound']
+__all__: list[str] = ['AttackerStrategy', 'Circle', 'DefenderParams', 'Derived', 'Disc', 'Doublet', 'DragModel', 'EXACT_SPLIT_CHILDREN', 'EnvironmentParams', 'FiniteTimeParams', 'FlockingParams', 'FormationParams', 'FormationRoute', 'FormationSplit', 'GatheringRoute', 'HerdingParams', 'HerdingRoute', 'Integrator', 'LineSplit', 'ObstacleAvoidance', 'ObstacleBlend', 'PairAvoidance', 'ParameterError', 'Phase', 'Potential', 'RecordOverflow', 'Rectangle', 'SafetyParams', 'Scenario', 'SensingParams', 'SimulationParams', 'Simulator', 'SplitParams', 'SplitTrigger', 'StrategyParams', 'StringModel', 'StringNetParams', 'StringsParams', 'Superellipse', 'SwarmsParams', 'TeamPlan', 'TrackingBound', 'TrackingRule', 'assign_teams', 'blend', 'blend_coefficients', 'blend_derivative', 'blended_avoidance', 'broken_assumptions', 'circle_agents', 'contour_agents', 'crosses_string', 'derive', 'given_up', 'herding_overshoot', 'integrate', 'min_cost_assignment', 'minimum_defenders', 'peak_tracking_error', 'potential_control', 'potential_derivative', 'potential_gradient', 'potential_value', 'run', 'run_batch', 'safe_area_holds_net', 'saturate', 'shortest_path', 'sig', 'solve_lyapunov', 'split_line', 'string_agents', 'tracking_error_bound']
 class ParameterError(ValueError):
     pass
 class Doublet:
@@ -342,11 +342,163 @@ class ObstacleAvoidance:
     @potential.setter
     def potential(self, arg0: Potential) -> None:
         ...
+class AttackerStrategy:
+    """
+    The attackers' plan: the paper's flock, or a swarm that splits on purpose.
+    
+    Members:
+    
+      flock
+    
+      split
+    """
+    __members__: typing.ClassVar[dict[str, AttackerStrategy]]
+    flock: typing.ClassVar[AttackerStrategy]
+    split: typing.ClassVar[AttackerStrategy]
+    @typing.overload
+    def __eq__(self, other: AttackerStrategy) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: AttackerStrategy) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class SplitTrigger:
+    """
+    When a splitting swarm splits.
+    
+    Members:
+    
+      distance
+    
+      detection
+    
+      net
+    """
+    __members__: typing.ClassVar[dict[str, SplitTrigger]]
+    detection: typing.ClassVar[SplitTrigger]
+    distance: typing.ClassVar[SplitTrigger]
+    net: typing.ClassVar[SplitTrigger]
+    @typing.overload
+    def __eq__(self, other: SplitTrigger) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: SplitTrigger) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class SplitParams:
+    """
+    The adversary that splits (strategy = split).
+    """
+    fields: typing.ClassVar[tuple] = ('groups', 'trigger', 'distance', 'aim_spread')
+    def __copy__(self) -> SplitParams:
+        ...
+    def __deepcopy__(self, memo: dict) -> SplitParams:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        Keyword construction: every field has a documented default; unknown names are a TypeError and the result is validated (ValueError naming the field and the rule).
+        """
+    def __repr__(self) -> str:
+        ...
+    def as_dict(self) -> dict:
+        """
+        The fields as a (nested) dict of plain Python values.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field that breaks its rule.
+        """
+    @property
+    def aim_spread(self) -> float:
+        """
+        the groups' aim points on P's boundary, over +- this about the swarm's bearing [rad]
+        """
+    @aim_spread.setter
+    def aim_spread(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def distance(self) -> float:
+        """
+        the distance trigger: a defender this near some attacker [m]
+        """
+    @distance.setter
+    def distance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def groups(self) -> int:
+        """
+        how many groups it parts into [-]
+        """
+    @groups.setter
+    def groups(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def trigger(self) -> SplitTrigger:
+        """
+        distance (a defender this near), detection (the defence's), net (a string within sensing)
+        """
+    @trigger.setter
+    def trigger(self, arg0: SplitTrigger) -> None:
+        ...
 class FlockingParams:
     """
     The attackers' flocking controller (eqs. att_flock_control1-3).
     """
-    fields: typing.ClassVar[tuple] = ('radius', 'max_accel', 'k_goal', 'k_goal_velocity', 'neighbor_radius', 'defender_sensing_radius', 'string_sensing_radius', 'neighbor', 'defender', 'string', 'obstacle')
+    fields: typing.ClassVar[tuple] = ('radius', 'max_accel', 'k_goal', 'k_goal_velocity', 'neighbor_radius', 'defender_sensing_radius', 'string_sensing_radius', 'neighbor', 'defender', 'string', 'obstacle', 'strategy', 'split')
     def __copy__(self) -> FlockingParams:
         ...
     def __deepcopy__(self, memo: dict) -> FlockingParams:
@@ -436,6 +588,22 @@ class FlockingParams:
         """
     @radius.setter
     def radius(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def split(self) -> SplitParams:
+        """
+        the splitting adversary's parameters
+        """
+    @split.setter
+    def split(self, arg0: SplitParams) -> None:
+        ...
+    @property
+    def strategy(self) -> AttackerStrategy:
+        """
+        flock (the paper's) or split (parts into groups once it senses the defenders)
+        """
+    @strategy.setter
+    def strategy(self, arg0: AttackerStrategy) -> None:
         ...
     @property
     def string(self) -> PairAvoidance:

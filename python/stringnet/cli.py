@@ -95,9 +95,14 @@ def _scenario_path(arg: str | None) -> Path:
 
 
 def timeline_events(summary: dict) -> list[str]:
-    """The supervisor's re-plans and the swarms' events, in time order (a re-plan first at a tie)."""
+    """The supervisor's re-plans, the splitting adversary's split and the swarms' events, in
+    time order (a re-plan first at a tie)."""
     events = [(e["t"], 0, f"replanned at t = {e['t']:.2f} s: {e['why']}: {e['what']}") for e in summary["replans"]]
-    events += [(t, 1, line) for t, line in swarm_lines(summary["swarms"], timed=True)]
+    split = summary.get("attackers_split") or {}
+    if split.get("t") is not None:
+        events.append((split["t"], 1, f"the attackers split into {split['groups']} groups at t = {split['t']:.2f} s, "
+                                      "each for its own aim point on P"))
+    events += [(t, 2, line) for t, line in swarm_lines(summary["swarms"], timed=True)]
     return [line for _, _, line in sorted(events, key=lambda e: e[:2])]
 
 

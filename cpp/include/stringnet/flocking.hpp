@@ -24,10 +24,19 @@ struct SwarmState {
   Points attacker_r, attacker_v, defender_r, defender_v;
 };
 
-// Writes each attacker's input into u (N_a x 2). `grid` is rebuilt here.
+// A split swarm (adversary.hpp): each attacker's group and each group's aim point.
+struct SplitGroups {
+  const std::vector<int>* group = nullptr;
+  const std::vector<Vec2>* aim = nullptr;
+};
+
+// Writes each attacker's input into u (N_a x 2). `grid` is rebuilt here. With `split`,
+// each attacker's gamma-agent is its group's aim point instead of r_p, and its
+// neighbours only those of its group.
 // Precondition (checked by the simulator before every step): no attacker is at or
 // inside a safety distance of another attacker, a defender or an obstacle contour.
 void attacker_controls(const FlockingParams& p, const EnvironmentParams& env, const World& world, const SwarmState& s,
-                       const std::vector<StringEdge>& strings, NeighborGrid& grid, Points& u);
+                       const std::vector<StringEdge>& strings, NeighborGrid& grid, Points& u,
+                       const SplitGroups& split = {});
 
 }  // namespace stringnet

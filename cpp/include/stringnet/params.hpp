@@ -80,6 +80,27 @@ struct ObstacleAvoidance {
 // attackers fear defenders and strings little (mu = 0.5: pulled with a force F they
 // settle mu / F, some centimetres, beyond R_hat), so that only barrier strings
 // (`[strings] model = "barrier"`) are sure to hold them.
+// The attackers' plan: the paper's flock, or an adversary that splits on purpose
+// (adversary.hpp): once it senses the defenders it parts into `groups` groups, each
+// flying at its own aim point on P's boundary and flocking only with its own.
+enum class AttackerStrategy { Flock = 0, Split = 1 };
+// When it splits: a defender within `distance` of some attacker; the defence's
+// detection of the swarm (scripted, as the papers' splits are); the first string within
+// the attackers' string sensing radius (the net starting to form round them).
+enum class SplitTrigger { Distance = 0, Detection = 1, Net = 2 };
+
+struct SplitParams {
+  int groups = 3;                            // [-]
+  SplitTrigger trigger = SplitTrigger::Distance;
+  double distance = 300.0;                   // the Distance trigger [m]
+  // The aim points on P's boundary: spread evenly over this either side of the swarm's
+  // bearing from P at the split [rad].
+  double aim_spread = 1.0;
+
+  // groups in [2, 64]; distance positive; aim_spread in [0, pi].
+  void validate(std::string_view name = "SplitParams") const;
+};
+
 struct FlockingParams {
   double radius = 0.5;                     // rho_a [m]
   double max_accel = 9.0;                  // u_ma [m/s^2]
@@ -95,6 +116,8 @@ struct FlockingParams {
   PairAvoidance string{{8.4, 76.0, 0.5, 0.5}, {61.0, 66.0}};     // eq. att_flock_control3
   // beta-agents, blended over the distance from the contour as the reference's doublet
   ObstacleAvoidance obstacle{{6.0, 38.0, 1.5, 2.0}, 1.0, {2.0, 16.0}, ObstacleBlend::Distance, {30.0, 40.0}};
+  AttackerStrategy strategy = AttackerStrategy::Flock;
+  SplitParams split;  // strategy = split
 
   // Besides each field's own rule: neighbor.potential.R_hat >= 2 radius,
   // neighbor.blend.hi <= neighbor_radius, obstacle.clearance >= radius, and each

@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "stringnet/adversary.hpp"
 #include "stringnet/barrier.hpp"
 #include "stringnet/defense.hpp"
 #include "stringnet/metrics.hpp"
@@ -114,6 +115,9 @@ struct RunSummary {
   SaturationCounts saturation;
   FilterReport safety_filter;
   std::vector<PlanEvent> replans;  // the supervisor's changes of plan, in time order
+  // [attackers] strategy = "split": when the swarm split (unset: it has not) and into how many groups.
+  std::optional<double> attackers_split;
+  int attacker_groups = 1;
   // The attackers' sub-swarms as the referee sees them (true states, swarms.hpp): the
   // eps in use and the net geometry's guaranteed one, every split, merge, formation and
   // dispersal, and the swarms at the last clustering.
@@ -184,6 +188,7 @@ class Simulator {
   Vec2 u_herd_ = Vec2::Zero();
   NeighborGrid grid_;
   SwarmTracker swarm_tracker_;
+  SplitAdversary adversary_;
   void track_swarms();
   Ratios ratios_{};
   BarrierContacts contacts_;
