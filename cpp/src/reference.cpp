@@ -195,6 +195,17 @@ PathReference::Sample PathReference::at(double t) const {
   return out;
 }
 
+double PathReference::remaining(double t) const {
+  const double tau = t - t0_;
+  if (times_.size() < 2 || tau >= times_.back()) return 0.0;
+  if (tau <= 0.0) return length();
+  const std::size_t k = static_cast<std::size_t>(std::upper_bound(times_.begin(), times_.end(), tau) - times_.begin()) - 1;
+  const double ds = s_[k + 1] - s_[k];
+  const double a = (v_[k + 1] * v_[k + 1] - v_[k] * v_[k]) / (2.0 * ds);
+  const double dt = tau - times_[k];
+  return length() - std::min(s_[k] + v_[k] * dt + 0.5 * a * dt * dt, s_[k + 1]);
+}
+
 double PathReference::sample_spacing(double spacing) const {
   const double L = length();
   const double n = std::clamp(std::ceil(L / std::max(spacing, 1e-6)), 1.0, static_cast<double>(kMaxSamples));

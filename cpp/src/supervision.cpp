@@ -204,15 +204,23 @@ void Defense::supervise(double t, const SwarmState& s, const Vec2& herd_r) {
     return;
   }
   if (phase_ == Phase::Herding) {
-    const double d = (herd_r - world_.safe_area.center).norm();
+    const double to_s = (herd_r - world_.safe_area.center).norm();
+    // The way left: along the route while it lasts (a detour round an obstacle first
+    // leads away from S), the net's lag behind the route's point counted in.
+    auto way_left = [&]() {
+      if (herd_reference_ && t < herd_reference_->start_time() + herd_reference_->duration())
+        return herd_reference_->remaining(t) + (herd_r - herd_reference_->at(t).position).norm();
+      return to_s;
+    };
+    const double d = way_left();
     // Settled on S already: what holds the outcome back is not the route.
-    if (d <= derived_.b_close || !stalled(d)) return;
+    if (to_s <= derived_.b_close || !stalled(d)) return;
     plan_herding(t, herd_r, herd_v_);
     std::string what = herd_reference_ ? "the herding route planned again from there" : "no herding route from there: the paper's law";
     if (herd_reference_ && herd_share_ < 1.0)
       what += " (the widest, " + num(100.0 * herd_share_) + " % of the net's clearance: no gap on the way lets the net through)";
-    record(t, "herding stalled (the net's centre " + num(d) + " m from S for " + num(t - watch_since_) + " s)", what);
-    rewatch(d);
+    record(t, "herding stalled (the net's centre " + num(d) + " m from S along its way for " + num(t - watch_since_) + " s)", what);
+    rewatch(way_left());  // along the new route
   }
 }
 

@@ -237,3 +237,28 @@ TEST(PathReference, APathShorterThanItsGridTakesTheRestToRestTime) {
   EXPECT_GT(ref.duration(), 2.0 * std::sqrt(std::hypot(0.1, 0.05) / profile.input));
   EXPECT_LT(ref.duration(), 1.0);
 }
+
+TEST(PathReference, TheWayLeftIsTheLengthLessTheWayTravelled) {
+  // An L-shaped path, 300 m then 200 m, from t0 = 5 s: the way left at each time is the
+  // length less the arc length travelled, summed here from the sampled positions.
+  PathProfile profile;
+  profile.input = 5.0;
+  profile.drag = 1.5;
+  profile.fillet_radius = 20.0;
+  const PathReference ref({{0, 0}, {300, 0}, {300, 200}}, profile, 5.0);
+  EXPECT_DOUBLE_EQ(ref.remaining(0.0), ref.length());  // waiting to start
+  EXPECT_DOUBLE_EQ(ref.remaining(5.0), ref.length());
+  EXPECT_EQ(ref.remaining(5.0 + ref.duration()), 0.0);
+  double travelled = 0.0, last_left = ref.length();
+  Vec2 last = ref.at(5.0).position;
+  const double step = 0.01;
+  for (double t = 5.0 + step; t < 5.0 + ref.duration(); t += step) {
+    const Vec2 p = ref.at(t).position;
+    travelled += (p - last).norm();
+    last = p;
+    const double left = ref.remaining(t);
+    EXPECT_LE(left, last_left + 1e-12);
+    last_left = left;
+    EXPECT_NEAR(left, ref.length() - travelled, 0.05) << t;
+  }
+}

@@ -51,6 +51,8 @@ class PathReference {
   PathReference delayed(double by) const { return by > 0.0 ? PathReference(path_, profile_, t0_ + by, 0.0) : *this; }
   double duration() const { return times_.empty() ? 0.0 : times_.back(); }
   double length() const { return s_.empty() ? 0.0 : s_.back(); }
+  // The path's length still ahead of the reference at time t [m].
+  double remaining(double t) const;
   // The rounded path, sampled (for drawing and for checks against obstacles) every
   // `spacing` of arc length, or coarser on a path so long that it would take more than
   // kMaxSamples + 1 points: sample_spacing(spacing) is the spacing used.
