@@ -21,16 +21,30 @@ std::vector<Rectangle> with_protected_area(const std::vector<Rectangle>& obstacl
 
 HerdRoute herd_route(const Vec2& start, const Disc& protected_area, const Disc& safe_area,
                      const std::vector<Rectangle>& obstacles, const std::vector<double>& growths, double p_growth) {
+  // A start within P's grown square first goes straight out of it, away from P's centre:
+  // from there the net clears P by the whole growth (a route that kept only the start's
+  // distance from P took the net over P's edge, and the attackers in it into P).
+  const Vec2 away = start - protected_area.center;
+  const double reach = protected_area.radius + p_growth;
+  Vec2 from = start;
+  if (away.cwiseAbs().maxCoeff() < reach && away.norm() > 0.0 &&
+      box_distance({safe_area.center, 0.0, 0.0}, protected_area.center) > reach) {
+    // Far enough that P keeps its whole growth below (an end's growth is capped at kEndShare of its distance).
+    const Vec2 dir = away.normalized();
+    const double exit = protected_area.radius + p_growth / kEndShare * (1.0 + 1e-9);
+    from = protected_area.center + dir * (exit / dir.cwiseAbs().maxCoeff());
+  }
   std::vector<Rectangle> grown;
   const std::vector<Rectangle> all = with_protected_area(obstacles, protected_area);
   for (std::size_t k = 0; k < all.size(); ++k) {
     const Rectangle& r = all[k];
     const double wanted = k < obstacles.size() ? growths.at(k) : p_growth;
-    const double g = std::min(wanted, kEndShare * std::min(box_distance(r, start), box_distance(r, safe_area.center)));
+    const double g = std::min(wanted, kEndShare * std::min(box_distance(r, from), box_distance(r, safe_area.center)));
     grown.push_back({r.center, r.width + 2.0 * std::max(g, 0.0), r.height + 2.0 * std::max(g, 0.0)});
   }
   HerdRoute out;
-  out.path = shortest_path(start, safe_area.center, grown, 0.0, &out.found);
+  out.path = shortest_path(from, safe_area.center, grown, 0.0, &out.found);
+  if (from != start) out.path.insert(out.path.begin(), start);
   return out;
 }
 

@@ -217,3 +217,21 @@ TEST(HerdRoute, WithNoGapWideEnoughAScenariosRouteIsTheWidest) {
   for (double& g : growths) g *= std::min(1.0, r.share + 2e-3);
   EXPECT_FALSE(herd_route({0, 0}, s.protected_area, s.safe_area, s.obstacles, growths, p_growth * (r.share + 2e-3)).found);
 }
+
+TEST(HerdRoute, AStartNearPGoesStraightOutBeforeItGoesRound) {
+  // P at the origin (radius 50) grown by 80 m; the net starts 70 m north-east of P's
+  // square, S to the west: the route leaves along P's bearing until it is 80 m out, and
+  // from there keeps the whole growth from P's square (not only the start's distance).
+  const Disc p{{0, 0}, 50}, s{{-600, 100}, 95};
+  const Vec2 start(70, 90);
+  const HerdRoute r = herd_route(start, p, s, {}, {}, 80.0);
+  ASSERT_TRUE(r.found);
+  ASSERT_GE(r.path.size(), 3u);
+  EXPECT_EQ(r.path[0], start);
+  const Vec2 out = r.path[1];
+  EXPECT_NEAR((out.normalized() - start.normalized()).norm(), 0.0, 1e-9);  // along P's bearing
+  EXPECT_NEAR(out.cwiseAbs().maxCoeff(), 50.0 + 80.0 / 0.999, 1e-3);     // the whole 80 m beyond the square
+  const Rectangle square{p.center, 100, 100};
+  std::vector<Vec2> rest(r.path.begin() + 1, r.path.end());
+  EXPECT_GE(clearance(rest, {square}), 80.0 - 1e-3);
+}

@@ -22,8 +22,10 @@ struct HerdRoute {
 };
 
 // The route for a net centre that keeps growths[k] from obstacle k and `p_growth` from
-// P (taken as the square around its disc). An obstacle, or P, whose grown box would hold
-// the start or r_s grows only to 0.999 of that box distance: the planner would drop it.
+// P (taken as the square around its disc). A start within P's grown square first goes
+// straight out of it along P's bearing (the net clears P by the whole growth from
+// there on). An obstacle whose grown box would hold the start or r_s grows only to 0.999
+// of that box distance: the planner would drop it.
 HerdRoute herd_route(const Vec2& start, const Disc& protected_area, const Disc& safe_area,
                      const std::vector<Rectangle>& obstacles, const std::vector<double>& growths, double p_growth);
 
