@@ -95,7 +95,11 @@ bool Defense::fit_polygon(const SwarmState& s, double t) {
   net_turn_ = f.turn;
   if ((f.shift - shift).norm() < 1e-9 && std::abs(f.turn - turn) < 1e-12) return false;
   if (!f.moved) {
-    record(t, "the net's nominal places are clear again", "the net stands round the ACoM again");
+    // Back to the nominal: its places clear again, or no shift nor turn that keeps P out
+    // and the swarm in comes nearer clearing them.
+    const bool clear = f.broken.find("(a)") == std::string::npos;
+    record(t, clear ? "the net's nominal places are clear again" : "no shifted or turned net keeps P out and the swarm in",
+           "the net stands round the ACoM again");
     return true;
   }
   std::string what = "the net stands " + num(f.shift.norm()) + " m off and turned " + num(f.turn * 180.0 / M_PI) + " deg";
