@@ -44,6 +44,7 @@ add_library(stringnet_core STATIC
   cpp/src/metrics.cpp
   cpp/src/swarms.cpp
   cpp/src/teams.cpp
+  cpp/src/multi_defense.cpp
   cpp/src/simulator.cpp
 )
 target_include_directories(stringnet_core PUBLIC

@@ -239,7 +239,7 @@ class Bridge:
         self.records: dict[str, list] = {k: [] for k in ("time", "attacker_positions", "attacker_velocities",
                                                          "attacker_controls", "defender_positions", "defender_velocities",
                                                          "defender_controls", "acom", "virtual_agent", "ratios", "phase",
-                                                         "strings")}
+                                                         "strings", "links", "team")}
 
     def say(self, line: str) -> None:
         self.log.append(line)
@@ -762,6 +762,11 @@ class Bridge:
         rec["ratios"].append(np.array(sim.ratios))
         rec["phase"].append(int(sim.phase.value))
         rec["strings"].append(np.array(sim.strings, dtype=np.uint8))
+        links = np.full(len(r), -1, dtype=np.int16)  # every net's strings: defender -> the one it reaches
+        for a, b in sim.string_pairs:
+            links[a] = b
+        rec["links"].append(links)
+        rec["team"].append(np.array(sim.defender_teams, dtype=np.int16))
 
     # -- the safe stop
     def safe_stop(self, lost: Vehicle | None) -> None:

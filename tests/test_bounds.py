@@ -6,6 +6,29 @@ import pytest
 import stringnet as sn
 
 
+def test_net_defenders_is_the_fewest_sides_whose_inscribed_circle_holds_the_swarm():
+    # The paper's net, 77 m round rho_ac + b_d = 42 + 15 m: 77 cos(pi / 4) = 54.4 < 57 <= 77 cos(pi / 5) = 62.3.
+    assert sn.net_defenders(rho_sn=77.0, rho_ac=42.0, b_d=15.0) == 5
+    for rho_sn in np.linspace(60.0, 300.0, 41):
+        brute = next(n for n in range(3, 65) if rho_sn * math.cos(math.pi / n) >= 57.0)
+        assert sn.net_defenders(rho_sn, 42.0, 15.0) == brute
+    assert sn.net_defenders(50.0, 42.0, 15.0, most=12) == 12  # no polygon of 50 m holds 57 m
+    with pytest.raises(ValueError, match=r"rho_sn = 0: must be positive"):
+        sn.net_defenders(0.0, 42.0, 15.0)
+
+
+def test_defenders_needed_is_n_d_min_where_a_net_fits_else_the_tightest_nets_sides_round_rho_ac():
+    from scenario_helpers import modified
+
+    paper = sn.derive(modified())
+    assert paper.n_d_min == 5 and sn.defenders_needed(paper) == 5
+    # rho_sn_max = 60 m < rho_ac + 2 b_d = 72 m: no net fits; the tightest, rho_ac + b_d +
+    # b_close = 62 m, holds rho_ac = 42 m with 4 sides (62 cos(pi / 4) = 43.8), not 3 (31).
+    tight = sn.derive(modified(lambda d: d["strategy"].update(rho_sn_max=60.0)))
+    assert (tight.n_d_min, tight.rho_sn, tight.rho_ac) == (0, 62.0, 42.0)
+    assert sn.defenders_needed(tight) == sn.net_defenders(62.0, 42.0, 0.0) == 4
+
+
 def test_minimum_defenders_by_hand():
     assert sn.minimum_defenders(rho_ac=54.0, b_d=15.0, rho_sn_max=120.0) == math.ceil(math.pi / math.acos(69 / 105)) == 4
     assert sn.minimum_defenders(rho_ac=30.0, b_d=5.0, rho_sn_max=45.0) == math.ceil(math.pi / math.acos(35 / 40)) == 7

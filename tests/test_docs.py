@@ -56,21 +56,21 @@ def _accepted_keys() -> set[str]:
     base = paper_dict()
     found: set[str] = set()
 
-    def walk(path: list, dotted: str):
-        data = copy.deepcopy(base)
+    def walk(path: list, dotted: str, start: dict = base):
+        data = copy.deepcopy(start)
         table = data
         for part in path:
             table = table.setdefault(part, {}) if not isinstance(part, int) else table[part]
         table[PROBE] = 1
         for name in _known(_rejected(data)):
-            data = copy.deepcopy(base)
+            data = copy.deepcopy(start)
             table = data
             for part in path:
                 table = table.setdefault(part, {}) if not isinstance(part, int) else table[part]
             table[name] = {PROBE: 1}
             message = _rejected(data)
             if f"{dotted}.{name}.{PROBE}: unknown key" in message:
-                walk(path + [name], f"{dotted}.{name}")
+                walk(path + [name], f"{dotted}.{name}", start)
             elif "not a scenario key" not in message:
                 found.add(f"{dotted}.{name}")
 
@@ -81,9 +81,13 @@ def _accepted_keys() -> set[str]:
             found.add(section)
         elif section == "obstacles":
             walk(["obstacles", 0], "obstacles[0]")
+        elif section == "safe_areas":  # instead of [safe_area]: the paper's S as the first of them
+            listed = copy.deepcopy(base)
+            listed["safe_areas"] = [listed.pop("safe_area")]
+            walk(["safe_areas", 0], "safe_areas[0]", listed)
         else:
             walk([section], section)
-    return {key.replace("obstacles[0]", "obstacles") for key in found}
+    return {key.replace("obstacles[0]", "obstacles").replace("safe_areas[0]", "safe_areas") for key in found}
 
 
 def test_the_scenario_reference_lists_exactly_the_keys_the_loader_accepts():

@@ -104,8 +104,9 @@ def test_each_limit_holds_at_exactly_its_value_and_refuses_past_it():
 
 def recorded(budget_rows: float, overflow: str):
     """The paper scenario over 1 s (100 steps), every 3rd step recorded, within a budget of
-    `budget_rows` rows of 526 bytes (8 x (1 + 6 x 9 agents + 4 + 6 ratios) + 1 + 5 defenders)."""
-    mib = budget_rows * 526 / 1048576
+    `budget_rows` rows of 546 bytes (8 x (1 + 6 x 9 agents + 4 + 6 ratios) + 1 + 5 defenders'
+    strings + 2 x 2 x 5 defenders' links and teams)."""
+    mib = budget_rows * 546 / 1048576
     return sn.simulate(modified(lambda d: d["simulation"].update(duration=1.0, record_every=3, record_budget=mib,
                                                                   record_overflow=overflow)))
 

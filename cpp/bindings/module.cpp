@@ -261,6 +261,7 @@ void bind_params(py::module_& m) {
       .field("trigger", &SplitParams::trigger, "distance (a defender this near), detection (the defence's), net (a string within sensing)")
       .field("distance", &SplitParams::distance, "the distance trigger: a defender this near some attacker [m]")
       .field("aim_spread", &SplitParams::aim_spread, "the groups' aim points on P's boundary, over +- this about the swarm's bearing [rad]")
+      .field("flank", &SplitParams::flank, "each group first to a point halfway to P, up to this far beside the swarm's line (0: straight) [m]")
       .finish();
   StructBinder<FlockingParams>(m, "FlockingParams", "The attackers' flocking controller (eqs. att_flock_control1-3).")
       .field("radius", &FlockingParams::radius, "rho_a [m]")
@@ -617,6 +618,10 @@ void bind_blocks(py::module_& m) {
       "sigma(delta) u_p(x_i^j) per row; the potential is not evaluated where sigma = 0.");
 
   m.def("minimum_defenders", &minimum_defenders, "rho_ac"_a, "b_d"_a, "rho_sn_max"_a, "N_d^min of the StringNet formation section.");
+  m.def("defenders_needed", &defenders_needed, "derived"_a,
+        "The defenders a swarm's net needs: N_d^min (three at least) where a net fits, else the tightest net's sides holding rho_ac.");
+  m.def("net_defenders", &net_defenders, "rho_sn"_a, "rho_ac"_a, "b_d"_a, "most"_a = 64,
+        "The fewest sides n >= 3 whose polygon of radius rho_sn holds rho_ac + b_d in its inscribed circle (a team's size).");
   m.def("solve_lyapunov", &solve_lyapunov, "A"_a, "Q"_a, "P with A^T P + P A = -Q.");
   py::class_<TrackingBound>(m, "TrackingBound", "Theorem 1's constants and the bound b_d.")
       .def_readonly("P", &TrackingBound::P)
@@ -651,20 +656,25 @@ py::array_t<T> take(std::vector<T>&& data, std::vector<py::ssize_t> shape) {
   return py::array_t<T>(shape, owned->data(), free_when_done);
 }
 
+py::dict phase_times_dict(const PhaseTimes& t) {
+  auto opt = [](const std::optional<double>& v) { return v ? py::cast(*v) : py::none(); };
+  py::dict times;
+  times["detected"] = opt(t.detected);
+  times["in_place"] = opt(t.in_place);
+  times["gathered"] = opt(t.gathered);
+  times["net_closed"] = opt(t.net_closed);
+  times["herded"] = opt(t.herded);
+  return times;
+}
+
 py::dict summary_dict(const RunSummary& s) {
   py::dict d;
   d["outcome"] = outcome_name(s.outcome);
   d["reason"] = s.reason;
   d["t_final"] = s.t_final;
   d["steps"] = s.steps;
-  py::dict times;
   auto opt = [](const std::optional<double>& v) { return v ? py::cast(*v) : py::none(); };
-  times["detected"] = opt(s.phase_times.detected);
-  times["in_place"] = opt(s.phase_times.in_place);
-  times["gathered"] = opt(s.phase_times.gathered);
-  times["net_closed"] = opt(s.phase_times.net_closed);
-  times["herded"] = opt(s.phase_times.herded);
-  d["phase_times"] = times;
+  d["phase_times"] = phase_times_dict(s.phase_times);
   py::dict ratios;
   const char* names[kRatioCount] = {"dd", "ad", "aa", "ao", "do", "as"};
   for (int k = 0; k < kRatioCount; ++k) ratios[names[k]] = s.max_ratios[static_cast<std::size_t>(k)];
@@ -740,6 +750,28 @@ py::dict summary_dict(const RunSummary& s) {
   swarms["swarms"] = swarm_list;
   swarms["unclustered"] = s.swarms.unclustered;
   d["swarms"] = swarms;
+  py::list teams;
+  const char* phase_names[4] = {"idle", "gathering", "formation", "herding"};
+  for (const TeamReport& t : s.teams) {
+    py::dict team;
+    team["id"] = t.id;
+    team["swarm"] = t.swarm < 0 ? py::object(py::none()) : py::object(py::int_(t.swarm));
+    team["safe_area"] = t.safe_area;
+    team["formed"] = t.formed;
+    team["dissolved"] = opt(t.dissolved);
+    team["defenders"] = t.defenders;
+    team["attackers"] = t.attackers;
+    team["roles"] = t.roles;
+    team["phase"] = phase_names[static_cast<std::size_t>(t.phase)];
+    team["net_closed"] = t.net_closed;
+    team["holds_net"] = t.holds_net;
+    team["rho_ac"] = t.rho_ac;
+    team["rho_sn"] = t.rho_sn;
+    team["phase_times"] = phase_times_dict(t.times);
+    teams.append(team);
+  }
+  d["teams"] = teams;
+  d["untaken"] = s.untaken;
   d["wall_seconds"] = s.wall_seconds;
   py::dict recording;
   recording["every"] = s.recording.every;
@@ -798,6 +830,8 @@ py::dict recording_dict(Recording&& r) {
   d["ratios"] = take(std::move(r.ratios), {T, kRatioCount});
   d["phase"] = take(std::move(r.phase), {T});
   d["strings"] = take(std::move(r.strings), {T, nd});
+  d["links"] = take(std::move(r.links), {T, nd});
+  d["team"] = take(std::move(r.team), {T, nd});
   return d;
 }
 
@@ -837,6 +871,9 @@ void bind_simulation(py::module_& m) {
   py::enum_<HerdingRoute>(m, "HerdingRoute", "How the virtual agent takes the net to S.")
       .value("planned", HerdingRoute::Planned)
       .value("direct", HerdingRoute::Direct);
+  py::enum_<Teams>(m, "Teams", "How many nets: one team per sub-swarm, or the paper's one net.")
+      .value("per_swarm", Teams::PerSwarm)
+      .value("one", Teams::One);
   StructBinder<StrategyParams>(m, "StrategyParams", "The defenders' plan; None: derived.")
       .field("rho_ac", &StrategyParams::rho_ac, "attackers' connectivity radius [m]")
       .field("tracking_bound", &StrategyParams::tracking_bound, "b_d [m]; None: by tracking_rule")
@@ -865,6 +902,8 @@ void bind_simulation(py::module_& m) {
       .field("stall_distance", &StrategyParams::stall_distance, "... by this much [m]")
       .field("net_fit", &StrategyParams::net_fit, "shift and turn the closed net's polygon off a place an obstacle blocks (off: round the ACoM)")
       .field("face_p_share", &StrategyParams::face_p_share, "herding: the polygon turns a string's middle toward P, its places at most this share of v_md (0: rigid) [-]")
+      .field("teams", &StrategyParams::teams, "per_swarm (a swarm that splits is taken by one team per part) or one (the paper's one net)")
+      .field("team_hold", &StrategyParams::team_hold, "the new swarms stand this long before the teams change [s]")
       .finish();
   py::enum_<StringModel>(m, "StringModel", "What a closed string is to the attackers.")
       .value("barrier", StringModel::Barrier)
@@ -904,6 +943,7 @@ void bind_simulation(py::module_& m) {
       .def_readwrite("params", &Scenario::params)
       .def_readwrite("protected_area", &Scenario::protected_area)
       .def_readwrite("safe_area", &Scenario::safe_area)
+      .def_readwrite("extra_safe_areas", &Scenario::extra_safe_areas)
       .def_readwrite("obstacles", &Scenario::obstacles)
       .def_readwrite("attacker_positions", &Scenario::attacker_positions)
       .def_readwrite("attacker_velocities", &Scenario::attacker_velocities)
@@ -1115,7 +1155,21 @@ void bind_simulation(py::module_& m) {
       .def_property_readonly("attacker_controls", [](const Simulator& s) { return s.attacker_controls(); })
       .def_property_readonly("ratios", [](const Simulator& s) { return s.ratios(); })
       .def_property_readonly("reason", [](const Simulator& s) { return s.summary().reason; })
-      .def_property_readonly("strings", [](const Simulator& s) { return s.defense().edges(); })
+      .def_property_readonly("strings", [](const Simulator& s) { return s.defense().edges(); },
+                             "The one net's strings in role order (all False once teams took over)")
+      .def_property_readonly("teams_active", &Simulator::teams_active,
+                             "True once the swarm split and one team per swarm took over from the one net")
+      .def_property_readonly("string_pairs", [](const Simulator& s) {
+        std::vector<std::pair<int, int>> out;
+        for (const auto& e : (s.teams_active() ? s.teams().strings() : s.defense().strings())) out.push_back(e);
+        return out;
+      }, "Every string of every net as (defender, defender)")
+      .def_property_readonly("defender_teams", [](const Simulator& s) {
+        std::vector<int> out(static_cast<std::size_t>(s.state().defender_r.rows()), s.teams_active() ? -1 : 0);
+        for (const MultiDefense::Member& m : s.teams().members())
+          for (int j : m.defenders) out[static_cast<std::size_t>(j)] = m.id;
+        return out;
+      }, "Each defender's team (0: the one net; -1: in no team)")
       .def_property_readonly("roles", [](const Simulator& s) { return s.defense().roles(); })
       .def_property_readonly("acom", [](const Simulator& s) { return s.defense().acom(); })
       .def_property_readonly("formation_center", [](const Simulator& s) { return s.defense().formation_center(); },
@@ -1124,7 +1178,7 @@ void bind_simulation(py::module_& m) {
         RunSummary r = s.summary();
         r.t_final = s.time();
         const std::optional<double> herded = r.phase_times.herded;  // the simulator's own, not the defense's
-        r.phase_times = s.defense().times();
+        r.phase_times = s.phase_times();
         r.phase_times.herded = herded;
         s.plan_into(r);
         return summary_dict(r);

@@ -14,7 +14,11 @@ double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(
 }  // namespace
 
 bool SplitAdversary::update(double t, const SwarmState& s, const std::vector<StringEdge>& strings, bool detected) {
-  if (params_.strategy != AttackerStrategy::Split || split() || s.attacker_r.rows() == 0) return false;
+  if (params_.strategy != AttackerStrategy::Split || s.attacker_r.rows() == 0) return false;
+  if (split()) {
+    advance(s);
+    return false;
+  }
   if (!triggered(s, strings, detected)) return false;
   part(s);
   split_time_ = t;
@@ -69,7 +73,29 @@ void SplitAdversary::part(const SwarmState& s) {
   }
   std::stable_sort(aims.begin(), aims.end(),
                    [&](const Vec2& a, const Vec2& b) { return cross(way, a - center) < cross(way, b - center); });
+  finals_ = aims;
   aims_ = aims;
+  const double flank = params_.split.flank;
+  if (flank <= 0.0) return;
+  // Group 0 has the lowest cross(way, r - centre): the right-hand side of the way, and
+  // cross(way, left) = 1, so f = -1 puts its flank point to the right too.
+  const Vec2 left(-way.y(), way.x());
+  for (int g = 0; g < k; ++g) {
+    const double f = k == 1 ? 0.0 : 2.0 * g / (k - 1) - 1.0;
+    aims_[static_cast<std::size_t>(g)] = center + 0.5 * to_p + f * flank * left;
+  }
+}
+
+void SplitAdversary::advance(const SwarmState& s) {
+  const double reach = 0.25 * params_.split.flank;
+  std::vector<Vec2> sum(aims_.size(), Vec2::Zero());
+  std::vector<int> count(aims_.size(), 0);
+  for (std::size_t i = 0; i < groups_.size(); ++i) {
+    sum[static_cast<std::size_t>(groups_[i])] += s.attacker_r.row(static_cast<Eigen::Index>(i)).transpose();
+    ++count[static_cast<std::size_t>(groups_[i])];
+  }
+  for (std::size_t g = 0; g < aims_.size(); ++g)
+    if (count[g] > 0 && (sum[g] / count[g] - aims_[g]).norm() <= reach) aims_[g] = finals_[g];
 }
 
 }  // namespace stringnet

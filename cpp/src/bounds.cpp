@@ -18,6 +18,16 @@ int minimum_defenders(double rho_ac, double b_d, double rho_sn_max) {
   return static_cast<int>(std::ceil(count * (1.0 - 1e-12)));
 }
 
+int net_defenders(double rho_sn, double rho_ac, double b_d, int most) {
+  check::positive("rho_sn", rho_sn);
+  check::positive("rho_ac", rho_ac);
+  check::non_negative("b_d", b_d);
+  if (most < 3) throw ParameterError("most = " + std::to_string(most) + ": must be at least 3 (a closed net)");
+  int n = 3;
+  while (n < most && rho_sn * std::cos(M_PI / n) < rho_ac + b_d) ++n;
+  return n;
+}
+
 Eigen::MatrixXd solve_lyapunov(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Q) {
   const Eigen::Index n = A.rows();
   if (A.cols() != n || Q.rows() != n || Q.cols() != n || n == 0)

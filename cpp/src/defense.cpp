@@ -214,7 +214,10 @@ void Defense::sense(const SwarmState& s) {
   const bool noisy = noise.position_noise > 0.0 || noise.velocity_noise > 0.0;
   sensed_r_.clear();
   Vec2 sum_r = Vec2::Zero(), sum_v = Vec2::Zero();
-  for (Eigen::Index i = 0; i < s.attacker_r.rows(); ++i) {
+  // Its own swarm only: a team's state lists its scenario's attackers first
+  // (multi_defense.hpp); the rows after them are other swarms, hazards only.
+  const Eigen::Index own = std::min(s.attacker_r.rows(), scenario_.attacker_positions.rows());
+  for (Eigen::Index i = 0; i < own; ++i) {
     Vec2 r = s.attacker_r.row(i).transpose(), v = s.attacker_v.row(i).transpose();
     if ((r - world_.protected_area.center).norm() > scenario_.sensing_radius) continue;
     if (noisy) {

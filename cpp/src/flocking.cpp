@@ -18,10 +18,15 @@ void attacker_controls(const FlockingParams& p, const EnvironmentParams& env, co
     const int mine = parted ? (*split.group)[static_cast<std::size_t>(i)] : 0;
     const Vec2 goal = parted ? (*split.aim)[static_cast<std::size_t>(mine)] : world.protected_area.center;
     Vec2 total = p.k_goal * (goal - self.position) - p.k_goal_velocity * self.velocity;
+    // Split: a group flocks with its own only; another group's attacker still repels
+    // inside the lattice's spacing R^ + R~ (the potential's minimum: no one flies through).
+    const double spacing = p.neighbor.potential.R_hat + p.neighbor.potential.R_tilde;
     grid.for_each_within(s.attacker_r, self.position, p.neighbor_radius, [&](Eigen::Index j) {
-      if (j == i || (parted && (*split.group)[static_cast<std::size_t>(j)] != mine)) return;
+      if (j == i) return;
       const MovingPoint other{s.attacker_r.row(j).transpose(), s.attacker_v.row(j).transpose()};
-      total += blended_avoidance(p.neighbor.potential, p.neighbor.blend, (self.position - other.position).norm(), self, other);
+      const double R = (self.position - other.position).norm();
+      if (parted && (*split.group)[static_cast<std::size_t>(j)] != mine && R >= spacing) return;
+      total += blended_avoidance(p.neighbor.potential, p.neighbor.blend, R, self, other);
     });
     for (const auto& zone : world.attacker_zones) {
       double E, sigma;

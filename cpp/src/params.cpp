@@ -37,6 +37,7 @@ void SplitParams::validate(std::string_view name) const {
   check::positive(join(name, "distance"), distance);
   check::non_negative(join(name, "aim_spread"), aim_spread);
   check::less_equal(join(name, "aim_spread"), aim_spread, "pi", M_PI);
+  check::non_negative(join(name, "flank"), flank);
 }
 
 void FlockingParams::validate(std::string_view name) const {

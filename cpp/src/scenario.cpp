@@ -79,6 +79,7 @@ void StrategyParams::validate(std::string_view name) const {
   check::positive(check::join(name, "stall_distance"), stall_distance);
   check::non_negative(check::join(name, "face_p_share"), face_p_share);
   check::less_equal(check::join(name, "face_p_share"), face_p_share, "1 (all of v_md)", 1.0);
+  check::non_negative(check::join(name, "team_hold"), team_hold);
   // Each step is a candidate formation checked against every obstacle: finer than 0.1 m
   // changes nothing but the time it takes (1e-9 m would never finish).
   check::greater_equal(check::join(name, "gathering_step"), gathering_step, "0.1 m", 0.1);
@@ -122,6 +123,9 @@ void Scenario::validate() const {
   }
   check_disc("protected_area", protected_area);
   check_disc("safe_area", safe_area);
+  // [[safe_areas]]: the first is S, the others extra_safe_areas.
+  auto extra_key = [](std::size_t k) { return "safe_areas[" + std::to_string(k + 1) + "]"; };
+  for (std::size_t k = 0; k < extra_safe_areas.size(); ++k) check_disc(extra_key(k), extra_safe_areas[k]);
   for (std::size_t k = 0; k < obstacles.size(); ++k) {
     const std::string key = "obstacles[" + std::to_string(k) + "]";
     check_coordinate(key + ".center[0]", obstacles[k].center.x());
@@ -152,9 +156,15 @@ void Scenario::validate() const {
       geometry_error(key, "must not overlap the protected area");
     if (rectangle_distance(obstacles[k], safe_area.center) <= safe_area.radius)
       geometry_error(key, "must not overlap the safe area");
+    for (std::size_t a = 0; a < extra_safe_areas.size(); ++a)
+      if (rectangle_distance(obstacles[k], extra_safe_areas[a].center) <= extra_safe_areas[a].radius)
+        geometry_error(key, "must not overlap the safe area " + extra_key(a));
   }
   if ((protected_area.center - safe_area.center).norm() <= protected_area.radius + safe_area.radius)
     geometry_error("safe_area", "must not overlap the protected area");
+  for (std::size_t a = 0; a < extra_safe_areas.size(); ++a)
+    if ((protected_area.center - extra_safe_areas[a].center).norm() <= protected_area.radius + extra_safe_areas[a].radius)
+      geometry_error(extra_key(a), "must not overlap the protected area");
   for (Eigen::Index i = 0; i < attacker_positions.rows(); ++i)
     if ((attacker_positions.row(i).transpose() - protected_area.center).norm() <= protected_area.radius)
       geometry_error(indexed("attackers.positions", i), "must start outside the protected area");
@@ -231,23 +241,34 @@ void size_net(const Scenario& s, Derived& d, double rho_sn) {
 
 }  // namespace
 
+int defenders_needed(const Derived& d) {
+  if (d.n_d_min > 0) return std::max(3, d.n_d_min);
+  return net_defenders(d.rho_sn, d.rho_ac, 0.0);
+}
+
+double connectivity_radius(const StringNetParams& p, const Points& positions) {
+  const Eigen::Index na = positions.rows();
+  const Vec2 acom = positions.colwise().mean().transpose();
+  double spread = 0.0;
+  for (Eigen::Index i = 0; i < na; ++i) spread = std::max(spread, (positions.row(i).transpose() - acom).norm());
+  const Potential& aa = p.attackers.neighbor.potential;
+  const double lattice = 0.5 * (aa.R_hat + aa.R_tilde) * std::sqrt(double(na));
+  return std::max(spread, lattice) + aa.R_hat;
+}
+
+std::vector<Disc> safe_areas(const Scenario& s) {
+  std::vector<Disc> out{s.safe_area};
+  out.insert(out.end(), s.extra_safe_areas.begin(), s.extra_safe_areas.end());
+  return out;
+}
+
 Derived derive(const Scenario& s) {
   const StringNetParams& p = s.params;
   Derived d;
   d.v_ma = p.environment.top_speed(p.attackers.max_accel);
   d.v_md = p.environment.top_speed(p.defenders.max_accel);
-  const Eigen::Index na = s.attacker_positions.rows();
 
-  if (s.strategy.rho_ac) {
-    d.rho_ac = *s.strategy.rho_ac;
-  } else {
-    const Vec2 acom = s.attacker_positions.colwise().mean().transpose();
-    double spread = 0.0;
-    for (Eigen::Index i = 0; i < na; ++i) spread = std::max(spread, (s.attacker_positions.row(i).transpose() - acom).norm());
-    const Potential& aa = p.attackers.neighbor.potential;
-    const double lattice = 0.5 * (aa.R_hat + aa.R_tilde) * std::sqrt(double(na));
-    d.rho_ac = std::max(spread, lattice) + aa.R_hat;
-  }
+  d.rho_ac = s.strategy.rho_ac ? *s.strategy.rho_ac : connectivity_radius(p, s.attacker_positions);
   d.b_d_theorem = tracking_error_bound(p.formation.k_sn_position, p.formation.k_sn_velocity,
                                        p.formation.disturbance(p.attackers.max_accel), p.formation.c0)
                       .bound;

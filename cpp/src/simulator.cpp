@@ -37,6 +37,7 @@ Simulator::Simulator(Scenario scenario)
       derived_(derive(scenario_)),
       world_(World::build(scenario_, derived_)),
       defense_(scenario_, derived_, world_),
+      teams_(scenario_),
       swarm_tracker_(ClusterRule{scenario_.swarms.eps.value_or(scenario_.params.attackers.neighbor_radius),
                                  scenario_.swarms.min_points, scenario_.swarms.velocity_horizon},
                      scenario_.swarms.period, scenario_.swarms.check_period),
@@ -120,12 +121,16 @@ void Simulator::track_swarms() {
 
 void Simulator::resolve_contacts(const SwarmState& before) {
   std::vector<BarrierString> strings;
-  const std::vector<bool>& edges = defense_.edges();
-  const std::vector<int>& roles = defense_.roles();
-  const int nd = static_cast<int>(edges.size());
-  for (int k = 0; k < nd; ++k)
-    if (edges[static_cast<std::size_t>(k)])
-      strings.push_back({k, roles[static_cast<std::size_t>(k)], roles[static_cast<std::size_t>((k + 1) % nd)]});
+  if (teams_.active()) {
+    strings = teams_.barrier_strings();
+  } else {
+    const std::vector<bool>& edges = defense_.edges();
+    const std::vector<int>& roles = defense_.roles();
+    const int nd = static_cast<int>(edges.size());
+    for (int k = 0; k < nd; ++k)
+      if (edges[static_cast<std::size_t>(k)])
+        strings.push_back({k, roles[static_cast<std::size_t>(k)], roles[static_cast<std::size_t>((k + 1) % nd)]});
+  }
   stop_at_strings(strings, before.defender_r, state_.defender_r, state_.defender_v, before.attacker_r, state_.attacker_r,
                   state_.attacker_v, scenario_.params.attackers.radius, contacts_);
   summary_.contacts = contacts_.stats;
@@ -154,7 +159,32 @@ bool Simulator::escaped_through(const SwarmState& before, const std::vector<Stri
   return false;
 }
 
+// Each team's attackers inside its own closed net: an attacker in another team's net is
+// out of its own (the referee's invariant holds net by net).
+bool Simulator::outside_team_nets() {
+  for (const MultiDefense::Member& m : teams_.members()) {
+    if (!m.defense->net_closed()) continue;
+    std::vector<Vec2> polygon;
+    for (int j : m.roles) polygon.push_back(state_.defender_r.row(j).transpose());
+    for (int i : m.attackers) {
+      if (inside_polygon(polygon, state_.attacker_r.row(i).transpose())) continue;
+      summary_.outcome = Outcome::Escaped;
+      summary_.reason = "attacker " + std::to_string(i) + " is outside team " + std::to_string(m.id) + "'s closed net";
+      return true;
+    }
+  }
+  return false;
+}
+
+bool Simulator::in_safe_area(const Vec2& r, double body) const {
+  if ((r - world_.safe_area.center).norm() + body <= world_.safe_area.radius) return true;
+  for (const Disc& S : scenario_.extra_safe_areas)
+    if ((r - S.center).norm() + body <= S.radius) return true;
+  return false;
+}
+
 bool Simulator::outside_net() {
+  if (teams_.active()) return outside_team_nets();
   if (!defense_.net_closed()) return false;
   const bool just_closed = !net_was_closed_;
   net_was_closed_ = true;
@@ -182,28 +212,37 @@ void Simulator::judge(const SwarmState& before, const std::vector<StringEdge>& s
       summary_.reason = "attacker " + std::to_string(i) + " entered the protected area";
       return;
     }
-  // Wholly inside S: the centre within rho_s minus the body's radius.
-  const Disc& S = world_.safe_area;
+  // Wholly inside a safe area: the centre within its radius minus the body's.
   auto count_inside = [&](const Points& r, double body) {
     int inside = 0;
-    for (Eigen::Index i = 0; i < r.rows(); ++i) inside += (r.row(i).transpose() - S.center).norm() + body <= S.radius;
+    for (Eigen::Index i = 0; i < r.rows(); ++i) inside += in_safe_area(r.row(i).transpose(), body);
     return inside;
   };
   summary_.attackers_in_safe_area = count_inside(state_.attacker_r, scenario_.params.attackers.radius);
   summary_.defenders_in_safe_area = count_inside(state_.defender_r, scenario_.params.defenders.radius);
-  if (summary_.attackers_in_safe_area == na && summary_.defenders_in_safe_area == nd && defense_.net_closed()) {
+  bool closed = defense_.net_closed(), holds = holds_net_;
+  if (teams_.active()) {
+    // Every attacker is some team's (none left untaken) and every team's net is closed;
+    // each team's own safe area holds its own net (or its goal is contained).
+    closed = teams_.untaken().empty();
+    holds = true;
+    for (const MultiDefense::Member& m : teams_.members()) closed = closed && m.defense->net_closed(), holds = holds && m.holds_net;
+  }
+  const char* nets = teams_.active() ? "every team's net is closed" : "the net is closed";
+  if (summary_.attackers_in_safe_area == na && summary_.defenders_in_safe_area == nd && closed) {
     summary_.outcome = Outcome::Herded;
-    summary_.reason = "the net is closed and every attacker and defender is inside the safe area";
-  } else if (!holds_net_ && summary_.attackers_in_safe_area == na && defense_.net_closed()) {
+    summary_.reason = std::string(nets) + " and every attacker and defender is inside " + (teams_.active() ? "a" : "the") + " safe area";
+  } else if (!holds && summary_.attackers_in_safe_area == na && closed) {
     summary_.outcome = Outcome::Contained;
-    summary_.reason = "the net is closed and every attacker is inside the safe area, which cannot hold the net";
+    summary_.reason = teams_.active() ? "every team's net is closed and every attacker is inside a safe area, which cannot hold its team's net"
+                                      : "the net is closed and every attacker is inside the safe area, which cannot hold the net";
   }
 }
 
 void Simulator::count_saturation() {
   // Inputs within a part in 1e9 of their bound count as at it (saturate() scales to it exactly).
   constexpr double kAtBound = 1.0 - 1e-9;
-  const auto phase = static_cast<std::size_t>(defense_.phase());
+  const auto phase = static_cast<std::size_t>(this->phase());
   SaturationCounts& c = summary_.saturation;
   ++c.steps[phase];
   const double u_md = scenario_.params.defenders.max_accel * kAtBound, u_ma = scenario_.params.attackers.max_accel * kAtBound;
@@ -223,7 +262,7 @@ bool Simulator::step() {
   const StringNetParams& p = scenario_.params;
   const double dt = scenario_.simulation.dt;
   const EnvironmentParams& env = p.environment;
-  const std::vector<StringEdge> strings = defense_.strings();
+  const std::vector<StringEdge> strings = this->strings();
   // A state set from outside (measured telemetry) is judged before any potential sees it.
   if (state_set_) {
     state_set_ = false;
@@ -235,14 +274,20 @@ bool Simulator::step() {
   SplitGroups split;
   if (adversary_.split()) split = {&adversary_.groups(), &adversary_.aims()};
   stringnet::attacker_controls(p.attackers, env, world_, state_, strings, grid_, u_att_, split);
-  defense_.controls(state_, herd_r_, herd_v_, u_def_, u_herd_, &filtered_);
+  if (teams_.active())
+    teams_.controls(state_, u_def_, &filtered_);
+  else
+    defense_.controls(state_, herd_r_, herd_v_, u_def_, u_herd_, &filtered_);
   count_saturation();
 
   const SwarmState before = state_;
   const Integrator method = scenario_.simulation.integrator;
   integrate(method, env, dt, state_.attacker_r, state_.attacker_v, u_att_);
   integrate(method, env, dt, state_.defender_r, state_.defender_v, u_def_);
-  if (defense_.phase() == Phase::Herding) integrate(method, env, dt, herd_r_, herd_v_, u_herd_);
+  if (teams_.active())
+    teams_.integrate_herds(method, env, dt);
+  else if (defense_.phase() == Phase::Herding)
+    integrate(method, env, dt, herd_r_, herd_v_, u_herd_);
   if (scenario_.strings.model == StringModel::Barrier) resolve_contacts(before);
   ++step_index_;
   t_ = step_index_ * dt;
@@ -250,13 +295,18 @@ bool Simulator::step() {
   judge(before, strings);
   track_swarms();
   if (summary_.outcome == Outcome::Running) {
-    bool herd_started = false;
-    defense_.update(t_, state_, herd_r_, herd_v_, &herd_started);
-    if (herd_started) {
-      herd_r_ = defense_.formation_center();
-      herd_v_ = defense_.formation_velocity();
+    teams_.regroup(t_, state_, swarm_tracker_, defense_);
+    if (teams_.active()) {
+      teams_.update(t_, state_);
+    } else {
+      bool herd_started = false;
+      defense_.update(t_, state_, herd_r_, herd_v_, &herd_started);
+      if (herd_started) {
+        herd_r_ = defense_.formation_center();
+        herd_v_ = defense_.formation_velocity();
+      }
     }
-    if (adversary_.update(t_, state_, defense_.strings(), defense_.times().detected.has_value())) {
+    if (adversary_.update(t_, state_, this->strings(), defense_.times().detected.has_value())) {
       summary_.attackers_split = t_;
       summary_.attacker_groups = static_cast<int>(adversary_.aims().size());
     }
@@ -266,7 +316,7 @@ bool Simulator::step() {
     }
   }
   if (summary_.outcome == Outcome::Herded || summary_.outcome == Outcome::Contained)
-    summary_.phase_times = defense_.times(), summary_.phase_times.herded = t_;
+    summary_.phase_times = phase_times(), summary_.phase_times.herded = t_;
   return summary_.outcome == Outcome::Running;
 }
 
@@ -283,6 +333,8 @@ void reserve(Recording& rec, long steps) {
   rec.ratios.reserve(n * kRatioCount);
   rec.phase.reserve(n);
   rec.strings.reserve(n * nd / 2);
+  rec.links.reserve(n * nd / 2);
+  rec.team.reserve(n * nd / 2);
 }
 
 }  // namespace
@@ -301,8 +353,14 @@ void Simulator::record_into(Recording& rec) const {
   rec.acom.push_back(defense_.acom().x()), rec.acom.push_back(defense_.acom().y());
   rec.herd.push_back(herd_r_.x()), rec.herd.push_back(herd_r_.y());
   for (double r : ratios_) rec.ratios.push_back(r);
-  rec.phase.push_back(static_cast<std::uint8_t>(defense_.phase()));
-  for (bool e : defense_.edges()) rec.strings.push_back(e ? 1 : 0);
+  rec.phase.push_back(static_cast<std::uint8_t>(phase()));
+  for (bool e : defense_.edges()) rec.strings.push_back(e && !teams_.active() ? 1 : 0);
+  const std::size_t row = rec.links.size(), nd = static_cast<std::size_t>(rec.n_defenders);
+  rec.links.resize(row + nd, -1);
+  rec.team.resize(row + nd, teams_.active() ? -1 : 0);
+  for (const auto& [a, b] : strings()) rec.links[row + static_cast<std::size_t>(a)] = static_cast<std::int16_t>(b);
+  for (const MultiDefense::Member& m : teams_.members())
+    for (int j : m.defenders) rec.team[row + static_cast<std::size_t>(j)] = static_cast<std::int16_t>(m.id);
 }
 
 namespace {
@@ -329,13 +387,16 @@ void Recording::keep_every_other() {
   keep_even_rows(ratios, kRatioCount, rows);
   keep_even_rows(phase, 1, rows);
   keep_even_rows(strings, nd / 2, rows);
+  keep_even_rows(links, nd / 2, rows);
+  keep_even_rows(team, nd / 2, rows);
   every *= 2;
 }
 
 std::size_t recording_step_bytes(int n_attackers, int n_defenders) {
   const auto na = static_cast<std::size_t>(n_attackers), nd = static_cast<std::size_t>(n_defenders);
-  // time, 3 x [agent][xy] per side, acom and herd [xy], the ratios; phase and strings bytes
-  return sizeof(double) * (1 + 6 * (na + nd) + 4 + kRatioCount) + 1 + nd;
+  // time, 3 x [agent][xy] per side, acom and herd [xy], the ratios; phase and strings
+  // bytes; links and teams
+  return sizeof(double) * (1 + 6 * (na + nd) + 4 + kRatioCount) + 1 + nd + 2 * sizeof(std::int16_t) * nd;
 }
 
 RecordingPlan plan_recording(const Scenario& s) {
@@ -385,7 +446,7 @@ RunSummary Simulator::run(Recording* rec) {
   summary_.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   summary_.t_final = t_;
   summary_.steps = step_index_;
-  if (summary_.outcome != Outcome::Herded && summary_.outcome != Outcome::Contained) summary_.phase_times = defense_.times();
+  if (summary_.outcome != Outcome::Herded && summary_.outcome != Outcome::Contained) summary_.phase_times = phase_times();
   plan_into(summary_);
   return summary_;
 }
@@ -406,6 +467,36 @@ void Simulator::plan_into(RunSummary& out) const {
   out.herding_route.duration = herd ? herd->duration() : 0.0;
   out.herding_route.share = herd ? defense_.herd_share() : 1.0;
   out.herding_route.path = defense_.herd_route_sampled();
+  // The teams' changes (and the splits too few defenders could answer) and each team's
+  // own re-plans (its supervisor's), in time order.
+  for (const PlanEvent& e : teams_.events()) out.replans.push_back(e);
+  for (const MultiDefense::Member& m : teams_.members())
+    for (const PlanEvent& e : m.defense->events())
+      out.replans.push_back({e.t, "team " + std::to_string(m.id) + ": " + e.why, e.what});
+  std::stable_sort(out.replans.begin(), out.replans.end(), [](const PlanEvent& a, const PlanEvent& b) { return a.t < b.t; });
+  if (!teams_.active()) return;
+  out.teams = teams_.reports();
+  out.untaken = teams_.untaken();
+}
+
+PhaseTimes Simulator::phase_times() const {
+  if (!teams_.active()) return defense_.times();
+  // Detection is the one net's; every later phase when the last team reached it.
+  PhaseTimes out;
+  out.detected = defense_.times().detected;
+  auto last = [&](std::optional<double> PhaseTimes::*when) {
+    std::optional<double> latest;
+    for (const MultiDefense::Member& m : teams_.members()) {
+      const std::optional<double> at = m.defense->times().*when;
+      if (!at) return std::optional<double>();
+      latest = std::max(latest.value_or(at.value()), at.value());
+    }
+    return latest;
+  };
+  out.in_place = last(&PhaseTimes::in_place);
+  out.gathered = last(&PhaseTimes::gathered);
+  out.net_closed = last(&PhaseTimes::net_closed);
+  return out;
 }
 
 }  // namespace stringnet

@@ -107,7 +107,7 @@ TEST(SplitAdversary, DetectionAndNetTriggers) {
   EXPECT_TRUE(at_net.update(1.0, s, {{0, 1}}, true));
 }
 
-TEST(SplitAdversary, ASplitAttackerFliesAtItsGroupsAimAndFlocksOnlyWithItsGroup) {
+TEST(SplitAdversary, ASplitAttackerFliesAtItsGroupsAimFlocksWithItsGroupAndKeepsOffTheOthers) {
   // Attackers at rest, nothing near them but each other: the goal term is k_goal times
   // the way to the aim point; neighbours across groups add nothing.
   const FlockingParams p = splitting(SplitTrigger::Detection);
@@ -125,13 +125,40 @@ TEST(SplitAdversary, ASplitAttackerFliesAtItsGroupsAimAndFlocksOnlyWithItsGroup)
   for (int i = 0; i < 9; ++i) {
     const Vec2 r = s.attacker_r.row(i).transpose();
     Vec2 expected = p.k_goal * (a.aims()[static_cast<std::size_t>(a.groups()[static_cast<std::size_t>(i)])] - r);
-    // The same group's neighbours (20 m apart along x, in the same row) as the flock has them.
+    // The same group's neighbours (20 m apart along x, in the same row) as the flock has
+    // them; another row's only within the lattice's spacing, R^ + R~ = 36 m (straight
+    // across, 20 m, and diagonally, 28 m; not two columns over, 45 m).
     for (int j = 0; j < 9; ++j) {
-      if (j == i || a.groups()[static_cast<std::size_t>(j)] != a.groups()[static_cast<std::size_t>(i)]) continue;
-      const MovingPoint self{r, Vec2::Zero()}, other{s.attacker_r.row(j).transpose(), Vec2::Zero()};
+      const Vec2 o = s.attacker_r.row(j).transpose();
+      const bool same = a.groups()[static_cast<std::size_t>(j)] == a.groups()[static_cast<std::size_t>(i)];
+      if (j == i || (!same && (r - o).norm() >= 36.0)) continue;
+      const MovingPoint self{r, Vec2::Zero()}, other{o, Vec2::Zero()};
       expected += blended_avoidance(p.neighbor.potential, p.neighbor.blend, (r - other.position).norm(), self, other);
     }
     EXPECT_NEAR((u.row(i).transpose() - expected).norm(), 0.0, 1e-12) << i;
     EXPECT_GT((u.row(i) - flock.row(i)).norm(), 1e-6) << i;  // not the flock's input
   }
+}
+
+TEST(SplitAdversary, FlankingGroupsGoBesideTheWayFirstThenToTheirAims) {
+  // The block 1 km east of P, heading west: halfway is x = 1010 (the block's centre is
+  // x = 1020); the flank points 400 m either side of the way, the middle group on it.
+  FlockingParams p = splitting(SplitTrigger::Detection);
+  p.split.flank = 400.0;
+  SplitAdversary a(p, kP);
+  SwarmState s = block({0, 0});
+  ASSERT_TRUE(a.update(0.0, s, {}, true));
+  const std::vector<int> g = a.groups();
+  const Vec2 south = a.aims()[static_cast<std::size_t>(g[0])], middle = a.aims()[static_cast<std::size_t>(g[3])],
+             north = a.aims()[static_cast<std::size_t>(g[6])];
+  EXPECT_NEAR((south - Vec2(510.0, -400.0)).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((middle - Vec2(510.0, 0.0)).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((north - Vec2(510.0, 400.0)).norm(), 0.0, 1e-9);
+  // The southern group within a quarter of the flank (100 m) of its point: its aim is
+  // on P's boundary now, south of the bearing; the others still fly to their flank points.
+  for (int i = 0; i < 3; ++i) s.attacker_r.row(i) << 520.0 + 10.0 * i, -330.0;
+  EXPECT_FALSE(a.update(1.0, s, {}, true));
+  EXPECT_NEAR(a.aims()[static_cast<std::size_t>(g[0])].norm(), 45.0, 1e-9);
+  EXPECT_LT(a.aims()[static_cast<std::size_t>(g[0])].y(), 0.0);
+  EXPECT_NEAR((a.aims()[static_cast<std::size_t>(g[6])] - Vec2(510.0, 400.0)).norm(), 0.0, 1e-9);
 }

@@ -153,3 +153,23 @@ TEST(Bounds, PeakTrackingErrorIsReachedAndNeverExceeded) {
     EXPECT_LE(error_at(k1, k2, T, 1e-2, g), bound);
   }
 }
+
+TEST(NetDefenders, TheFewestSidesWhoseInscribedCircleHoldsTheSwarm) {
+  // The paper's scenario: rho_sn = 77 m round rho_ac + b_d = 42 + 15 m. Four sides give
+  // 77 cos(pi / 4) = 54.4 m, five 77 cos(pi / 5) = 62.3 m: five.
+  EXPECT_EQ(net_defenders(77.0, 42.0, 15.0), 5);
+  // A net twice the swarm's reach: a triangle (inscribed radius 0.5 rho_sn) is just short
+  // at 1.9 times, three sides do at 2.1 times.
+  EXPECT_EQ(net_defenders(2.1 * 57.0, 42.0, 15.0), 3);
+  EXPECT_EQ(net_defenders(1.9 * 57.0, 42.0, 15.0), 4);
+  // Every n: the answer holds and one side fewer does not.
+  for (double rho_sn = 58.0; rho_sn < 200.0; rho_sn += 3.7) {
+    const int n = net_defenders(rho_sn, 42.0, 15.0);
+    EXPECT_GE(rho_sn * std::cos(M_PI / n), 57.0) << rho_sn;
+    if (n > 3) EXPECT_LT(rho_sn * std::cos(M_PI / (n - 1)), 57.0) << rho_sn;
+  }
+  // No polygon of that radius holds it: the cap.
+  EXPECT_EQ(net_defenders(57.0, 42.0, 15.0, 20), 20);
+  EXPECT_THROW(net_defenders(0.0, 42.0, 15.0), ParameterError);
+  EXPECT_THROW(net_defenders(77.0, 42.0, 15.0, 2), ParameterError);
+}

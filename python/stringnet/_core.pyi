@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AttackerStrategy', 'Circle', 'DefenderParams', 'Derived', 'Disc', 'Doublet', 'DragModel', 'EXACT_SPLIT_CHILDREN', 'EnvironmentParams', 'FiniteTimeParams', 'FlockingParams', 'FormationParams', 'FormationRoute', 'FormationSplit', 'GatheringRoute', 'HerdingParams', 'HerdingRoute', 'Integrator', 'LineSplit', 'ObstacleAvoidance', 'ObstacleBlend', 'PairAvoidance', 'ParameterError', 'Phase', 'Potential', 'RecordOverflow', 'Rectangle', 'SafetyParams', 'Scenario', 'SensingParams', 'SimulationParams', 'Simulator', 'SplitParams', 'SplitTrigger', 'StrategyParams', 'StringModel', 'StringNetParams', 'StringsParams', 'Superellipse', 'SwarmsParams', 'TeamPlan', 'TrackingBound', 'TrackingRule', 'assign_teams', 'blend', 'blend_coefficients', 'blend_derivative', 'blended_avoidance', 'broken_assumptions', 'circle_agents', 'contour_agents', 'crosses_string', 'derive', 'given_up', 'herding_overshoot', 'integrate', 'min_cost_assignment', 'minimum_defenders', 'peak_tracking_error', 'potential_control', 'potential_derivative', 'potential_gradient', 'potential_value', 'run', 'run_batch', 'safe_area_holds_net', 'saturate', 'shortest_path', 'sig', 'solve_lyapunov', 'split_line', 'string_agents', 'tracking_error_bound']
+__all__: list[str] = ['AttackerStrategy', 'Circle', 'DefenderParams', 'Derived', 'Disc', 'Doublet', 'DragModel', 'EXACT_SPLIT_CHILDREN', 'EnvironmentParams', 'FiniteTimeParams', 'FlockingParams', 'FormationParams', 'FormationRoute', 'FormationSplit', 'GatheringRoute', 'HerdingParams', 'HerdingRoute', 'Integrator', 'LineSplit', 'ObstacleAvoidance', 'ObstacleBlend', 'PairAvoidance', 'ParameterError', 'Phase', 'Potential', 'RecordOverflow', 'Rectangle', 'SafetyParams', 'Scenario', 'SensingParams', 'SimulationParams', 'Simulator', 'SplitParams', 'SplitTrigger', 'StrategyParams', 'StringModel', 'StringNetParams', 'StringsParams', 'Superellipse', 'SwarmsParams', 'TeamPlan', 'Teams', 'TrackingBound', 'TrackingRule', 'assign_teams', 'blend', 'blend_coefficients', 'blend_derivative', 'blended_avoidance', 'broken_assumptions', 'circle_agents', 'contour_agents', 'crosses_string', 'defenders_needed', 'derive', 'given_up', 'herding_overshoot', 'integrate', 'min_cost_assignment', 'minimum_defenders', 'net_defenders', 'peak_tracking_error', 'potential_control', 'potential_derivative', 'potential_gradient', 'potential_value', 'run', 'run_batch', 'safe_area_holds_net', 'saturate', 'shortest_path', 'sig', 'solve_lyapunov', 'split_line', 'string_agents', 'tracking_error_bound']
 class ParameterError(ValueError):
     pass
 class Doublet:
@@ -443,7 +443,7 @@ class SplitParams:
     """
     The adversary that splits (strategy = split).
     """
-    fields: typing.ClassVar[tuple] = ('groups', 'trigger', 'distance', 'aim_spread')
+    fields: typing.ClassVar[tuple] = ('groups', 'trigger', 'distance', 'aim_spread', 'flank')
     def __copy__(self) -> SplitParams:
         ...
     def __deepcopy__(self, memo: dict) -> SplitParams:
@@ -477,6 +477,14 @@ class SplitParams:
         """
     @distance.setter
     def distance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def flank(self) -> float:
+        """
+        each group first to a point halfway to P, up to this far beside the swarm's line (0: straight) [m]
+        """
+    @flank.setter
+    def flank(self, arg1: typing.Any) -> None:
         ...
     @property
     def groups(self) -> int:
@@ -1562,11 +1570,58 @@ class HerdingRoute:
     @property
     def value(self) -> int:
         ...
+class Teams:
+    """
+    How many nets: one team per sub-swarm, or the paper's one net.
+    
+    Members:
+    
+      per_swarm
+    
+      one
+    """
+    __members__: typing.ClassVar[dict[str, Teams]]
+    one: typing.ClassVar[Teams]
+    per_swarm: typing.ClassVar[Teams]
+    @typing.overload
+    def __eq__(self, other: Teams) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: Teams) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
 class StrategyParams:
     """
     The defenders' plan; None: derived.
     """
-    fields: typing.ClassVar[tuple] = ('rho_ac', 'tracking_bound', 'tracking_rule', 'rho_sn', 'rho_sn_max', 'rho_df_s', 'rho_df_g', 'd_ac_max', 'epsilon', 'b_close', 'replan_period', 'gathering_route', 'path_clearance', 'path_input', 'path_fillet', 'path_corner_cut', 'gathering_lead', 'gathering_step', 'formation_route', 'formation_split', 'herding_route', 'supervise', 'late_margin', 'stall_time', 'stall_distance', 'net_fit', 'face_p_share')
+    fields: typing.ClassVar[tuple] = ('rho_ac', 'tracking_bound', 'tracking_rule', 'rho_sn', 'rho_sn_max', 'rho_df_s', 'rho_df_g', 'd_ac_max', 'epsilon', 'b_close', 'replan_period', 'gathering_route', 'path_clearance', 'path_input', 'path_fillet', 'path_corner_cut', 'gathering_lead', 'gathering_step', 'formation_route', 'formation_split', 'herding_route', 'supervise', 'late_margin', 'stall_time', 'stall_distance', 'net_fit', 'face_p_share', 'teams', 'team_hold')
     def __copy__(self) -> StrategyParams:
         ...
     def __deepcopy__(self, memo: dict) -> StrategyParams:
@@ -1784,6 +1839,22 @@ class StrategyParams:
         """
     @supervise.setter
     def supervise(self, arg0: bool) -> None:
+        ...
+    @property
+    def team_hold(self) -> float:
+        """
+        the new swarms stand this long before the teams change [s]
+        """
+    @team_hold.setter
+    def team_hold(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def teams(self) -> Teams:
+        """
+        per_swarm (a swarm that splits is taken by one team per part) or one (the paper's one net)
+        """
+    @teams.setter
+    def teams(self, arg0: Teams) -> None:
         ...
     @property
     def tracking_bound(self) -> float | None:
@@ -2142,6 +2213,12 @@ class Scenario:
     def defender_velocities(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 2]"]) -> None:
         ...
     @property
+    def extra_safe_areas(self) -> list[Disc]:
+        ...
+    @extra_safe_areas.setter
+    def extra_safe_areas(self, arg0: collections.abc.Sequence[Disc]) -> None:
+        ...
+    @property
     def obstacles(self) -> list[Rectangle]:
         ...
     @obstacles.setter
@@ -2308,6 +2385,11 @@ class Simulator:
     def defender_positions(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
         ...
     @property
+    def defender_teams(self) -> list[int]:
+        """
+        Each defender's team (0: the one net; -1: in no team)
+        """
+    @property
     def defender_velocities(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
         ...
     @property
@@ -2334,8 +2416,20 @@ class Simulator:
     def roles(self) -> list[int]:
         ...
     @property
+    def string_pairs(self) -> list[tuple[int, int]]:
+        """
+        Every string of every net as (defender, defender)
+        """
+    @property
     def strings(self) -> list[bool]:
-        ...
+        """
+        The one net's strings in role order (all False once teams took over)
+        """
+    @property
+    def teams_active(self) -> bool:
+        """
+        True once the swarm split and one team per swarm took over from the one net
+        """
     @property
     def time(self) -> float:
         ...
@@ -2379,6 +2473,10 @@ def crosses_string(attacker_start: typing.Annotated[numpy.typing.ArrayLike, nump
     """
     Does the attacker's center cross the string while all three points move linearly over the step?
     """
+def defenders_needed(derived: ...) -> int:
+    """
+    The defenders a swarm's net needs: N_d^min (three at least) where a net fits, else the tightest net's sides holding rho_ac.
+    """
 def derive(scenario: Scenario) -> Derived:
     """
     The plan's quantities (given or by the documented rules); ValueError for an invalid scenario.
@@ -2408,6 +2506,10 @@ def min_cost_assignment(cost: typing.Annotated[numpy.typing.ArrayLike, numpy.flo
 def minimum_defenders(rho_ac: typing.SupportsFloat | typing.SupportsIndex, b_d: typing.SupportsFloat | typing.SupportsIndex, rho_sn_max: typing.SupportsFloat | typing.SupportsIndex) -> int:
     """
     N_d^min of the StringNet formation section.
+    """
+def net_defenders(rho_sn: typing.SupportsFloat | typing.SupportsIndex, rho_ac: typing.SupportsFloat | typing.SupportsIndex, b_d: typing.SupportsFloat | typing.SupportsIndex, most: typing.SupportsInt | typing.SupportsIndex = 64) -> int:
+    """
+    The fewest sides n >= 3 whose polygon of radius rho_sn holds rho_ac + b_d in its inscribed circle (a team's size).
     """
 def peak_tracking_error(k_position: typing.SupportsFloat | typing.SupportsIndex, k_velocity: typing.SupportsFloat | typing.SupportsIndex, disturbance: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """

@@ -85,11 +85,26 @@ def net_snapshots(result: SimulationResult, count: int = 4) -> list[int]:
     return steps
 
 
-def _net_segments(result: SimulationResult, k: int) -> list[np.ndarray]:
-    roles = result.summary["roles"]
-    nd = len(roles)
-    pos = result.defender_positions[k]
-    return [pos[[roles[e], roles[(e + 1) % nd]]] for e in range(nd) if result.strings[k, e]]
+# Each team's net in its own colour (the one net in STRING_COLOR): Paul Tol's muted
+# indigo, wine, green and olive, clear of the palette above.
+TEAM_COLORS = ("#332288", "#882255", "#117733", "#999933")
+
+
+def team_color(team: int) -> str:
+    """The colour of team `team`'s strings (team 0, the one net: STRING_COLOR)."""
+    return TEAM_COLORS[(team - 1) % len(TEAM_COLORS)] if team >= 1 else STRING_COLOR
+
+
+def _safe_areas(scenario: _core.Scenario) -> list:
+    """S and the extra safe areas ([[safe_areas]])."""
+    return [scenario.safe_area, *scenario.extra_safe_areas]
+
+
+def _net_segments(result: SimulationResult, k: int, teams: bool = False) -> list:
+    """The strings at recorded step k, as (2, 2) arrays; with `teams`, (segment, team) pairs."""
+    pos, links = result.defender_positions[k], result.links[k]
+    out = [(pos[[j, int(links[j])]], int(result.team[k, j])) for j in range(len(links)) if links[j] >= 0]
+    return out if teams else [seg for seg, _ in out]
 
 
 def _gathering_arc(result: SimulationResult) -> tuple[np.ndarray, np.ndarray] | None:
@@ -120,7 +135,7 @@ def _action_frame(result: SimulationResult, scenario: _core.Scenario, margin: fl
     within a tenth of its size of those, with `margin` of its larger side each way. The
     sensing circle is left out: it would leave most of the figure empty."""
     points = [result.attacker_positions.reshape(-1, 2), result.defender_positions.reshape(-1, 2)]
-    for area in (scenario.protected_area, scenario.safe_area):
+    for area in (scenario.protected_area, *_safe_areas(scenario)):
         points.append(np.asarray(area.center) + area.radius * np.array([[-1, -1], [1, 1]]))
     summary = result.summary
     points += [_polyline(summary, "expected_path"), _polyline(summary.get("herding_route") or {}, "path")]
@@ -191,10 +206,12 @@ def _sensing_hint(ax, scenario: _core.Scenario, frame):
 def _draw_world(ax, scenario: _core.Scenario, frame, hint: bool = True, contours: bool = True):
     from matplotlib.patches import Circle, Rectangle
 
-    p, s = scenario.protected_area, scenario.safe_area
+    p = scenario.protected_area
     ax.add_patch(Circle(p.center, p.radius, fc=P_COLOR, ec=P_COLOR, alpha=0.45, hatch="///", lw=1.0,
                         label="protected area P"))
-    ax.add_patch(Circle(s.center, s.radius, fc=S_COLOR, ec=S_COLOR, alpha=0.25, lw=1.0, label="safe area S"))
+    for k, area in enumerate(_safe_areas(scenario)):
+        ax.add_patch(Circle(area.center, area.radius, fc=S_COLOR, ec=S_COLOR, alpha=0.25, lw=1.0,
+                            label=None if k else ("safe areas" if scenario.extra_safe_areas else "safe area S")))
     ax.add_patch(Circle(p.center, scenario.sensing_radius, fill=False, ls=":", color="0.3", lw=0.8,
                         label=f"sensing zone ({scenario.sensing_radius:.0f} m round P)"))
     if hint:
@@ -270,9 +287,11 @@ def _panel_frame(result: SimulationResult, scenario: _core.Scenario, name: str, 
         plan = _gathering_arc(result)
         if plan is not None:
             points.append(plan[0])
-    if name == "end" and result.summary["outcome"] == "herded":  # S is where it ended
-        s = scenario.safe_area
-        points.append(np.asarray(s.center) + s.radius * np.array([[-1, -1], [1, 1]]))
+    if name == "end" and result.summary["outcome"] == "herded":  # S is where it ended (each team's, with teams)
+        used = {team["safe_area"] for team in result.summary.get("teams") or [] if team.get("dissolved") is None}
+        for k, s in enumerate(_safe_areas(scenario)):
+            if k in used or (not used and k == 0):
+                points.append(np.asarray(s.center) + s.radius * np.array([[-1, -1], [1, 1]]))
     points = np.concatenate(points)
     lo, hi = points.min(axis=0), points.max(axis=0)
     center, size = (lo + hi) / 2, (hi - lo) * (1 + 2 * margin)
@@ -309,8 +328,8 @@ def _draw_instant(ax, result: SimulationResult, k: int, tail: float, arrows: boo
     ra, rd = result.attacker_positions, result.defender_positions
     _fading(ax, ra[first:k + 1], ATTACKER_COLOR, 1.3)
     _fading(ax, rd[first:k + 1], DEFENDER_COLOR, 1.3)
-    for seg in _net_segments(result, k):
-        ax.plot(seg[:, 0], seg[:, 1], color=STRING_COLOR, lw=2.0, solid_capstyle="round", zorder=4)
+    for seg, team in _net_segments(result, k, teams=True):
+        ax.plot(seg[:, 0], seg[:, 1], color=team_color(team), lw=2.0, solid_capstyle="round", zorder=4)
     if arrows:  # where each agent goes in the next 5 s at its present velocity
         for pos, vel, color in ((ra[k], result.attacker_velocities[k], ATTACKER_COLOR),
                                 (rd[k], result.defender_velocities[k], DEFENDER_COLOR)):
@@ -421,8 +440,9 @@ def plot_overview(result: SimulationResult, scenario: _core.Scenario, path: str 
                     label="defenders' planned routes" if n == 0 else None)
     _draw_plan(ax, result)
     last = len(result.time) - 1
-    for n, seg in enumerate(_net_segments(result, last)):
-        ax.plot(seg[:, 0], seg[:, 1], color=STRING_COLOR, lw=1.6, zorder=4, label="the net at the end" if n == 0 else None)
+    for n, (seg, team) in enumerate(_net_segments(result, last, teams=True)):
+        ax.plot(seg[:, 0], seg[:, 1], color=team_color(team), lw=1.6, zorder=4,
+                label="the net at the end" if n == 0 else None)
     for side, marker, color, r in (("attackers", "o", ATTACKER_COLOR, ra), ("defenders", "s", DEFENDER_COLOR, rd)):
         ax.plot(r[0, :, 0], r[0, :, 1], marker, color=color, mfc="white", ms=5, zorder=5, label=f"{side}' start")
         ax.plot(r[-1, :, 0], r[-1, :, 1], marker, color=color, mec="white", mew=0.5, ms=5, zorder=5)
@@ -690,11 +710,11 @@ class RunAnimation:
             line.set_data(rd[first:k + 1, j, 0], rd[first:k + 1, j, 1])
         self._attackers.set_data(ra[k, :, 0], ra[k, :, 1])
         self._defenders.set_data(rd[k, :, 0], rd[k, :, 1])
-        roles, nd = r.summary["roles"], rd.shape[1]
-        for e, line in enumerate(self._nets):
-            if r.strings[k, e]:
-                seg = rd[k, [roles[e], roles[(e + 1) % nd]]]
+        for j, line in enumerate(self._nets):  # defender j's string, in its team's colour
+            if r.links[k, j] >= 0:
+                seg = rd[k, [j, int(r.links[k, j])]]
                 line.set_data(seg[:, 0], seg[:, 1])
+                line.set_color(team_color(int(r.team[k, j])))
             else:
                 line.set_data([], [])
         x0, x1, y0, y1 = self.views[n]

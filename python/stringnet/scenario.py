@@ -5,7 +5,7 @@ Required keys (lengths in metres, times in seconds)::
     [simulation]      dt, duration
     [environment]     drag
     [protected_area]  center = [x, y], radius
-    [safe_area]       center, radius
+    [safe_area]       center, radius    (or [[safe_areas]]: one or more, each center, radius)
     [[obstacles]]     center, size = [w, h]          (zero or more)
     [attackers]       positions = [[x, y], ...], radius, max_accel   (velocities optional)
     [defenders]       positions, radius, max_accel, sensing_radius   (velocities optional)
@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from pathlib import Path
 from collections.abc import Iterable
 from typing import Any
@@ -197,7 +198,7 @@ class _Reader:
                 setattr(target, name, self.number(value, key))
 
 
-SECTIONS = {"simulation", "environment", "protected_area", "safe_area", "obstacles", "attackers", "defenders",
+SECTIONS = {"simulation", "environment", "protected_area", "safe_area", "safe_areas", "obstacles", "attackers", "defenders",
             "finite_time", "formation", "herding", "strategy", "sensing", "strings", "safety", "swarms", "published", "name",
             "description"}
 # [published]: a run of the same world published elsewhere, its phase times [s] printed
@@ -250,15 +251,26 @@ def scenario_from_dict(data: dict, source: str = "<scenario>") -> _core.Scenario
     rd.required(env, "environment", "drag", type(params.environment).fields)
     rd.fill(params.environment, env, "environment")
 
-    for area in ("protected_area", "safe_area"):
-        table = rd.table(data, area)
+    def disc(table: dict, area: str) -> _core.Disc:
         for name in ("center", "radius"):  # a misspelt required key is named as such first
             rd.required(table, area, name, ("center", "radius"))
         for key in table:
             if key not in ("center", "radius"):
                 rd.fail(f"{area}.{key}", unknown_key(key, ("center", "radius")))
-        disc = _core.Disc(rd.point(table["center"], f"{area}.center"), rd.number(table["radius"], f"{area}.radius"))
-        setattr(s, area, disc)
+        return _core.Disc(rd.point(table["center"], f"{area}.center"), rd.number(table["radius"], f"{area}.radius"))
+
+    s.protected_area = disc(rd.table(data, "protected_area"), "protected_area")
+    # S: [safe_area], or [[safe_areas]] (one or more; each team takes its net to the nearest free one).
+    if "safe_areas" in data:
+        if "safe_area" in data:
+            rd.fail("safe_areas", "give [safe_area] or [[safe_areas]], not both")
+        areas = data["safe_areas"]
+        if not isinstance(areas, list) or not areas or not all(isinstance(a, dict) for a in areas):
+            rd.fail("safe_areas", "must be an array of one or more tables ([[safe_areas]])")
+        discs = [disc(a, f"safe_areas[{k}]") for k, a in enumerate(areas)]
+        s.safe_area, s.extra_safe_areas = discs[0], discs[1:]
+    else:
+        s.safe_area = disc(rd.table(data, "safe_area"), "safe_area")
 
     obstacles = data.get("obstacles", [])
     if not isinstance(obstacles, list) or not all(isinstance(o, dict) for o in obstacles):
@@ -334,5 +346,8 @@ def scenario_from_dict(data: dict, source: str = "<scenario>") -> _core.Scenario
     try:
         s.validate()
     except ValueError as exc:
-        raise ScenarioError(f"{source}: {exc}") from None
+        message = str(exc)
+        if "safe_areas" in data:  # the core calls the first of [[safe_areas]] S, "safe_area"
+            message = re.sub(r"\bsafe_area\b", "safe_areas[0]", message)
+        raise ScenarioError(f"{source}: {message}") from None
     return s

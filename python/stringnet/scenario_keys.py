@@ -39,6 +39,9 @@ GEOMETRY = [
     ("safe_area", "center", None, "m", "[x, y] of S, where the attackers are herded"),
     ("safe_area", "radius", None, "m", "its radius: holding the net (rho_s >= rho_sn + b_d + rho_d) a run can end "
      "herded, else contained"),
+    ("safe_areas", "center", "not given", "m", "[[safe_areas]] instead of [safe_area]: one or more safe areas, the "
+     "first S; each team takes its net to the nearest one no other team takes (the one net: to the first)"),
+    ("safe_areas", "radius", "not given", "m", "that safe area's radius"),
     ("obstacles", "center", None, "m", "[x, y] of a rectangle; [[obstacles]] repeats, zero or more times"),
     ("obstacles", "size", None, "m", "[width, height] of that rectangle"),
     ("attackers", "positions", None, "m", "[[x, y], ...]: one row per attacker"),
@@ -108,7 +111,7 @@ def scenario_keys() -> list[ScenarioKey]:
                         for t, name, default, unit, meaning in GEOMETRY if t == table]
                 for table in dict.fromkeys(t for t, *_ in GEOMETRY)}
     keys = list(geometry.pop(""))
-    for table in ("protected_area", "safe_area", "obstacles"):
+    for table in ("protected_area", "safe_area", "safe_areas", "obstacles"):
         keys += geometry.pop(table)
     for table, struct in _structs():
         keys += geometry.pop(table, [])

@@ -42,8 +42,10 @@ class SimulationResult:
     ``ratios[:, k]`` are the critical ratios Delta of the Simulations section in the
     order of ``RATIO_NAMES`` (the paper's five, then ``as``: the attackers' string
     potential's R_hat over the distance to the nearest string); ``strings[:, k]`` says whether the string joining roles
-    k and k + 1 (mod N_d) exists, ``summary["roles"][k]`` being the defender that plays
-    role D_{k+1}. ``phase[t]`` is the defenders' phase code, an index into
+    k and k + 1 (mod N_d) of the one net exists, ``summary["roles"][k]`` being the defender that plays
+    role D_{k+1}; ``links[t, j]`` is the defender that defender j's string reaches (-1: none), every
+    net's, and ``team[t, j]`` the team defender j is in (0 while the one net runs, -1 none;
+    ``summary["teams"]`` describes each). ``phase[t]`` is the defenders' phase code, an index into
     ``PHASE_NAMES``: 0 idle (attackers not yet sensed), 1 gathering, 2 formation (the net
     closing), 3 herding. Controls at a step are those applied over the step that ended
     there. ``stringnet.RATIO_NAMES`` and ``stringnet.PHASE_NAMES`` are exported.
@@ -61,10 +63,13 @@ class SimulationResult:
     ratios: np.ndarray
     phase: np.ndarray
     strings: np.ndarray
+    links: np.ndarray
+    team: np.ndarray
     summary: dict = field(default_factory=dict)
 
     ARRAYS = ("time", "attacker_positions", "attacker_velocities", "attacker_controls", "defender_positions",
-              "defender_velocities", "defender_controls", "acom", "virtual_agent", "ratios", "phase", "strings")
+              "defender_velocities", "defender_controls", "acom", "virtual_agent", "ratios", "phase", "strings",
+              "links", "team")
 
     @property
     def attacker_control_norms(self) -> np.ndarray:

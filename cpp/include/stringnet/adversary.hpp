@@ -6,8 +6,11 @@
 // of each from the line through their centre toward P's centre) and cut into
 // contiguous groups whose sizes differ by at most one; the aim points are spread
 // evenly over +-aim_spread about the swarm's bearing from P, on P's boundary, and given
-// to the groups in the same order across the way (no two groups' courses cross). All
-// of it follows from the state at the split: the same run splits the same way.
+// to the groups in the same order across the way (no two groups' courses cross). With
+// split.flank, each group's first aim is its flank point (halfway to P, beside the way
+// in the same order), its aim on P's boundary once its centre is within a quarter of
+// flank of it. All of it follows from the state at the split: the same run splits the
+// same way.
 #pragma once
 
 #include <optional>
@@ -29,7 +32,7 @@ class SplitAdversary {
 
   bool split() const { return split_time_.has_value(); }
   const std::optional<double>& split_time() const { return split_time_; }
-  // After the split: each attacker's group, and each group's aim point.
+  // After the split: each attacker's group, and each group's aim point now.
   const std::vector<int>& groups() const { return groups_; }
   const std::vector<Vec2>& aims() const { return aims_; }
 
@@ -42,6 +45,8 @@ class SplitAdversary {
   std::optional<double> split_time_;
   std::vector<int> groups_;
   std::vector<Vec2> aims_;
+  std::vector<Vec2> finals_;  // each group's aim on P's boundary (aims_ holds its flank point until it is there)
+  void advance(const SwarmState& s);
 };
 
 }  // namespace stringnet

@@ -16,6 +16,14 @@ namespace stringnet {
 // relative 1e-12 above an integer, so that pi / acos(cos(pi/5)) gives 5, not 6.
 int minimum_defenders(double rho_ac, double b_d, double rho_sn_max);
 
+// The defenders a net of radius rho_sn needs round a swarm of rho_ac: the fewest sides
+// n >= 3 of the regular polygon of that radius whose inscribed circle rho_sn cos(pi / n)
+// holds rho_ac + b_d (the team size of multi_defense.hpp: the net a team closes has
+// its derived rho_sn, not the widest rho_sn_max - b_d allows). At most `most` (the
+// answer when rho_sn <= rho_ac + b_d: no polygon holds it). ParameterError unless
+// rho_sn > 0, rho_ac > 0, b_d >= 0 and most >= 3.
+int net_defenders(double rho_sn, double rho_ac, double b_d, int most = 64);
+
 // The solution P of A^T P + P A = -Q (A Hurwitz, Q symmetric positive definite),
 // via the Kronecker form (I (x) A^T + A^T (x) I) vec(P) = -vec(Q). Throws
 // ParameterError if A is not Hurwitz or Q is not symmetric positive definite.

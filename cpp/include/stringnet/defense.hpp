@@ -53,6 +53,10 @@ struct FilterStep {
   std::string given_up;  // the first infeasible defender and its hazards, in words
 };
 
+// A team (multi_defense.hpp) runs a Defense on a state of its own: its scenario's
+// defenders and attackers in the first rows, every other agent after them. It senses,
+// plans and nets its own; the other rows are hazards to its potentials and its safety
+// filter, which loop over every row.
 class Defense {
  public:
   Defense(const Scenario& s, const Derived& d, const World& w);

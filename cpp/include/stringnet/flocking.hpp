@@ -32,7 +32,9 @@ struct SplitGroups {
 
 // Writes each attacker's input into u (N_a x 2). `grid` is rebuilt here. With `split`,
 // each attacker's gamma-agent is its group's aim point instead of r_p, and its
-// neighbours only those of its group.
+// neighbours those of its group, and another group's attackers only while nearer than
+// the lattice's spacing R^ + R~ (there the potential only repels: no attacker flies
+// through another).
 // Precondition (checked by the simulator before every step): no attacker is at or
 // inside a safety distance of another attacker, a defender or an obstacle contour.
 void attacker_controls(const FlockingParams& p, const EnvironmentParams& env, const World& world, const SwarmState& s,

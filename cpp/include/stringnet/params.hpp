@@ -96,6 +96,10 @@ struct SplitParams {
   // The aim points on P's boundary: spread evenly over this either side of the swarm's
   // bearing from P at the split [rad].
   double aim_spread = 1.0;
+  // Flanking: each group first flies to a point halfway to P, this far to the side of
+  // the swarm's line toward P (the groups spread evenly over +-flank in their order
+  // across the way), then to its aim point; 0: straight to the aim points [m].
+  double flank = 0.0;
 
   // groups in [2, 64]; distance positive; aim_spread in [0, pi].
   void validate(std::string_view name = "SplitParams") const;

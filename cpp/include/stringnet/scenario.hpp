@@ -83,6 +83,10 @@ inline double polygon_offset(FormationSplit split, int defenders) {
 // r_s, the obstacles' potentials pushing it round).
 enum class HerdingRoute { Planned = 0, Direct = 1 };
 
+// How many nets (multi_defense.hpp): one per sub-swarm of the attackers, each taken by
+// its own team of defenders, or the paper's one net round every attacker.
+enum class Teams { PerSwarm = 0, One = 1 };
+
 // The defenders' plan. Unset quantities are derived (derive() documents each rule);
 // given ones are checked against the paper's inequalities.
 struct StrategyParams {
@@ -136,6 +140,11 @@ struct StrategyParams {
   // within the slots' margin of an obstacle: at the formation's start and at each closing
   // re-plan. Off: the polygon round the (held) ACoM, as the paper has it.
   bool net_fit = true;
+  // Teams (multi_defense.hpp): per_swarm, a swarm that splits while no net holds it is
+  // taken by one team per part, once the new swarms have stood for team_hold (a swarm
+  // the clustering splits for a moment keeps its team).
+  Teams teams = Teams::PerSwarm;
+  double team_hold = 2.0;       // [s]
 
   // Each given quantity positive and finite (the paper's inequalities: Scenario::validate).
   void validate(std::string_view name = "strategy") const;
@@ -173,6 +182,9 @@ struct Scenario {
   StringNetParams params;
   Disc protected_area;  // P
   Disc safe_area;       // S
+  // More safe areas ([[safe_areas]] after the first): each team herds its net to the
+  // nearest one no other team is taking its net to (the one net of Teams::One, to S).
+  std::vector<Disc> extra_safe_areas;
   std::vector<Rectangle> obstacles;
   Points attacker_positions, attacker_velocities;
   Points defender_positions, defender_velocities;
@@ -223,6 +235,19 @@ struct Derived {
 //   epsilon    = rho_df_s - R^_ad: the ACoM inside the semicircle's circle (attackers pressed
 //                against the semicircle keep their center short of r_df^g)
 Derived derive(const Scenario& s);
+
+// The defenders a swarm's net needs (a team's size, multi_defense.hpp): the paper's
+// N_d^min where a net fits (rho_sn_max > rho_ac + 2 b_d), three at least; where none
+// does, the fewest sides of the tightest net (the derived rho_sn) whose inscribed circle
+// holds rho_ac itself (net_defenders with b_d = 0: that rule gives up Theorem 2's
+// margins already).
+int defenders_needed(const Derived& d);
+
+// rho_ac's rule above for a swarm at `positions` (at least one row).
+double connectivity_radius(const StringNetParams& p, const Points& positions);
+
+// S, then the extra safe areas.
+std::vector<Disc> safe_areas(const Scenario& s);
 
 // The attackers' expected path from `from` to r_p, as the defence predicts it: the
 // shortest path round the obstacles grown by the attackers' clearance plus their

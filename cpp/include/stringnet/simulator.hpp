@@ -27,6 +27,7 @@
 #include "stringnet/barrier.hpp"
 #include "stringnet/defense.hpp"
 #include "stringnet/metrics.hpp"
+#include "stringnet/multi_defense.hpp"
 #include "stringnet/scenario.hpp"
 #include "stringnet/swarms.hpp"
 #include "stringnet/world.hpp"
@@ -49,7 +50,10 @@ struct Recording {
   std::vector<double> acom, herd;    // [step][xy]: ACoM estimate, virtual agent
   std::vector<double> ratios;        // [step][kRatioCount]
   std::vector<std::uint8_t> phase;   // Phase per step
-  std::vector<std::uint8_t> strings; // [step][N_d]: edge k joins roles k and k + 1
+  std::vector<std::uint8_t> strings; // [step][N_d]: edge k joins roles k and k + 1 (the one net's)
+  // [step][N_d], every net: the defender each defender's string leads to (-1: none), and
+  // the team each defender is in (-1: none; 0 while the one net runs).
+  std::vector<std::int16_t> links, team;
   std::size_t steps() const { return time.size(); }
   // Keep recorded steps 0, 2, 4, ... and double `every`.
   void keep_every_other();
@@ -129,6 +133,10 @@ struct RunSummary {
     std::vector<Swarm> swarms;
     std::vector<int> unclustered;
   } swarms;
+  // The teams (multi_defense.hpp): every team formed, dissolved ones too (empty while
+  // the one net ran throughout), and the attackers no team takes.
+  std::vector<TeamReport> teams;
+  std::vector<int> untaken;
   // The recording's final stride (record_every doubled `decimations` times to stay
   // within simulation.record_budget) and its steps; zeros when nothing was recorded.
   struct RecordingStats {
@@ -155,18 +163,23 @@ class Simulator {
   // The inputs applied over the last step (computed from the state at its start).
   const Points& defender_controls() const { return u_def_; }
   const Points& attacker_controls() const { return u_att_; }
+  // The one net the run starts with (teams_active(): the teams took over from it).
   const Defense& defense() const { return defense_; }
+  const MultiDefense& teams() const { return teams_; }
+  bool teams_active() const { return teams_.active(); }
   const Ratios& ratios() const { return ratios_; }
 
   const Scenario& scenario() const { return scenario_; }
   const Derived& derived() const { return derived_; }
   double time() const { return t_; }
   const SwarmState& state() const { return state_; }
-  Phase phase() const { return defense_.phase(); }
+  Phase phase() const { return teams_.active() ? teams_.phase() : defense_.phase(); }
   Outcome outcome() const { return summary_.outcome; }
   const RunSummary& summary() const { return summary_; }
   // The defence's plan (roles, gathering, routes) copied into a summary.
   void plan_into(RunSummary& out) const;
+  // The phase times: the one net's, or with teams, each phase when the last team reached it.
+  PhaseTimes phase_times() const;
 
  private:
   void judge(const SwarmState& before, const std::vector<StringEdge>& strings);
@@ -174,6 +187,10 @@ class Simulator {
   void resolve_contacts(const SwarmState& before);
   bool escaped_through(const SwarmState& before, const std::vector<StringEdge>& strings);
   bool outside_net();
+  bool outside_team_nets();
+  std::vector<StringEdge> strings() const { return teams_.active() ? teams_.strings() : defense_.strings(); }
+  // Inside any safe area, wholly.
+  bool in_safe_area(const Vec2& r, double body) const;
   void count_saturation();
   void record_into(Recording& rec) const;
 
@@ -181,6 +198,7 @@ class Simulator {
   Derived derived_;
   World world_;
   Defense defense_;
+  MultiDefense teams_;
   SwarmState state_;
   Vec2 herd_r_ = Vec2::Zero(), herd_v_ = Vec2::Zero();
   Points u_att_, u_def_;
