@@ -167,6 +167,32 @@ def test_a_split_inside_a_closed_net_is_held_by_it():
     assert s["teams"] == []
 
 
+def test_two_open_teams_whose_swarms_merge_are_taken_by_one_net():
+    """The split run once its three teams gather: one team's swarm is moved round another
+    team's, 50 m from its centre, moving with it. The referee sees the two merge; after
+    team_hold one team takes the merged swarm with both teams' defenders."""
+    sim = _core.Simulator(scenario_from_dict(split_dict(), "split.toml"))
+    assert run_until(sim, lambda s: s.teams_active and len(final_teams(s.summary())) == 3)
+    a_team, b_team = final_teams(sim.summary())[:2]
+    assert a_team["phase"] == b_team["phase"] == "gathering"
+    r, v = np.array(sim.attacker_positions), np.array(sim.attacker_velocities)
+    centre, moving = r[a_team["attackers"]].mean(axis=0), v[a_team["attackers"]].mean(axis=0)
+    for k, i in enumerate(b_team["attackers"]):
+        angle = np.pi / 2 * k + np.pi / 4
+        r[i], v[i] = centre + 50.0 * np.array([np.cos(angle), np.sin(angle)]), moving
+    sim.set_attackers(r, v)
+    moved = sim.time
+    assert run_until(sim, lambda s: any("merged" in e["why"] and e["t"] > moved for e in s.summary()["replans"]))
+    s = sim.summary()
+    assert any(e["kind"] == "merge" and e["t"] > moved for e in s["swarms"]["events"])
+    merged = next(e for e in s["replans"] if "merged" in e["why"] and e["t"] > moved)
+    assert merged["t"] >= moved + sn.StrategyParams().team_hold - 1.0  # it stood for team_hold (on a 1 s clustering)
+    one = [t for t in final_teams(s) if set(t["attackers"]) >= set(a_team["attackers"]) | set(b_team["attackers"])]
+    assert len(one) == 1
+    assert set(one[0]["defenders"]) == set(a_team["defenders"]) | set(b_team["defenders"])
+    assert {a_team["id"], b_team["id"]} <= {t["id"] for t in s["teams"] if t["dissolved"] is not None}
+
+
 def two_swarms(d: dict, gap: float) -> None:
     """Two flocks of four, `gap` metres apart across their way in, each heading for P."""
     base = np.array([[1500.0, 420.0], [1530.0, 440.0], [1510.0, 385.0], [1545.0, 405.0]])
@@ -188,24 +214,18 @@ def test_two_swarms_at_once_are_herded_by_two_nets():
     assert len({t["safe_area"] for t in teams}) == 2
 
 
-def test_too_few_defenders_for_a_net_each_serve_the_swarm_nearest_p_and_say_which_is_left():
+def test_too_few_defenders_for_a_net_each_keep_their_one_net_and_say_so():
     d = split_dict()
     two_swarms(d, 500.0)
     d["defenders"]["positions"] = d["defenders"]["positions"][:5]
     d["simulation"]["duration"] = 150.0
     s = sn.simulate(scenario_from_dict(d, "two.toml"), record=False).summary
-    teams = final_teams(s)
-    assert len(teams) == 1 and len(teams[0]["defenders"]) == 5  # every defender to the one served
-    left = sorted(set(range(8)) - set(teams[0]["attackers"]))
-    assert s["untaken"] == left and len(left) == 4
-    regroup = next(e for e in s["replans"] if "takes swarm" in e["what"])
-    needs = re.search(r"swarm \d+ left: its net needs (\d+) defenders, (\d+) were left for it", regroup["what"])
-    assert needs and int(needs[1]) > int(needs[2])
-    # The swarm served was the nearer to P when the teams formed.
-    res = sn.simulate(scenario_from_dict(d, "two.toml"), record=True)
-    k = int(np.searchsorted(res.time, regroup["t"]))
-    a = res.attacker_positions[k]
-    assert np.linalg.norm(a[teams[0]["attackers"]].mean(axis=0)) < np.linalg.norm(a[left].mean(axis=0))
+    assert s["teams"] == []
+    kept = [e for e in s["replans"] if e["what"].startswith("the teams keep their swarms")]
+    assert len(kept) == 1  # said once
+    needs = re.search(r"their nets need (\d+) \(swarm \d+\) \+ (\d+) \(swarm \d+\) defenders, the open teams have 5",
+                      kept[0]["what"])
+    assert needs and int(needs[1]) + int(needs[2]) > 5
 
 
 # --- the scenario keys ---------------------------------------------------------------

@@ -8,6 +8,7 @@
 #include "stringnet/integrator.hpp"
 #include "stringnet/teams.hpp"
 #include "stringnet/validate.hpp"
+#include "stringnet/vector_ops.hpp"
 
 namespace stringnet {
 
@@ -183,7 +184,13 @@ int MultiDefense::needed(const SwarmState& s, const std::vector<int>& attackers)
 bool MultiDefense::regroup(double t, const SwarmState& s, const SwarmTracker& swarms, const Defense& single) {
   if (run_.strategy.teams == Teams::One) return false;
   const bool first = !active();  // the one net still runs
+  // The one net with one swarm (or none) has nothing to share out: every step of a
+  // single-swarm run stops here.
   if (first && (single.phase() == Phase::Idle || single.net_closed())) return false;
+  if (first && swarms.swarms().size() < 2) {
+    pending_.clear();
+    return false;
+  }
   const auto na = static_cast<std::size_t>(s.attacker_r.rows());
   const auto nd = static_cast<std::size_t>(s.defender_r.rows());
 
@@ -246,9 +253,44 @@ bool MultiDefense::regroup(double t, const SwarmState& s, const SwarmTracker& sw
       add(teams_of_group[static_cast<std::size_t>(g)], k);
       if (k >= 0) add(groups_of_team[static_cast<std::size_t>(k)], g);
     }
+  // A team whose attackers still lie within the radius of a compact flock of as many
+  // (rho_ac's lattice rule) keeps them, however the clustering parts them: a flock
+  // brushing past an obstacle parts and closes up again, and one net holds it.
+  std::vector<char> holds(static_cast<std::size_t>(K), 0);
+  for (int k = 0; k < K; ++k) {
+    const Current& c = cur[static_cast<std::size_t>(k)];
+    if (c.attackers.empty()) continue;
+    const Vec2 middle = centre(s.attacker_r, c.attackers);
+    double spread = 0.0;
+    for (int a : c.attackers) spread = std::max(spread, (s.attacker_r.row(a).transpose() - middle).norm());
+    const auto n = static_cast<Eigen::Index>(c.attackers.size());
+    holds[static_cast<std::size_t>(k)] = spread <= compact_radius(run_.params, n);
+  }
+  // Nor does a team cut its swarm while no two parts are far enough apart for a net each
+  // side by side: each part's net is the one derive() gives a compact swarm of its size
+  // (rho_ac + b_d + the connectivity band), with b_d to spare; nearer, two nets would
+  // crowd each other (obstacle_fields: two nets round parts 85-110 m apart, and two
+  // attackers pressed together between them).
+  if (!b_d_) b_d_ = derive(run_).b_d;
+  const StringNetParams& P = run_.params;
+  auto footprint = [&](const std::vector<int>& part) {
+    return compact_radius(P, static_cast<Eigen::Index>(part.size())) + P.attackers.neighbor.potential.R_hat +
+           2.0 * *b_d_ + P.formation.connectivity.blend.hi;
+  };
+  auto room_for_two = [&](int k) {
+    const std::vector<int>& mine = groups_of_team[static_cast<std::size_t>(k)];
+    for (std::size_t x = 0; x < mine.size(); ++x)
+      for (std::size_t y = 0; y < x; ++y) {
+        const std::vector<int>& a = groups[static_cast<std::size_t>(mine[x])];
+        const std::vector<int>& b = groups[static_cast<std::size_t>(mine[y])];
+        if ((centre(s.attacker_r, a) - centre(s.attacker_r, b)).norm() >= footprint(a) + footprint(b)) return true;
+      }
+    return false;
+  };
   auto team_settled = [&](int k) {
     const std::vector<int>& mine = groups_of_team[static_cast<std::size_t>(k)];
-    return mine.size() <= 1 && (mine.empty() || teams_of_group[static_cast<std::size_t>(mine[0])] == std::vector<int>{k});
+    if (mine.size() > 1) return holds[static_cast<std::size_t>(k)] || !room_for_two(k);
+    return mine.empty() || teams_of_group[static_cast<std::size_t>(mine[0])] == std::vector<int>{k};
   };
   std::vector<int> affected, todo;
   for (int k = 0; k < K; ++k)
@@ -262,14 +304,35 @@ bool MultiDefense::regroup(double t, const SwarmState& s, const SwarmTracker& sw
     pending_.clear();
     return false;
   }
-  // The new swarms must stand for team_hold (a swarm the clustering splits for a moment keeps its team).
-  std::vector<std::vector<int>> partition = groups;
-  std::sort(partition.begin(), partition.end());
+  // The change must stand for team_hold (a swarm the clustering splits for a moment keeps
+  // its team): the same teams unsettled and as many swarms to serve, whichever attacker
+  // the clustering counts in which swarm meanwhile (a loose swarm's members flicker).
+  std::vector<int> partition;
+  for (int k : affected) partition.push_back(first ? 0 : teams_[static_cast<std::size_t>(k)]->id);
+  partition.push_back(-1);
+  partition.push_back(static_cast<int>(todo.size()));
   if (partition != pending_) {
     pending_ = partition;
     pending_since_ = t;
   }
   if (t - pending_since_ < run_.strategy.team_hold - 1e-9) return false;
+  // Parts of one team that close on each other wait while they are within 3 eps, or
+  // would be within eps inside 4 team_hold at the speed they close: a flock that parted
+  // round an obstacle closes up on the far side (obstacle_fields had one 80-110 m apart
+  // for 38 s, closing at 0-3 m/s), while a swarm that splits on purpose draws apart, and
+  // two flocks far apart that merely head for the same P close too slowly to count.
+  const double eps = swarms.rule().eps, look = 4.0 * run_.strategy.team_hold;
+  for (int k : affected) {
+    const std::vector<int>& mine = groups_of_team[static_cast<std::size_t>(k)];
+    for (std::size_t x = 0; x < mine.size(); ++x)
+      for (std::size_t y = 0; y < x; ++y) {
+        const std::vector<int>& a = groups[static_cast<std::size_t>(mine[x])];
+        const std::vector<int>& b = groups[static_cast<std::size_t>(mine[y])];
+        const Vec2 gap = centre(s.attacker_r, a) - centre(s.attacker_r, b);
+        const double closing = -gap.dot(centre(s.attacker_v, a) - centre(s.attacker_v, b)) / std::max(gap.norm(), 1e-9);
+        if (closing > 0.0 && (gap.norm() < 3.0 * eps || gap.norm() - eps < closing * look)) return false;
+      }
+  }
   const double stood = t - pending_since_;
   pending_.clear();
 
@@ -297,6 +360,24 @@ bool MultiDefense::regroup(double t, const SwarmState& s, const SwarmTracker& sw
     wanted = 0;
     for (int g : todo) wanted += need[static_cast<std::size_t>(g)];
   }
+  if (wanted > static_cast<int>(pool.size())) {
+    // Too few defenders for a net round each: the teams keep their swarms (a team may
+    // still take its parts when they close up again), and the timeline says so once.
+    if (partition != refused_) {
+      refused_ = partition;
+      std::string needs;
+      for (int g : todo)
+        needs += (needs.empty() ? "" : " + ") + std::to_string(need[static_cast<std::size_t>(g)]) + " (swarm " +
+                 std::to_string(group_swarm[static_cast<std::size_t>(g)]) + ")";
+      std::string why = swarm_news(swarms.events(), events_seen_);
+      events_seen_ = swarms.events().size();
+      events_.push_back({t, why.empty() ? "the open swarms changed" : why,
+                         "the teams keep their swarms: their nets need " + needs + " defenders, the open teams have " +
+                             std::to_string(pool.size())});
+    }
+    return false;
+  }
+  refused_.clear();
   std::vector<char> is_affected(static_cast<std::size_t>(K), 0);
   for (int k : affected) is_affected[static_cast<std::size_t>(k)] = 1;
 
@@ -480,6 +561,35 @@ void MultiDefense::controls(const SwarmState& s, Points& u_def, FilterStep* filt
     }
     if (filtered && filtered->given_up.empty() && !team->filtered.given_up.empty())
       filtered->given_up = "team " + std::to_string(team->id) + ": " + team->filtered.given_up;
+  }
+  keep_nets_apart();
+}
+
+void MultiDefense::keep_nets_apart() {
+  // A herding net's virtual agent is pushed off every other net that has formed (or is
+  // closing): a spring on the overlap of their footprints (each rho_sn + b_d, and the
+  // attackers' safety distance from a defender between them), with the route tracker's
+  // gain, and a damper on their closing speed; then held to u_md^h again. Without it two
+  // nets herding to different safe areas met, and a defender of one was driven into an
+  // attacker pinned on the other's string.
+  const HerdingParams& h = run_.params.herding;
+  const double margin = run_.params.attackers.defender.potential.R_hat + run_.safety.attacker_margin;
+  for (auto& team : teams_) {
+    if (team->defense->phase() != Phase::Herding) continue;
+    Vec2 push = Vec2::Zero();
+    for (const auto& other : teams_) {
+      if (other == team || other->defense->phase() < Phase::Formation) continue;
+      const bool herding = other->defense->phase() == Phase::Herding;
+      const Vec2 at = herding ? other->herd_r : other->defense->formation_center();
+      const Vec2 moving = herding ? other->herd_v : other->defense->formation_velocity();
+      const double reach = team->derived->rho_sn + team->derived->b_d + other->derived->rho_sn + other->derived->b_d + margin;
+      const Vec2 apart = team->herd_r - at;
+      const double d = apart.norm();
+      if (d >= reach || d <= 0.0) continue;
+      const Vec2 n = apart / d;
+      push += h.k_route_position * (reach - d) * n - std::min(0.0, n.dot(team->herd_v - moving)) * n;
+    }
+    if (push.squaredNorm() > 0.0) team->u_herd = saturate(team->u_herd + push, team->derived->u_md_h);
   }
 }
 

@@ -246,14 +246,18 @@ int defenders_needed(const Derived& d) {
   return net_defenders(d.rho_sn, d.rho_ac, 0.0);
 }
 
+double compact_radius(const StringNetParams& p, Eigen::Index n) {
+  const Potential& aa = p.attackers.neighbor.potential;
+  return 0.5 * (aa.R_hat + aa.R_tilde) * std::sqrt(double(n));
+}
+
 double connectivity_radius(const StringNetParams& p, const Points& positions) {
   const Eigen::Index na = positions.rows();
   const Vec2 acom = positions.colwise().mean().transpose();
   double spread = 0.0;
   for (Eigen::Index i = 0; i < na; ++i) spread = std::max(spread, (positions.row(i).transpose() - acom).norm());
-  const Potential& aa = p.attackers.neighbor.potential;
-  const double lattice = 0.5 * (aa.R_hat + aa.R_tilde) * std::sqrt(double(na));
-  return std::max(spread, lattice) + aa.R_hat;
+  const double lattice = compact_radius(p, na);
+  return std::max(spread, lattice) + p.attackers.neighbor.potential.R_hat;
 }
 
 std::vector<Disc> safe_areas(const Scenario& s) {

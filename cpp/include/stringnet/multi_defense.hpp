@@ -4,17 +4,22 @@
 //
 // The run starts as the paper's one net (the Simulator's Defense). Once the attackers
 // are detected, the referee's swarms (swarms.hpp) are watched. A team is settled while
-// its attackers make one swarm that has no other team's attackers; a closed net holds
-// the attackers inside it whatever the clustering says. When some open team is not
+// its attackers make one swarm that has no other team's attackers, or while they lie
+// within the radius of a compact flock of as many (compact_radius, however the
+// clustering parts them), or while no two of its parts are far enough apart for a net
+// each side by side; a closed net holds the attackers inside it whatever the
+// clustering says. When some open team is not
 // settled and that partition has stood for strategy.team_hold, the unsettled teams'
 // defenders (the parent team's only, as the papers have it; every open team's when
 // those are too few) are shared out among the unsettled swarms:
 // - one team still in its gathering line: the line is cut into consecutive pieces, one
 //   per swarm (split_line, the papers' contiguity);
 // - otherwise: assign_teams (each swarm the defenders its net needs, the total
-//   straight-line travel least), nearest swarm to P first: when the defenders are too
-//   few for a net round each, the swarms that do not fit are left (untaken) and the
-//   timeline says why.
+//   straight-line travel least), nearest swarm to P first.
+// When those defenders are too few for a net round every such swarm, the teams keep
+// their swarms (a team may still take its parts when they close up: in every_world,
+// leaving the part that did not fit lost 3 runs that the one net herded), and the
+// timeline says so once.
 // Swarms that merge are thereby taken by one team. A team whose defenders and attackers
 // are unchanged keeps its plan; any other starts afresh from where its defenders are (a
 // new Defense: it senses its swarm, gathers, closes, herds). The defenders a swarm needs:
@@ -27,9 +32,12 @@
 // sees its own agents in the first rows of its state and every other agent after them
 // (defense.hpp): the other teams' defenders and the other swarms are hazards to it.
 //
-// What it does not do (yet): the clustering reads the attackers' true states (each
-// team's Defense then senses its own swarm inside Z_d^s with noise); a defender is kept
-// off another team's defenders and attackers but not off another team's strings.
+// Nets keep apart: a herding net's virtual agent is pushed off every other formed net
+// (keep_nets_apart). What it does not do (yet): the clustering reads the attackers'
+// true states (each team's Defense then senses its own swarm inside Z_d^s with noise);
+// a defender is kept off another team's defenders and attackers, and its net off the
+// other nets, but not off another team's strings as such; a herding route is planned
+// round the obstacles, not round the other nets.
 #pragma once
 
 #include <memory>
@@ -117,10 +125,13 @@ class MultiDefense {
   std::vector<PlanEvent> events_;
   std::vector<int> untaken_;
   int next_id_ = 0;
-  // The partition waiting to stand for team_hold.
-  std::vector<std::vector<int>> pending_;
+  // The change waiting to stand for team_hold: the unsettled teams' ids, -1, the number
+  // of swarms to serve.
+  std::vector<int> pending_;
   double pending_since_ = 0.0;
+  std::vector<int> refused_;  // the last change too few defenders could take
   std::size_t events_seen_ = 0;  // the tracker's events already told
+  std::optional<double> b_d_;    // the run's b_d (derived once, when first asked)
 
   // A team's scenario (see above) for these defenders and attackers of s.
   Scenario team_scenario(const SwarmState& s, const std::vector<int>& defenders, const std::vector<int>& attackers,
@@ -132,6 +143,8 @@ class MultiDefense {
   std::unique_ptr<Team> make_team(double t, const SwarmState& s, int swarm, std::vector<int> defenders,
                                   std::vector<int> attackers, const std::vector<int>& areas_taken);
   TeamReport report(const Team& team) const;
+  // Each herding team's virtual agent pushed off the other nets (controls()).
+  void keep_nets_apart();
 };
 
 }  // namespace stringnet

@@ -141,10 +141,11 @@ struct StrategyParams {
   // re-plan. Off: the polygon round the (held) ACoM, as the paper has it.
   bool net_fit = true;
   // Teams (multi_defense.hpp): per_swarm, a swarm that splits while no net holds it is
-  // taken by one team per part, once the new swarms have stood for team_hold (a swarm
-  // the clustering splits for a moment keeps its team).
+  // taken by one team per part, once the new swarms have stood for team_hold. A flock
+  // that parts round an obstacle closes up again: in every_world such partings lasted
+  // 8-13 s, and answering them (2 s) cost 8 of 240 runs their net.
   Teams teams = Teams::PerSwarm;
-  double team_hold = 2.0;       // [s]
+  double team_hold = 15.0;      // [s]
 
   // Each given quantity positive and finite (the paper's inequalities: Scenario::validate).
   void validate(std::string_view name = "strategy") const;
@@ -243,8 +244,10 @@ Derived derive(const Scenario& s);
 // margins already).
 int defenders_needed(const Derived& d);
 
-// rho_ac's rule above for a swarm at `positions` (at least one row).
+// rho_ac's rule above for a swarm at `positions` (at least one row), and its lattice
+// term alone for n attackers: the radius of a compact flock of that many.
 double connectivity_radius(const StringNetParams& p, const Points& positions);
+double compact_radius(const StringNetParams& p, Eigen::Index n);
 
 // S, then the extra safe areas.
 std::vector<Disc> safe_areas(const Scenario& s);
