@@ -197,3 +197,73 @@ def test_a_campaign_field_draws_each_run_from_its_seed(tmp_path):
     path.write_text(CAMPAIGN.replace('defender_start = "mixed"', 'defender_start = "far"'))
     with pytest.raises(CampaignError, match=r"field\.defender_start: must be one of"):
         load_campaign(path)
+
+
+SEVERAL = {"n_swarms": 3, "n_attackers": [9, 20], "n_obstacles": [0, 3], "swarm_holds": False, "net_fits": False}
+
+
+def _bearing_gap(a: float, b: float) -> float:
+    return abs(math.remainder(a - b, 2 * math.pi))
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_several_swarms_come_from_their_own_bearings_each_with_its_own_safe_area(seed):
+    data = field_dict(paper_dict(), SEVERAL, seed)
+    s = sn.scenario_from_dict(data)
+    assert "safe_area" not in data and len(data["safe_areas"]) == 3
+    attackers = np.asarray(s.attacker_positions)
+    n = len(attackers)
+    sizes = [n // 3 + (k < n % 3) for k in range(3)]  # in drawing order, sizes within one of each other
+    starts = np.cumsum([0, *sizes])
+    flocks = [attackers[starts[k]:starts[k + 1]] for k in range(3)]
+    assert min(sizes) >= 3
+    bearings = [math.atan2(*f.mean(axis=0)[::-1]) for f in flocks]
+    for i in range(3):
+        assert 900.0 - 1e-6 <= np.linalg.norm(flocks[i].mean(axis=0)) <= 1100.0 + 1e-6
+        for j in range(i):
+            assert _bearing_gap(bearings[i], bearings[j]) >= math.radians(25) - 1e-9
+    areas = [s.safe_area, *s.extra_safe_areas]
+    assert len({a.radius for a in areas}) == 1  # one radius: the largest any swarm's net needs
+    for k, a in enumerate(areas):
+        angle = math.atan2(a.center[1], a.center[0])
+        assert all(_bearing_gap(angle, b) >= math.radians(30) - 1e-9 for b in bearings)
+        for b in areas[:k]:
+            assert np.linalg.norm(np.subtract(a.center, b.center)) > a.radius + b.radius
+    # Every flock heads for P.
+    velocities = np.asarray(s.attacker_velocities)
+    for k, f in enumerate(flocks):
+        v = velocities[starts[k]:starts[k + 1]]
+        c = -f.mean(axis=0)
+        assert np.allclose(v[:, 0] * c[1] - v[:, 1] * c[0], 0.0, atol=1e-6 * np.linalg.norm(c))  # along c
+        assert np.all(v @ c > 0)  # toward P
+
+
+def test_defenders_by_need_scale_the_same_world():
+    """The world is drawn before the defenders, so the same seed with 1.0 and 1.5 times the
+    need draws the same swarms (unless a later check drew the whole field again), and then
+    1.5 times as many defenders, rounded up."""
+    compared = 0
+    for seed in range(10):
+        one = field_dict(paper_dict(), {**SEVERAL, "defenders_per_need": 1.0}, seed)
+        more = field_dict(paper_dict(), {**SEVERAL, "defenders_per_need": 1.5}, seed)
+        need = len(one["defenders"]["positions"])
+        assert need >= 3 * 3  # three nets of three at least
+        if one["attackers"] != more["attackers"]:
+            continue  # drawn again (a crowded ring, overlapping safe areas): another world
+        compared += 1
+        assert len(more["defenders"]["positions"]) == math.ceil(1.5 * need)
+    assert compared >= 5
+
+
+@pytest.mark.parametrize("keys, message", [
+    ({"n_swarms": 2}, r"field\.swarm_holds: only with n_swarms = 1"),
+    ({"n_swarms": 2, "swarm_holds": False}, r"field\.net_fits: only with n_swarms = 1"),
+    ({"n_swarms": 4, "n_attackers": [3, 11], "swarm_holds": False, "net_fits": False},
+     r"field\.n_attackers: at most 11, too few for n_swarms = 4"),
+    ({"n_swarms": 9}, r"field\.n_swarms: must be at most 8"),
+    ({"n_swarms": 0}, r"field\.n_swarms: must be at least 1"),
+    ({"defenders_per_need": -1.0}, r"field\.defenders_per_need"),
+])
+def test_bad_swarm_keys_name_the_key_and_the_rule(keys, message):
+    with pytest.raises(FieldError, match=message):
+        field_dict(paper_dict(), keys, 0)
