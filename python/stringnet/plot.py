@@ -344,19 +344,24 @@ def _paths_legend(fig, result: SimulationResult, tail: float, ncol: int):
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
+    teams = sorted({int(t) for t in np.unique(result.team) if t >= 1}) if len(result.team) else []
+    nets = {"strings (the net)": Line2D([], [], color=STRING_COLOR, lw=2.0)} if not teams else {
+        "strings, a colour a team": tuple(Line2D([], [], color=team_color(t), lw=2.0) for t in teams[:4])}
     entries = {
         "attackers": Line2D([], [], marker="o", color=ATTACKER_COLOR, mec="white", ms=7, lw=1.3),
         "defenders": Line2D([], [], marker="s", color=DEFENDER_COLOR, mec="white", ms=7, lw=1.3),
-        "strings (the net)": Line2D([], [], color=STRING_COLOR, lw=2.0),
+        **nets,
         "herding route": Line2D([], [], color=ROUTE_COLOR, lw=1.4, ls=(0, (6, 3))),
         "gathering formation": Line2D([], [], color=PLAN_COLOR, lw=1.0, ls="--", marker="D", mfc="white", ms=4),
         "protected area P": Patch(fc=P_COLOR, ec=P_COLOR, alpha=0.45, hatch="///"),
-        "safe area S": Patch(fc=S_COLOR, ec=S_COLOR, alpha=0.25),
+        ("safe areas" if result.summary.get("teams") else "safe area S"): Patch(fc=S_COLOR, ec=S_COLOR, alpha=0.25),
         "obstacle": Patch(color=OBSTACLE_COLOR),
     }
+    from matplotlib.legend_handler import HandlerTuple
+
     note = f"tails: the last {tail:g} s, fading with age; arrows: 5 s at the present velocity"
     legend = fig.legend(entries.values(), entries.keys(), loc="outside lower center", ncol=ncol, fontsize=9,
-                        frameon=False, title=note, title_fontsize=8.5)
+                        frameon=False, title=note, title_fontsize=8.5, handler_map={tuple: HandlerTuple(ndivide=None)})
     return legend
 
 
