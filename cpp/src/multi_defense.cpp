@@ -393,7 +393,7 @@ bool MultiDefense::regroup(double t, const SwarmState& s, const SwarmTracker& sw
   std::string how;
   // One team's gathering line cut into consecutive pieces (the papers' contiguity).
   const Current* line_team = affected.size() == 1 ? &cur[static_cast<std::size_t>(affected[0])] : nullptr;
-  if (line_team && line_team->phase == Phase::Gathering && wanted <= static_cast<int>(pool.size())) {
+  if (line_team && line_team->phase == Phase::Gathering) {
     const std::vector<int>& line = line_team->roles;
     const LineSplit cut = split_line(rows(s.defender_r, line), centres, todo_need);
     for (std::size_t k = 0; k < line.size(); ++k) team_of[static_cast<std::size_t>(line[k])] = cut.team_of[k];
@@ -411,14 +411,8 @@ bool MultiDefense::regroup(double t, const SwarmState& s, const SwarmTracker& sw
     for (std::size_t g = 0; g < todo.size(); ++g) priority[g] = static_cast<int>(g);
     const TeamPlan plan = assign_teams(travel, todo_need, priority);
     for (std::size_t j = 0; j < pool.size(); ++j) team_of[static_cast<std::size_t>(pool[j])] = plan.team_of[j];
+    // Every swarm fits (the refusal above): none is left.
     for (int g : plan.served) served[static_cast<std::size_t>(g)] = 1;
-    for (int g : plan.left) {
-      int free = static_cast<int>(pool.size());
-      for (int h : plan.served) free -= todo_need[static_cast<std::size_t>(h)] * (h < g);
-      left_why.push_back("swarm " + std::to_string(group_swarm[static_cast<std::size_t>(todo[static_cast<std::size_t>(g)])]) +
-                         " left: its net needs " + std::to_string(todo_need[static_cast<std::size_t>(g)]) +
-                         " defenders, " + std::to_string(std::max(free, 0)) + " were left for it");
-    }
     how = "defenders assigned by least travel";
   }
 
