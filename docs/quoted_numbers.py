@@ -48,6 +48,7 @@ from stringnet.limits import run_work
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
 RESULTS = DOCS / "results"
+ATTACKS = RESULTS / "attacks"  # recorded `stringnet attack` searches, one per bundled scenario
 NUMBER = re.compile(r"<!--n:([\w.\-]+)-->(.*?)<!--/n-->", re.S)
 TABLE = re.compile(r"<!--table:([\w.\-]+)-->\n(.*?)<!--/table-->", re.S)
 # The columns a recorded result keeps: what the docs quote, nothing of the host (wall time).
@@ -85,6 +86,18 @@ def results(name: str) -> list[dict]:
             row[key] = float(row[key]) if row[key] != "" else None
         row["cell"] = int(row["cell"])
     return rows
+
+
+@functools.cache
+def attack(name: str) -> dict:
+    """A recorded attack search's summary (docs/results/attacks/NAME.json)."""
+    return json.loads((ATTACKS / f"{name}.json").read_text())["summary"]
+
+
+def attack_split(name: str, outcome: str, split: bool) -> str:
+    """How many of the attacks that split (or stayed a flock) ended in `outcome`, of how many."""
+    groups = [v for g, v in attack(name)["outcomes_by_groups"].items() if (g != "1") == split]
+    return f"{sum(v[outcome] for v in groups):,} of {sum(sum(v.values()) for v in groups):,}"
 
 
 def herded(name: str) -> int:
@@ -180,6 +193,13 @@ QUANTITIES = {
     **{f"{s}.outcome": (lambda s=s: run(s)["outcome"]) for s in ("cdc2019", "clutter", "copter", "authors", "split")},
     **{f"{s}.t_final": (lambda s=s: f"{run(s)['t_final']:.2f}") for s in ("cdc2019", "copter", "split")},
     "split.nets": lambda: f"{sum(t['dissolved'] is None for t in run('split')['teams'])}",
+    "attack.cdc2019.runs": lambda: f"{attack('cdc2019')['runs']:,}",
+    "attack.cdc2019.breached": lambda: f"{attack('cdc2019')['outcomes']['breached']:,}",
+    "attack.cdc2019.first_breach": lambda: f"{attack('cdc2019')['first_breach_after']}",
+    "attack.cdc2019.worst_margin": lambda: f"{attack('cdc2019')['worst']['margin']:.3f}",
+    "attack.cdc2019.given_margin": lambda: f"{attack('cdc2019')['given']['margin']:.0f}",
+    "attack.cdc2019.flock_herded": lambda: attack_split("cdc2019", "herded", split=False),
+    "attack.cdc2019.split_breached": lambda: attack_split("cdc2019", "breached", split=True),
     **{f"{s}.t_final.1": (lambda s=s: f"{run(s)['t_final']:.1f}") for s in ("cdc2019", "clutter", "copter", "authors")},
     **{f"cdc2019.max_{k}": (lambda k=k: f"{run('cdc2019')['max_ratios'][k]:.3f}") for k in sn.RATIO_NAMES},
     "cdc2019.contacts": lambda: f"{run('cdc2019')['contacts']['count']}",
@@ -350,6 +370,8 @@ def rewrite(text: str) -> str:
 def record(out: Path) -> Path:
     """A finished sweep's results.csv as docs/results/NAME.csv (the recorded columns), and
     NAME.json: the campaign's fingerprint, its run count and the command."""
+    if (out / "attack.json").exists():
+        return record_attack(out)
     summary = json.loads((out / "summary.json").read_text())
     name = summary["campaign"]
     campaign = load_campaign(BUNDLED_CAMPAIGNS / f"{name}.toml")
@@ -369,6 +391,26 @@ def record(out: Path) -> Path:
         {"campaign": name, "fingerprint": campaign.fingerprint, "runs": len(rows),
          "command": f"stringnet sweep {name}"}, indent=2) + "\n")
     return RESULTS / f"{name}.csv"
+
+
+def record_attack(out: Path) -> Path:
+    """A finished `stringnet attack` of a bundled scenario as docs/results/attacks/NAME.json:
+    its summary (not the host's timing), its fingerprint and one candidate of each
+    outcome (at most four) for tests/test_docs.py to run again."""
+    meta = json.loads((out / "attack.json").read_text())
+    summary = json.loads((out / "summary.json").read_text())
+    name = Path(meta["target"]).stem
+    rows = {}
+    for line in (out / "journal.jsonl").read_text().splitlines():
+        row = json.loads(line)
+        rows.setdefault(row["outcome"], {k: row[k] for k in ("run_id", "x", "margin", "outcome")})
+    kept = {k: v for k, v in summary.items() if k not in ("elapsed", "ran", "files")}
+    ATTACKS.mkdir(parents=True, exist_ok=True)
+    (ATTACKS / f"{name}.json").write_text(json.dumps(
+        {"target": name, "fingerprint": meta["fingerprint"], "seed": meta["seed"], "popsize": meta["popsize"],
+         "command": f"stringnet attack {name} --budget {summary['budget']}", "summary": kept,
+         "checks": list(rows.values())[:4]}, indent=1) + "\n")
+    return ATTACKS / f"{name}.json"
 
 
 def _short(value: str) -> str:

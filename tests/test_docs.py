@@ -171,6 +171,29 @@ def test_recorded_results_are_todays_code(name):
             f"{row['outcome']} at {row['t_final']} s: python docs/quoted_numbers.py --sweeps {name}"
 
 
+ATTACKS = sorted(p.stem for p in (DOCS / "results" / "attacks").glob("*.json"))
+
+
+@pytest.mark.parametrize("name", ATTACKS)
+def test_recorded_attacks_are_todays_code(name):
+    """A recorded attack search is of the bundled scenario as it is (its fingerprint: world,
+    seed, generation size, choices, version), and its recorded candidates (one of each
+    outcome) run again to exactly the recorded margin, the worst among them."""
+    from stringnet.attack import attack_fingerprint, attack_spec, attack_target, evaluate
+
+    meta = json.loads((DOCS / "results" / "attacks" / f"{name}.json").read_text())
+    target = attack_target(name)
+    assert meta["fingerprint"] == attack_fingerprint(target, meta["seed"], meta["popsize"]), \
+        f"scenarios/{name}.toml or the search changed: {meta['command']} --out DIR, then --record DIR"
+    worst = meta["summary"]["worst"]
+    checks = meta["checks"] + [{"run_id": worst["run_id"], "x": worst["x"], "margin": worst["margin"],
+                                "outcome": worst["outcome"]}]
+    again = evaluate(attack_spec(target), [{"run_id": c["run_id"], "x": c["x"]} for c in checks])
+    for check, row in zip(checks, again):
+        assert (row["outcome"], row["margin"]) == (check["outcome"], check["margin"]), \
+            f"{name} {check['run_id']}: now {row['outcome']}, margin {row['margin']}: {meta['command']} again"
+
+
 def test_the_readme_picture_shows_todays_run():
     from PIL import Image
 

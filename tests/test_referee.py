@@ -206,3 +206,26 @@ def test_a_crossing_and_a_breach_in_the_same_step_read_escaped():
     after = sim.attacker_positions[0]
     assert np.linalg.norm(after - P.center) < P.radius  # it is in P: a breach too
     assert sim.outcome == "escaped" and "crossed the string" in sim.reason
+
+
+def test_the_protected_margin_is_the_recorded_closest_approach_to_p():
+    # Every step recorded: the least of |r_ai - r_p| - rho_p over the recording is the
+    # summary's margin, with its attacker and time; a breach leaves it negative.
+    scenario = sn.load_scenario(sn.bundled_scenario())
+    scenario.simulation.record_every = 1
+    scenario.simulation.duration = 200.0
+    result = sn.simulate(scenario)
+    margin = result.summary["protected_margin"]
+    P = scenario.protected_area
+    depth = np.linalg.norm(result.attacker_positions[1:] - np.asarray(P.center), axis=2) - P.radius
+    step, attacker = np.unravel_index(np.argmin(depth), depth.shape)
+    assert margin["distance"] == pytest.approx(depth.min(), abs=1e-9) and margin["distance"] > 0
+    assert margin["attacker"] == attacker and margin["t"] == pytest.approx(result.time[1 + step])
+    # Aimed straight at P with nobody to stop it: breached, the margin within a step's travel below zero.
+    scenario.defender_positions = np.asarray(scenario.defender_positions) + [0.0, 5000.0]
+    scenario.sensing_radius = 50.0
+    scenario.simulation.duration = 900.0
+    breached = sn.simulate(scenario, record=False).summary
+    assert breached["outcome"] == "breached"
+    v_ma = sn.derive(scenario).v_ma
+    assert -v_ma * scenario.simulation.dt <= breached["protected_margin"]["distance"] <= 0.0

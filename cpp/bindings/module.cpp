@@ -687,6 +687,16 @@ py::dict summary_dict(const RunSummary& s) {
   contacts["max_impulse_per_mass"] = s.contacts.max_impulse;
   contacts["closest_approach"] = std::isfinite(s.closest_string) ? py::cast(s.closest_string) : py::none();
   d["contacts"] = contacts;
+  const RunSummary::ProtectedMargin& m = s.protected_margin;
+  if (m.attacker < 0) {
+    d["protected_margin"] = py::none();
+  } else {
+    py::dict margin;
+    margin["distance"] = m.distance;
+    margin["attacker"] = m.attacker;
+    margin["t"] = m.t;
+    d["protected_margin"] = margin;
+  }
   // Per phase: the fraction of its steps at which each agent's input was at its bound.
   py::dict saturation;
   const char* phases[4] = {"idle", "gathering", "formation", "herding"};

@@ -202,16 +202,22 @@ bool Simulator::outside_net() {
 }
 
 void Simulator::judge(const SwarmState& before, const std::vector<StringEdge>& strings) {
+  // The margin first: a step that ends the run otherwise still counts.
+  const Eigen::Index na = state_.attacker_r.rows(), nd = state_.defender_r.rows();
+  Eigen::Index breacher = -1;
+  for (Eigen::Index i = 0; i < na; ++i) {
+    const double d = (state_.attacker_r.row(i).transpose() - world_.protected_area.center).norm() - world_.protected_area.radius;
+    if (d < summary_.protected_margin.distance) summary_.protected_margin = {d, static_cast<int>(i), t_};
+    if (d <= 0.0 && breacher < 0) breacher = i;
+  }
   if (judge_collision(strings, nullptr)) return;
   if (scenario_.strings.model == StringModel::Sensed && escaped_through(before, strings)) return;
   if (outside_net()) return;
-  const Eigen::Index na = state_.attacker_r.rows(), nd = state_.defender_r.rows();
-  for (Eigen::Index i = 0; i < na; ++i)
-    if ((state_.attacker_r.row(i).transpose() - world_.protected_area.center).norm() <= world_.protected_area.radius) {
-      summary_.outcome = Outcome::Breached;
-      summary_.reason = "attacker " + std::to_string(i) + " entered the protected area";
-      return;
-    }
+  if (breacher >= 0) {
+    summary_.outcome = Outcome::Breached;
+    summary_.reason = "attacker " + std::to_string(breacher) + " entered the protected area";
+    return;
+  }
   // Wholly inside a safe area: the centre within its radius minus the body's.
   auto count_inside = [&](const Points& r, double body) {
     int inside = 0;

@@ -5,6 +5,7 @@
     stringnet params [SCENARIO]                        the plan's derived parameters and broken assumptions
     stringnet bench                                    steps per second and real-time factors
     stringnet sweep CAMPAIGN [--workers N] [--dask ADDRESS|local] [--out DIR]   a seeded Monte Carlo campaign
+    stringnet attack SCENARIO-OR-CAMPAIGN --budget RUNS [--out DIR]   search for the attack that beats the defence
     stringnet bounds                                   Theorem 1's b_d and N_d^min for the default parameters
 
 Bad input is one line on stderr and exit status 2.
@@ -205,6 +206,10 @@ def _run(args: argparse.Namespace) -> int:
     if contacts["closest_approach"] is not None:
         print(f"attacker-string contacts: {contacts['count']} (largest closing speed {contacts['max_normal_speed']:.2f} m/s); "
               f"closest approach {contacts['closest_approach']:.2f} m")
+    margin = s["protected_margin"]
+    if margin is not None:
+        print(f"protected margin: {margin['distance']:.3f} m (the closest an attacker came to P's boundary: attacker "
+              f"{margin['attacker']} at t = {margin['t']:.2f} s)")
     for note in saturation_notes(s):
         print(f"saturated: {note}")
     print(f"outcome: {s['outcome']} at t = {s['t_final']:.2f} s ({s['reason']}); "
@@ -367,6 +372,47 @@ def _sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def _attack(args: argparse.Namespace) -> int:
+    from .attack import CHOICES, attack_target, run_attack
+    from .campaign import local_workers
+    from .limits import check_campaign_work, run_work
+
+    target = attack_target(args.target, args.run_id)
+    scenario = scenario_from_dict(target.world, target.source)
+    runs = -(-args.budget // args.popsize) * args.popsize
+    check_run(scenario, target.source, args.force)
+    check_campaign_work(f"--budget {args.budget}", runs * run_work(scenario), run_work(scenario), args.force)
+    out = prepare_output_dir(args.out or f"attack-{Path(args.target).stem}")
+    workers, note = local_workers(args.workers, args.popsize)
+    if note:
+        print(note, file=sys.stderr)
+    print(f"attack on {target.label}: {len(CHOICES)} choices of the attackers, CMA-ES of {args.popsize} a generation, "
+          f"{runs} runs on {workers} local worker(s); out: {out}", flush=True)
+    try:
+        s = run_attack(target, out, args.budget, seed=args.seed, popsize=args.popsize, workers=workers,
+                       progress=not args.quiet)
+    except KeyboardInterrupt:
+        print(f"interrupted: the runs done are in {out / 'journal.jsonl'}; the same command resumes", file=sys.stderr)
+        return 130
+    rate = f": {60 * s['ran'] / s['elapsed']:.0f} runs/min" if s["ran"] else " (every run was in the journal)"
+    print(f"ran {s['ran']} of {s['runs']} runs in {s['elapsed']:.1f} s{rate}")
+    given = s["given"]
+    print(f"the target's own attack: margin {given['margin']:.3f} m ({given['outcome']})" if given["margin"] is not None
+          else f"the target's own attack: {given['outcome']}")
+    w = s["worst"]
+    print(f"worst found: margin {w['margin']:.3f} m (attacker {w['attacker']} at t = {w['t']:.2f} s; {w['outcome']}: "
+          f"{w['reason']}), run {w['run_id']}, after {w['after_runs']} runs")
+    for c in CHOICES:
+        v = w["choices"][c.name]
+        print(f"  {c.name:15s} {v:>10.4g} {c.unit:7s} {c.meaning}" if isinstance(v, float)
+              else f"  {c.name:15s} {v!s:>10} {c.unit:7s} {c.meaning}")
+    counts = ", ".join(f"{k} {n}" for k, n in s["outcomes"].items() if n)
+    breach = f"; the first breach after {s['first_breach_after']} runs" if s["first_breach_after"] else "; no breach"
+    print(f"outcomes of the {s['runs']} attacks: {counts}{breach}")
+    print(f"wrote worst.toml, summary.json, convergence.png to {out}; `stringnet run {out / 'worst.toml'}` replays it")
+    return 0
+
+
 def _sysid_list(text: str) -> list[int]:
     """--sysids ID,ID,...: MAVLink system ids in 1..255, none twice."""
     try:
@@ -492,6 +538,19 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--quiet", action="store_true", help="no progress bar")
     sweep.add_argument("--force", action="store_true", help="start a campaign past the soft size limits (stringnet.limits)")
     sweep.set_defaults(run=_sweep)
+    attack = sub.add_parser("attack", help="search for the attack that beats the defence (resumes from its journal)")
+    attack.add_argument("target", metavar="SCENARIO-OR-CAMPAIGN",
+                        help="a scenario file or bundled scenario, or a campaign file or bundled campaign (--run picks its world)")
+    attack.add_argument("--run", dest="run_id", default=None, metavar="RUN_ID", help="a campaign's run whose world is attacked (default: its first)")
+    attack.add_argument("--budget", type=COUNT, default=2000, help="simulated runs, rounded up to whole generations")
+    attack.add_argument("--popsize", type=_number("an integer >= 4", lambda v: v >= 4, int), default=16,
+                        help="candidates a CMA-ES generation (run in parallel)")
+    attack.add_argument("--seed", type=COUNT, default=1, help="the search's seed (the same seed replays the same search)")
+    attack.add_argument("--out", default=None, help="output directory (default: attack-NAME)")
+    attack.add_argument("--workers", type=COUNT, default=None, help="local worker processes (default: every core)")
+    attack.add_argument("--quiet", action="store_true", help="no progress bar")
+    attack.add_argument("--force", action="store_true", help="start a search past the size limits (stringnet.limits)")
+    attack.set_defaults(run=_attack)
     bridge = sub.add_parser("bridge", help="fly the scenario's defenders on MAVLink vehicles (or emulators with --sim)")
     bridge.add_argument("scenario", nargs="?", help=scenario_help)
     bridge.add_argument("--defenders", help="pymavlink connection strings, one per defender in the scenario's order")

@@ -116,6 +116,14 @@ struct RunSummary {
   int defenders_in_safe_area = 0;
   ContactStats contacts;
   double closest_string = INFINITY;  // the closest an attacker's centre came to a string [m]
+  // The defence's robustness margin: the closest any attacker's centre came to P's
+  // boundary over the run's steps, which attacker and when (negative: inside P, which
+  // ends the run as a breach; attacker -1: no step judged). What `stringnet attack` minimises.
+  struct ProtectedMargin {
+    double distance = INFINITY;  // [m]
+    int attacker = -1;
+    double t = 0.0;  // [s]
+  } protected_margin;
   SaturationCounts saturation;
   FilterReport safety_filter;
   std::vector<PlanEvent> replans;  // the supervisor's changes of plan, in time order

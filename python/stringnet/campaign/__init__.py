@@ -44,8 +44,8 @@ per-cell summary are built from the journal.
 from .execute import claim_output, connect_dask, execute_runs, local_workers, run_campaign
 from .journal import read_journal
 from .report import cell_summaries, result_table, wilson_interval, write_results
-from .spec import Campaign, CampaignError, build_scenario, bundled_campaign, load_campaign, run_seed
+from .spec import Campaign, CampaignError, build_scenario, bundled_campaign, load_campaign, run_seed, scenario_data
 
 __all__ = ["CampaignError", "Campaign", "load_campaign", "run_campaign", "wilson_interval", "bundled_campaign",
            "local_workers", "claim_output", "build_scenario", "execute_runs", "read_journal", "cell_summaries",
-           "result_table", "write_results", "run_seed", "connect_dask"]
+           "result_table", "write_results", "run_seed", "connect_dask", "scenario_data"]

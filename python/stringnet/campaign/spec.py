@@ -297,6 +297,11 @@ def build_scenario(spec: dict, values: dict, seed: int | None) -> _core.Scenario
     """The scenario of one run: the base, the cell's grid values, then (given a seed)
     the seeded perturbations and sensing-noise seed. With a [field], the run's seed
     (0 for the up-front check of a cell) draws the whole world instead."""
+    return scenario_from_dict(scenario_data(spec, values, seed), spec.get("source", "<campaign>"))
+
+
+def scenario_data(spec: dict, values: dict, seed: int | None) -> dict:
+    """build_scenario's scenario as the dict a scenario file holds (scenario_toml writes it)."""
     data = copy.deepcopy(spec["base"])
     if spec.get("field") is not None:
         keys = dict(spec["field"])
@@ -314,7 +319,7 @@ def build_scenario(spec: dict, values: dict, seed: int | None) -> _core.Scenario
         world = field_dict(data, keys, 0 if seed is None else seed)
         if seed is not None:
             world.setdefault("sensing", {})["seed"] = int(seed)
-        return scenario_from_dict(world, spec.get("source", "<campaign>"))
+        return world
     att, dfn = data["attackers"], data["defenders"]
     pos = np.asarray(att["positions"], dtype=float)
     vel = np.asarray(att.get("velocities", np.zeros_like(pos)), dtype=float).reshape(-1, 2)
@@ -363,4 +368,4 @@ def build_scenario(spec: dict, values: dict, seed: int | None) -> _core.Scenario
         data.setdefault("sensing", {})["seed"] = int(seed)
     att["positions"] = pos.tolist()
     att["velocities"] = vel.tolist()
-    return scenario_from_dict(data, spec.get("source", "<campaign>"))
+    return data
