@@ -10,17 +10,23 @@ import stringnet as sn
 
 
 def brute_teams(travel, needed, served):
+    """Least total travel with each served swarm given its need and at most its share of the
+    spare defenders, in proportion to its need, rounded up."""
+    spare = travel.shape[0] - sum(needed[k] for k in served)
+    total = sum(needed[k] for k in served)
+    most = {k: needed[k] + -(-spare * needed[k] // total) for k in served}
     best = np.inf
     for labels in itertools.product(range(len(served)), repeat=travel.shape[0]):
         counts = np.bincount(labels, minlength=len(served))
-        if all(counts[i] >= needed[k] for i, k in enumerate(served)):
+        if all(needed[k] <= counts[i] <= most[k] for i, k in enumerate(served)):
             best = min(best, sum(travel[j, served[i]] for j, i in enumerate(labels)))
     return best
 
 
 def test_two_swarms_each_get_the_net_their_radius_needs_at_least_travel():
     """Swarms of radius 40 m and 15 m with the paper's b_d and rho_sn_max: the geometry's N_d^min
-    each, the spare defenders where they travel least, the total as brute force finds it."""
+    each, the spare defenders shared by need where they travel least, the total as brute force
+    finds it."""
     rng = np.random.default_rng(7)
     needed = [sn.minimum_defenders(40.0, 4.0, 80.0), sn.minimum_defenders(15.0, 4.0, 80.0)]
     assert needed == [4, 3]
@@ -30,7 +36,7 @@ def test_two_swarms_each_get_the_net_their_radius_needs_at_least_travel():
     plan = sn.assign_teams(travel, needed, [0, 1])
     assert isinstance(plan, sn.TeamPlan) and plan.served == [0, 1] and plan.left == []
     counts = np.bincount(plan.team_of, minlength=2)
-    assert counts[0] >= 4 and counts[1] >= 3 and counts.sum() == 9
+    assert 4 <= counts[0] <= 6 and 3 <= counts[1] <= 4 and counts.sum() == 9  # spare shares: ceil(8/7), ceil(6/7)
     assert plan.cost == pytest.approx(brute_teams(travel, needed, [0, 1]), rel=1e-12)
 
 

@@ -930,6 +930,7 @@ void bind_simulation(py::module_& m) {
       .field("braking", &SafetyParams::braking, "the share of u_md the barriers count on for braking [-]")
       .field("sensing_radius", &SafetyParams::sensing_radius, "each defender's own sensing of the attackers near it, for its barriers [m]")
       .field("push_rate", &SafetyParams::push_rate, "a defender moves toward the obstacle an attacker near it is gap from at most this rate x gap (0: off) [1/s]")
+      .field("foreign_clearance", &SafetyParams::foreign_clearance, "with several teams, a defender keeps this far from another team's attackers [m]")
       .finish();
   StructBinder<SwarmsParams>(m, "SwarmsParams", "How the attackers' sub-swarms are found (DBSCAN) and tracked.")
       .field("eps", &SwarmsParams::eps, "DBSCAN's neighbourhood in the weighted state distance; not given: attackers.neighbor_radius [m]")

@@ -517,7 +517,7 @@ Vec2 Defense::collision_avoidance(int j, const SwarmState& s, std::vector<Barrie
     if (k == j) continue;
     const MovingPoint other{s.defender_r.row(k).transpose(), s.defender_v.row(k).transpose()};
     u += blended_avoidance(p.defender.potential, p.defender.blend, (self.position - other.position).norm(), self, other);
-    if (barriers) hazards.defender(other, p.defender.potential.R_hat, static_cast<int>(k));
+    if (barriers) hazards.defender(other, p.defender.potential.R_hat, defender_id(k));
   }
   const double R_do = p.obstacle.potential.R_hat;
   const double reach = barriers ? hazards.obstacle_reach(R_do) : 0.0;
@@ -535,19 +535,62 @@ Vec2 Defense::collision_avoidance(int j, const SwarmState& s, std::vector<Barrie
     // The defender's own sensing, not the defence's zone Z_d^s round P: a defender chasing
     // a straggler out of the zone must still see it.
     const double seen = scenario_.safety.sensing_radius;
+    // A team's view lists its own attackers first; the rest are other teams'.
+    const Eigen::Index own = std::min(s.attacker_r.rows(), scenario_.attacker_positions.rows());
+    const double R_foreign = std::max(R_ad, scenario_.safety.foreign_clearance);
     for (Eigen::Index i = 0; i < s.attacker_r.rows(); ++i) {
       const Vec2 r = s.attacker_r.row(i).transpose();
-      if ((r - self.position).squaredNorm() <= seen * seen)
-        hazards.attacker({r, s.attacker_v.row(i).transpose()}, R_ad, static_cast<int>(i), phase_ == Phase::Herding,
+      if ((r - self.position).squaredNorm() > seen * seen) continue;
+      if (i < own)
+        hazards.attacker({r, s.attacker_v.row(i).transpose()}, R_ad, attacker_id(i), phase_ == Phase::Herding,
                          attacker_a_.rows() > i ? Vec2(attacker_a_.row(i).transpose()) : Vec2::Zero());
+      else
+        hazards.attacker({r, s.attacker_v.row(i).transpose()}, R_foreign, attacker_id(i), false, Vec2::Zero());
     }
     // Attackers near an obstacle whose velocity term toward this defender is felt.
     const double felt = scenario_.params.attackers.defender.blend.hi;
     for (const PinnedAttacker& a : pinned_)
       if ((a.state.position - self.position).squaredNorm() < felt * felt)
-        hazards.pinned_attacker(a.state, a.normal, a.gap, a.index);
+        hazards.pinned_attacker(a.state, a.normal, a.gap, attacker_id(a.index));
+    if (foreign_strings_ && !foreign_strings_->empty()) foreign_string_barriers(j, s, hazards);
   }
   return u;
+}
+
+void Defense::foreign_string_barriers(int j, const SwarmState& s, HazardBarriers& hazards) const {
+  // The clearance that leaves an attacker on either string outside its safety distance
+  // from the other side's defender: R_hat (attacker-defender) + its radius + the margin.
+  const double clearance = scenario_.params.attackers.defender.potential.R_hat + scenario_.params.attackers.radius +
+                           scenario_.safety.margin;
+  auto at = [&](int row) { return MovingPoint{s.defender_r.row(row).transpose(), s.defender_v.row(row).transpose()}; };
+  const MovingPoint self = at(j);
+  // Along segment a-b, the point nearest p: its parameter from a.
+  auto along = [](const Vec2& a, const Vec2& b, const Vec2& p) {
+    const Vec2 ab = b - a;
+    const double len2 = ab.squaredNorm();
+    return len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  };
+  for (const auto& [fa, fb] : *foreign_strings_) {
+    const MovingPoint a = at(fa), b = at(fb);
+    // This defender and that string's nearest point.
+    const double tq = along(a.position, b.position, self.position);
+    hazards.string_point(self, 1.0, {a.position + tq * (b.position - a.position), (1.0 - tq) * a.velocity + tq * b.velocity},
+                         clearance, defender_id(fa));
+    // That string's ends and this defender's own strings, on the half nearer it (the
+    // defender at the other end answers for the other half).
+    for (int k = 0; k < nd_; ++k) {
+      if (!edges_[static_cast<std::size_t>(k)]) continue;
+      const int r0 = roles_[static_cast<std::size_t>(k)], r1 = roles_[static_cast<std::size_t>((k + 1) % nd_)];
+      if (r0 != j && r1 != j) continue;
+      const MovingPoint mate = at(r0 == j ? r1 : r0);
+      for (const MovingPoint& end : {a, b}) {
+        const double t = along(self.position, mate.position, end.position);
+        if (t <= 0.0 || t > 0.5) continue;  // at this defender itself: the barrier above
+        hazards.string_point({self.position + t * (mate.position - self.position), (1.0 - t) * self.velocity + t * mate.velocity},
+                             1.0 - t, end, clearance, defender_id(fa));
+      }
+    }
+  }
 }
 
 void Defense::controls(const SwarmState& s, const Vec2& herd_r, const Vec2& herd_v, Points& u_def, Vec2& u_herd,
@@ -665,7 +708,7 @@ void Defense::controls(const SwarmState& s, const Vec2& herd_r, const Vec2& herd
         filtered->changed[static_cast<std::size_t>(j)] = f.changed;
         filtered->infeasible[static_cast<std::size_t>(j)] = !f.feasible;
         if (!f.feasible && filtered->given_up.empty())
-          filtered->given_up = "defender " + std::to_string(j) + ": " + f.given_up;
+          filtered->given_up = "defender " + std::to_string(defender_id(j)) + ": " + f.given_up;
       }
     }
     u_def.row(j) = u.transpose();

@@ -25,6 +25,8 @@ struct MultiDefense::Team {
   bool holds_net = true;
   // Its view of the run's state: row r is the run's agent order_*[r], its own first.
   std::vector<int> order_defenders, order_attackers;
+  std::vector<int> view_row;  // of each run's defender
+  std::vector<StringEdge> foreign;  // the other teams' strings, as view rows (refreshed each step)
   SwarmState view;
   Points u;
   FilterStep filtered;
@@ -120,6 +122,11 @@ std::unique_ptr<MultiDefense::Team> MultiDefense::make_team(double t, const Swar
 
   team->order_defenders = own_first(defenders, s.defender_r.rows());
   team->order_attackers = own_first(attackers, s.attacker_r.rows());
+  team->defense->name_agents(&team->order_defenders, &team->order_attackers);
+  team->view_row.assign(team->order_defenders.size(), 0);
+  for (std::size_t r = 0; r < team->order_defenders.size(); ++r)
+    team->view_row[static_cast<std::size_t>(team->order_defenders[r])] = static_cast<int>(r);
+  team->defense->avoid_strings(&team->foreign);
   team->view.defender_r.setZero(s.defender_r.rows(), 2);
   team->view.defender_v.setZero(s.defender_r.rows(), 2);
   team->view.attacker_r.setZero(s.attacker_r.rows(), 2);
@@ -541,6 +548,14 @@ void MultiDefense::controls(const SwarmState& s, Points& u_def, FilterStep* filt
     filtered->changed.assign(nd, 0);
     filtered->infeasible.assign(nd, 0);
     filtered->given_up.clear();
+  }
+  for (auto& team : teams_) {
+    team->foreign.clear();
+    for (const auto& other : teams_)
+      if (other != team)
+        for (const auto& [a, b] : other->defense->strings())
+          team->foreign.emplace_back(team->view_row[static_cast<std::size_t>(other->defenders[static_cast<std::size_t>(a)])],
+                                     team->view_row[static_cast<std::size_t>(other->defenders[static_cast<std::size_t>(b)])]);
   }
   for (auto& team : teams_) {
     team->refresh(s);

@@ -19,9 +19,11 @@ void SafetyParams::validate(std::string_view name) const {
   check::non_negative(join(name, "attacker_margin"), attacker_margin);
   check::non_negative(join(name, "herding_margin"), herding_margin);
   check::non_negative(join(name, "push_rate"), push_rate);
+  check::non_negative(join(name, "foreign_clearance"), foreign_clearance);
 }
 
 std::string Barrier::name() const {
+  if (kind == HazardKind::String) return "the string at defender " + std::to_string(index);
   const char* what = kind == HazardKind::Obstacle ? "obstacle " : kind == HazardKind::Defender ? "defender " : "attacker ";
   return what + std::to_string(index);
 }
@@ -73,7 +75,8 @@ double HazardBarriers::reach(double closing_max, double inv_b, double inv_share,
 void HazardBarriers::add(double gap, const Vec2& n, double closing, double b, double share, double drag, HazardKind kind,
                          int index) {
   Barrier bar;
-  if (!closing_barrier(gap, n, closing, b, share, safety_.rate, dt_, drag, u_md_, kind != HazardKind::Attacker, bar))
+  const bool restoring = kind == HazardKind::Obstacle || kind == HazardKind::Defender;
+  if (!closing_barrier(gap, n, closing, b, share, safety_.rate, dt_, drag, u_md_, restoring, bar))
     return;
   bar.kind = kind;
   bar.index = index;
@@ -135,6 +138,20 @@ void HazardBarriers::pinned_attacker(const MovingPoint& attacker, const Vec2& n,
   bar.kind = HazardKind::Attacker;
   bar.index = index;
   out_->push_back(bar);
+}
+
+void HazardBarriers::string_point(const MovingPoint& mine, double weight, const MovingPoint& other, double clearance,
+                                  int index) {
+  const Vec2 apart = mine.position - other.position;
+  const double R = apart.norm();
+  if (R == 0.0 || !(weight > 0.0)) return;  // crossing strings: nothing this barrier can win back
+  const double gap = R - clearance;
+  // The point's deceleration is weight times this defender's, the other's held.
+  const double inv_b = inv_braking_ / weight;
+  if (gap > reach(mine.velocity.norm() + other.velocity.norm(), inv_b, weight, drag_self_.norm())) return;
+  const Vec2 n = apart / R;
+  add(gap, n, -n.dot(mine.velocity - other.velocity), weight * braking_, 1.0 / weight, n.dot(drag_self_),
+      HazardKind::String, index);
 }
 
 namespace {
@@ -209,7 +226,9 @@ FilteredInput safe_input(const Vec2& desired, double u_max, const std::vector<Ba
   // which filters its own input too), the obstacles' last. The relaxed ones are shifted
   // together by the least t that makes the set non-empty (bisection; at t = -(max c +
   // u_max) u = 0 holds every shifted barrier), the rest held.
-  auto rank = [](HazardKind k) { return k == HazardKind::Attacker ? 0 : k == HazardKind::Defender ? 1 : 2; };
+  auto rank = [](HazardKind k) {
+    return k == HazardKind::Attacker || k == HazardKind::String ? 0 : k == HazardKind::Defender ? 1 : 2;
+  };
   std::vector<Barrier> shifted = barriers;
   for (int relaxed = 0; relaxed <= 2; ++relaxed) {
     std::vector<Barrier> held;

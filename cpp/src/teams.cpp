@@ -24,6 +24,10 @@ void check_points(const Points& p, const char* field) {
 
 }  // namespace
 
+int spare_seats(int spare, int needed, int total_need) {
+  return total_need > 0 ? (spare * needed + total_need - 1) / total_need : 0;
+}
+
 TeamPlan assign_teams(const Eigen::MatrixXd& travel, const std::vector<int>& needed,
                       const std::vector<int>& priority) {
   const int n = static_cast<int>(travel.rows()), swarms = static_cast<int>(needed.size());
@@ -58,16 +62,18 @@ TeamPlan assign_teams(const Eigen::MatrixXd& travel, const std::vector<int>& nee
   }
   if (plan.served.empty()) return plan;
 
-  // One column per required seat and `free` spare seats per served swarm; the spare seats
-  // nobody takes go to dummy rows, which may not sit in a required seat (cost `barred`,
-  // more than any assignment of real defenders costs).
+  // One column per required seat and each served swarm's share of the spare seats; the
+  // spare seats nobody takes go to dummy rows, which may not sit in a required seat (cost
+  // `barred`, more than any assignment of real defenders costs).
   const int spare = free;
+  int total_need = 0;
+  for (int k : plan.served) total_need += needed[k];
   std::vector<int> column_swarm, column_required;
   for (int k : plan.served) {
     for (int s = 0; s < needed[k]; ++s) column_swarm.push_back(k), column_required.push_back(1);
-    for (int s = 0; s < spare; ++s) column_swarm.push_back(k), column_required.push_back(0);
+    for (int s = 0; s < spare_seats(spare, needed[k], total_need); ++s) column_swarm.push_back(k), column_required.push_back(0);
   }
-  const int columns = static_cast<int>(column_swarm.size());  // n + spare * (served swarms - 1)
+  const int columns = static_cast<int>(column_swarm.size());  // n and the shares' rounding up
   const double barred = (n + 1) * (travel.size() > 0 ? travel.maxCoeff() + 1.0 : 1.0);
   Eigen::MatrixXd cost = Eigen::MatrixXd::Zero(columns, columns);
   for (int c = 0; c < columns; ++c) {

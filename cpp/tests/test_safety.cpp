@@ -417,3 +417,50 @@ TEST(HazardBarriers, ADefenderDoesNotSweepAnAttackerOntoAnObstacle) {
   none.pinned_attacker({Vec2(5, 0), Vec2::Zero()}, Vec2(1, 0), 5.0, 0);
   EXPECT_TRUE(none.barriers().empty());
 }
+
+TEST(HazardBarriers, AStringKeepsItsClearanceFromAnotherNetsDefenderFlyingAtIt) {
+  // Defender D's string to a mate held at rest 40 m away; another net's defender F flies
+  // straight at the near half of that string (holding its course, 0-6 m/s) while D's law
+  // asks u_md toward F, which would swing the string into it. Filtered, the string's
+  // point nearest F (1 - t of D's input moves it) and D itself stay `clearance` from F
+  // throughout; unfiltered the string passes through F.
+  Flight f;
+  f.env = {1.5, DragModel::Linear};
+  const double clearance = 9.9, dt = 0.01;
+  const Vec2 mate(40.0, 0.0);
+  auto nearest = [&](const Vec2& d, const Vec2& p) {
+    const Vec2 ab = mate - d;
+    return std::clamp((p - d).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+  };
+  for (double x : {4.0, 10.0, 16.0})
+    for (double speed : {0.0, 3.0, 6.0})
+      for (bool filter : {true, false}) {
+        Eigen::Matrix<double, 1, 2> r(0.0, 0.0), v(0.0, 0.0), u;
+        Vec2 end(x, 30.0);
+        const Vec2 end_v(0.0, -speed);
+        double least = INFINITY;
+        for (int step = 0; step < 1500; ++step) {
+          const Vec2 d = r.transpose(), vd = v.transpose();
+          const double t = nearest(d, end);
+          const Vec2 p = d + t * (mate - d), vp = (1.0 - t) * vd;  // the mate at rest
+          least = std::min(least, (end - p).norm() - clearance);
+          Vec2 law = f.u_md * (end - d).normalized();
+          if (filter) {
+            HazardBarriers hazards(f.safety, f.env, f.u_md, dt, {d, vd});
+            hazards.string_point({d, vd}, 1.0, {end, end_v}, clearance, 7);
+            if (t > 0.0 && t <= 0.5) hazards.string_point({p, vp}, 1.0 - t, {end, end_v}, clearance, 7);
+            for (const Barrier& b : hazards.barriers()) EXPECT_EQ(b.name(), "the string at defender 7");
+            const FilteredInput out = safe_input(law, f.u_md, hazards.barriers());
+            ASSERT_TRUE(out.feasible) << "x " << x << ", speed " << speed << ", step " << step;
+            law = out.u;
+          }
+          u = law.transpose();
+          integrate(Integrator::RK4, f.env, dt, r, v, u);
+          end += dt * end_v;
+        }
+        if (filter)
+          EXPECT_GT(least, -1e-6) << "x " << x << ", speed " << speed;
+        else
+          EXPECT_LT(least, -clearance + 1.0) << "x " << x << ", speed " << speed;  // through it
+      }
+}

@@ -62,12 +62,16 @@ TEST(AssignTeams, IsTheCheapestFeasibleAssignmentByBruteForce) {
     }
     double best = 1e300;
     const int s = static_cast<int>(served.size());
+    int total_need = 0;
+    for (int k : served) total_need += needed[k];
+    // At most its share of the spare ones, in proportion to its need, rounded up.
+    auto most = [&](int k) { return needed[k] + (free * needed[k] + total_need - 1) / total_need; };
     each_labelling(n, s, [&](const std::vector<int>& label) {
       std::vector<int> c(s, 0);
       double cost = 0.0;
       for (int j = 0; j < n; ++j) ++c[label[j]], cost += travel(j, served[label[j]]);
       for (int i = 0; i < s; ++i)
-        if (c[i] < needed[served[i]]) return;
+        if (c[i] < needed[served[i]] || c[i] > most(served[i])) return;
       best = std::min(best, cost);
     });
     EXPECT_NEAR(plan.cost, best, 1e-9) << "trial " << trial;
@@ -78,7 +82,10 @@ TEST(AssignTeams, IsTheCheapestFeasibleAssignmentByBruteForce) {
       cost += travel(j, plan.team_of[j]);
     }
     EXPECT_NEAR(cost, plan.cost, 1e-9);
-    for (int k : served) EXPECT_GE(got[k], needed[k]);
+    for (int k : served) {
+      EXPECT_GE(got[k], needed[k]);
+      EXPECT_LE(got[k], most(k));
+    }
   }
 }
 
@@ -101,17 +108,25 @@ TEST(AssignTeams, SwarmsAreServedInPriorityOrderWhileTheirNeedsFit) {
   EXPECT_GE(c[2], 2);
 }
 
-TEST(AssignTeams, SpareDefendersGoWhereTheyTravelLeast) {
-  // Four defenders beside swarm 0, two beside swarm 1; each needs two: the spare ones stay.
+TEST(AssignTeams, SpareDefendersAreSharedByNeedAndGoWhereTheyTravelLeast) {
+  // Four defenders beside swarm 0, two beside swarm 1; each needs two, and each takes at
+  // most one of the two spare: the one of swarm 0's four cheapest to move over
+  // (3 -> 40: +37) goes to swarm 1.
   Eigen::MatrixXd travel(6, 2);
   travel << 1, 50, 2, 60, 1, 55, 3, 40, 70, 2, 80, 1;
   const TeamPlan plan = assign_teams(travel, {2, 2}, {1, 0});
-  EXPECT_EQ(plan.team_of, (std::vector<int>{0, 0, 0, 0, 1, 1}));
-  EXPECT_DOUBLE_EQ(plan.cost, 10.0);
-  // Swarm 1 needs three: the defender cheapest to move over (3 -> 40: +37) goes.
-  const TeamPlan more = assign_teams(travel, {2, 3}, {1, 0});
-  EXPECT_EQ(more.team_of, (std::vector<int>{0, 0, 0, 1, 1, 1}));
-  EXPECT_DOUBLE_EQ(more.cost, 47.0);
+  EXPECT_EQ(plan.team_of, (std::vector<int>{0, 0, 0, 1, 1, 1}));
+  EXPECT_DOUBLE_EQ(plan.cost, 47.0);
+  // Swarm 0 needs one, swarm 1 three: of the two spare, swarm 0 may take one (ceil 2/4),
+  // swarm 1 two (ceil 6/4): swarm 0 keeps the two that would travel farthest to swarm 1
+  // (defenders 1 and 2: 58 and 54 more), the rest go.
+  const TeamPlan more = assign_teams(travel, {1, 3}, {1, 0});
+  EXPECT_EQ(more.team_of, (std::vector<int>{1, 0, 0, 1, 1, 1}));
+  EXPECT_DOUBLE_EQ(more.cost, 50 + 2 + 1 + 40 + 2 + 1);
+  EXPECT_EQ(spare_seats(2, 1, 4), 1);
+  EXPECT_EQ(spare_seats(2, 3, 4), 2);
+  EXPECT_EQ(spare_seats(0, 3, 4), 0);
+  EXPECT_EQ(spare_seats(9, 4, 7), 6);  // ceil(36 / 7)
 }
 
 TEST(AssignTeams, NoDefendersOrNoSwarmsAreNotErrors) {

@@ -1954,7 +1954,7 @@ class SafetyParams:
     """
     The safety filter on the defenders' inputs (control barrier functions).
     """
-    fields: typing.ClassVar[tuple] = ('filter', 'rate', 'margin', 'attacker_margin', 'herding_margin', 'braking', 'sensing_radius', 'push_rate')
+    fields: typing.ClassVar[tuple] = ('filter', 'rate', 'margin', 'attacker_margin', 'herding_margin', 'braking', 'sensing_radius', 'push_rate', 'foreign_clearance')
     def __copy__(self) -> SafetyParams:
         ...
     def __deepcopy__(self, memo: dict) -> SafetyParams:
@@ -1996,6 +1996,14 @@ class SafetyParams:
         """
     @filter.setter
     def filter(self, arg0: bool) -> None:
+        ...
+    @property
+    def foreign_clearance(self) -> float:
+        """
+        with several teams, a defender keeps this far from another team's attackers [m]
+        """
+    @foreign_clearance.setter
+    def foreign_clearance(self, arg1: typing.Any) -> None:
         ...
     @property
     def herding_margin(self) -> float:

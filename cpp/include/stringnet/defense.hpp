@@ -69,6 +69,17 @@ class Defense {
   // virtual agent's u_df (zero outside herding).
   void controls(const SwarmState& s, const Vec2& herd_r, const Vec2& herd_v, Points& u_def, Vec2& u_herd,
                 FilterStep* filtered = nullptr) const;
+  // A team's Defense sees the run's agents in its own order (multi_defense.hpp): the run's
+  // index of each row, so that the filter's report names the run's agents. Kept by
+  // reference; unset: the rows are the run's.
+  void name_agents(const std::vector<int>* defenders, const std::vector<int>* attackers) {
+    defender_ids_ = defenders;
+    attacker_ids_ = attackers;
+  }
+  // Several teams: the other teams' strings, as rows of the state this Defense is given;
+  // the safety filter keeps this team's defenders and strings clear of them
+  // (HazardBarriers::string_point). Kept by reference; unset or empty: none.
+  void avoid_strings(const std::vector<StringEdge>* foreign) { foreign_strings_ = foreign; }
 
   Phase phase() const { return phase_; }
   const PhaseTimes& times() const { return times_; }
@@ -211,6 +222,13 @@ class Defense {
     int index;
   };
   mutable std::vector<PinnedAttacker> pinned_;
+  const std::vector<int>* defender_ids_ = nullptr;
+  const std::vector<StringEdge>* foreign_strings_ = nullptr;
+  // This defender's barriers against the other teams' strings (collision_avoidance).
+  void foreign_string_barriers(int j, const SwarmState& s, HazardBarriers& hazards) const;
+  const std::vector<int>* attacker_ids_ = nullptr;
+  int defender_id(Eigen::Index row) const { return defender_ids_ ? (*defender_ids_)[static_cast<std::size_t>(row)] : static_cast<int>(row); }
+  int attacker_id(Eigen::Index row) const { return attacker_ids_ ? (*attacker_ids_)[static_cast<std::size_t>(row)] : static_cast<int>(row); }
   // The attackers' accelerations measured between the last two updates (their velocity
   // change over the time between), each at most 2 u_ma: the herding barrier's.
   Points attacker_v_last_, attacker_a_;

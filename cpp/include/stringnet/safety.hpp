@@ -90,11 +90,18 @@ struct SafetyParams {
   // faster than push_rate g (the attackers' velocity terms would carry them onto it);
   // 0 turns the barrier off [1/s].
   double push_rate = 0.25;
+  // With several teams: a defender keeps this far (centre to centre) from the attackers
+  // of another team (from its own, the attackers' R_hat). 66 m is where the reference
+  // attackers start to flee a defender (their R~): a gathering line passing beside
+  // another team's herding net pushed its swarm onto that net's corners. Measured on
+  // multi_swarm with the string barriers: 66 m left 2 runs with a defender collision,
+  // 25 m four, 0 (R_hat) four; the herded counts within 3 runs of each other [m].
+  double foreign_clearance = 66.0;
 
   void validate(std::string_view name = "safety") const;
 };
 
-enum class HazardKind { Obstacle = 0, Defender = 1, Attacker = 2 };
+enum class HazardKind { Obstacle = 0, Defender = 1, Attacker = 2, String = 3 };
 
 // The constraint n . u >= bound on one defender's input, from one hazard.
 struct Barrier {
@@ -102,7 +109,7 @@ struct Barrier {
   double bound = 0.0;
   HazardKind kind = HazardKind::Obstacle;
   int index = 0;  // the obstacle's, defender's or attacker's index
-  std::string name() const;  // "obstacle 3", "defender 1", "attacker 7"
+  std::string name() const;  // "obstacle 3", "defender 1", "attacker 7", "the string at defender 4"
 };
 
 // The least closing deceleration A, held over a step of dt, after which the closing
@@ -148,6 +155,14 @@ class HazardBarriers {
   // normal n there): this defender's speed toward the obstacle along n stays within
   // push_rate gap (the attackers match the velocity of the defenders near them).
   void pinned_attacker(const MovingPoint& attacker, const Vec2& n, double gap, int index);
+  // Another team's string and this defender's net (several teams): a point `mine` that
+  // moves with a share `weight` in (0, 1] of this defender's input (the defender itself,
+  // weight 1, or the point of its own string nearest a foreign string's end, 1 - t of the
+  // way from it) kept `clearance` from a point `other` of the other net (that string's
+  // nearest point, or its end), which holds its course. Two nets' strings closer than an
+  // attacker's safety distance pinch the attackers between them (multi_swarm: squeezed
+  // out at twice their top speed into a defender). Relaxed first, with the attackers'.
+  void string_point(const MovingPoint& mine, double weight, const MovingPoint& other, double clearance, int index);
 
   std::vector<Barrier>& barriers() { return *out_; }
 

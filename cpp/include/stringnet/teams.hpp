@@ -4,12 +4,15 @@
 // a MIP solver:
 //
 // assign_teams: at the start (or when swarms appear), defenders anywhere. Swarm k needs at
-// least needed[k] defenders (N_d^min of its own radius); every defender joins one served
-// swarm; the total travel (any cost the caller measures: time to the swarm's gathering
-// place, say) is least. With the team sizes' lower bounds this is a transportation
-// problem, and a linear assignment over one column per required seat and one per spare
-// seat per swarm solves it exactly (the Hungarian method, O(n^3) in the columns):
-// exact at every size, so no heuristic is needed there.
+// least needed[k] defenders (N_d^min of its own radius) and takes at most its share of
+// the spare ones, in proportion to its need, rounded up (spare_seats); every defender
+// joins one served swarm; the total travel (any cost the caller measures: time to the
+// swarm's gathering place, say) is least. With the team sizes' bounds this is a
+// transportation problem, and a linear assignment over one column per seat solves it
+// exactly (the Hungarian method, O(n^3) in the columns): exact at every size, so no
+// heuristic is needed there. The shares: least travel alone gave the spare defenders to
+// the swarm they were nearest (multi_swarm: 15 defenders round 4 attackers, 4 and 5 for
+// the others), a net of far-flung defenders whose strings swept attackers into others.
 //
 // split_line: a team still in its open line (gathering, seeking) whose swarm splits. The
 // papers keep each child's team an unbroken piece of the line (their contiguity
@@ -40,10 +43,14 @@ struct TeamPlan {
 // every swarm index once, first served first. Swarms are taken in priority order while
 // their needs fit the defenders left (one that does not fit is left, the later ones are
 // still tried); every defender then joins one served swarm, each served swarm k gets at
-// least needed[k], and the total travel is least (among equal totals, whichever the
+// least needed[k] and at most needed[k] + spare_seats(...), and the total travel is least (among equal totals, whichever the
 // Hungarian method reaches first: deterministic, no other rule).
 TeamPlan assign_teams(const Eigen::MatrixXd& travel, const std::vector<int>& needed,
                       const std::vector<int>& priority);
+
+// The most spare seats a swarm of need `needed` takes when `spare` defenders are spare
+// and the served swarms need `total_need`: ceil(spare needed / total_need).
+int spare_seats(int spare, int needed, int total_need);
 
 inline constexpr int kExactSplitChildren = 6;  // 6! = 720 orders, each a small DP
 
