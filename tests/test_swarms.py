@@ -1,9 +1,12 @@
-"""The referee's sub-swarms (cpp/include/stringnet/swarms.hpp) as a run reports them, and
-the [swarms] table's errors. The clustering itself is proved in cpp/tests/test_swarms.cpp."""
+"""The referee's sub-swarms (cpp/include/stringnet/swarms.hpp) as a run reports them, the
+clustering against scikit-learn's DBSCAN, and the [swarms] table's errors. The clustering's
+properties are proved in cpp/tests/test_swarms.cpp."""
 
 import math
 
+import numpy as np
 import pytest
+from sklearn.cluster import DBSCAN
 
 import stringnet as sn
 from stringnet.cli import swarm_lines, timeline_events
@@ -105,3 +108,56 @@ def test_the_timeline_puts_replans_and_swarm_events_in_time_order():
                                         "swarm 0 split into swarms 0, 1 at t = 90.00 s",
                                         "replanned at t = 120.00 s: c: d",
                                         "swarms 0, 1 merged into swarm 0 at t = 120.00 s"]
+
+
+def test_the_clustering_is_scikit_learns_dbscan_on_random_swarms():
+    """Random flocks (clumps, chains, scattered stragglers, velocities that part them): the
+    core points fall into the same clusters as scikit-learn's DBSCAN over (x, y, h vx, h vy)
+    finds, up to renaming; noise is noise in both; a border point joins a cluster one of
+    whose cores is within eps of it (which one is the visiting order's choice in both). Ours
+    drops a cluster left below min_points once earlier ones took its border points; those
+    are the only cores it leaves unclustered."""
+    rng = np.random.default_rng(2021)
+    compared = dropped = 0
+    for trial in range(300):
+        n = int(rng.integers(1, 60))
+        centres = rng.uniform(-400, 400, (int(rng.integers(1, 6)), 2))
+        r = centres[rng.integers(0, len(centres), n)] + rng.normal(0, rng.uniform(5, 60), (n, 2))
+        v = rng.normal(0, 3, (n, 2)) + (rng.uniform(-6, 6, 2) if rng.uniform() < 0.5 else 0.0)
+        eps, min_points, h = float(rng.uniform(15, 80)), int(rng.integers(2, 6)), float(rng.uniform(0, 2))
+        ours = np.asarray(sn.cluster_attackers(r, v, eps, min_points, h))
+        state = np.hstack([r, h * v])
+        theirs = DBSCAN(eps=eps, min_samples=min_points).fit(state).labels_
+        near = np.linalg.norm(state[:, None] - state[None], axis=2) <= eps
+        core = near.sum(axis=1) >= min_points
+        # Cores: the same partition (ours may drop a whole undersized cluster).
+        pairs = {}
+        for i in np.flatnonzero(core):
+            assert theirs[i] >= 0, f"trial {trial}: core {i} is noise to scikit-learn"
+            if ours[i] < 0:
+                members = np.flatnonzero(theirs == theirs[i])
+                assert len(members) < min_points, f"trial {trial}: core {i} unclustered in a full cluster"
+                dropped += 1
+                continue
+            assert pairs.setdefault(theirs[i], ours[i]) == ours[i], f"trial {trial}: core {i} split off"
+        assert len(set(pairs.values())) == len(pairs), f"trial {trial}: two of scikit-learn's clusters merged"
+        for i in np.flatnonzero(~core):
+            cores_near = np.flatnonzero(near[i] & core)
+            if len(cores_near) == 0:
+                assert ours[i] == -1 and theirs[i] == -1, f"trial {trial}: noise point {i} clustered"
+                continue
+            assert theirs[i] in set(theirs[cores_near]), f"trial {trial}: border {i} (scikit-learn)"
+            # Unclustered only where a dropped cluster had claimed it first.
+            assert ours[i] in set(ours[cores_near]), f"trial {trial}: border {i}"
+        # Numbered by their lowest member.
+        firsts = [np.flatnonzero(ours == c)[0] for c in range(ours.max() + 1)]
+        assert firsts == sorted(firsts)
+        compared += int(core.sum())
+    assert compared > 3000 and dropped < compared / 100
+
+
+def test_cluster_attackers_names_a_bad_argument():
+    with pytest.raises(ValueError, match="eps"):
+        sn.cluster_attackers(np.zeros((2, 2)), np.zeros((2, 2)), -1.0)
+    with pytest.raises(ValueError, match="same number of rows"):
+        sn.cluster_attackers(np.zeros((2, 2)), np.zeros((3, 2)), 10.0)

@@ -27,6 +27,7 @@
 #include "stringnet/scenario.hpp"
 #include "stringnet/simulator.hpp"
 #include "stringnet/superellipse.hpp"
+#include "stringnet/swarms.hpp"
 #include "stringnet/teams.hpp"
 #include "stringnet/validate.hpp"
 #include "stringnet/vector_ops.hpp"
@@ -1059,6 +1060,18 @@ void bind_simulation(py::module_& m) {
         return "LineSplit(children=" + std::to_string(t.order.size()) + ", cost=" + std::to_string(t.cost) +
                (t.exact ? ", exact)" : ", ordered)");
       });
+  m.def(
+      "cluster_attackers",
+      [](const Points& r, const Points& v, double eps, int min_points, double velocity_horizon) {
+        const ClusterRule rule{eps, min_points, velocity_horizon};
+        rule.validate("cluster_attackers");
+        NeighborGrid grid;
+        return cluster_attackers(r, v, rule, grid);
+      },
+      "r"_a, "v"_a, "eps"_a, "min_points"_a = 3, "velocity_horizon"_a = 0.5,
+      "DBSCAN of the attackers over the state distance sqrt(|dr|^2 + velocity_horizon^2 |dv|^2): a label per "
+      "attacker, 0, 1, ... numbered by each cluster's lowest member, -1 unclustered (noise, or a cluster left below "
+      "min_points when earlier clusters took its border points). The referee's clustering (swarms.hpp).");
   m.def("split_line", &split_line, "line"_a, "centres"_a, "needed"_a, "exact_limit"_a = kExactSplitChildren,
         "Cut a team's open line into consecutive pieces, child c's of at least needed[c] defenders, least summed "
         "distance to the children's centres (exact up to exact_limit children, else in the centres' order along the line).");
