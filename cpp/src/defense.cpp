@@ -570,6 +570,13 @@ void Defense::foreign_string_barriers(int j, const SwarmState& s, HazardBarriers
     const double len2 = ab.squaredNorm();
     return len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
   };
+  // The defenders this one's own strings join it to (two at most).
+  int mates[2], n_mates = 0;
+  for (int k = 0; k < nd_ && n_mates < 2; ++k) {
+    if (!edges_[static_cast<std::size_t>(k)]) continue;
+    const int r0 = roles_[static_cast<std::size_t>(k)], r1 = roles_[static_cast<std::size_t>((k + 1) % nd_)];
+    if (r0 == j || r1 == j) mates[n_mates++] = r0 == j ? r1 : r0;
+  }
   for (const auto& [fa, fb] : *foreign_strings_) {
     const MovingPoint a = at(fa), b = at(fb);
     // This defender and that string's nearest point.
@@ -578,11 +585,8 @@ void Defense::foreign_string_barriers(int j, const SwarmState& s, HazardBarriers
                          clearance, defender_id(fa));
     // That string's ends and this defender's own strings, on the half nearer it (the
     // defender at the other end answers for the other half).
-    for (int k = 0; k < nd_; ++k) {
-      if (!edges_[static_cast<std::size_t>(k)]) continue;
-      const int r0 = roles_[static_cast<std::size_t>(k)], r1 = roles_[static_cast<std::size_t>((k + 1) % nd_)];
-      if (r0 != j && r1 != j) continue;
-      const MovingPoint mate = at(r0 == j ? r1 : r0);
+    for (int m = 0; m < n_mates; ++m) {
+      const MovingPoint mate = at(mates[m]);
       for (const MovingPoint& end : {a, b}) {
         const double t = along(self.position, mate.position, end.position);
         if (t <= 0.0 || t > 0.5) continue;  // at this defender itself: the barrier above

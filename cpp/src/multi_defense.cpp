@@ -549,13 +549,20 @@ void MultiDefense::controls(const SwarmState& s, Points& u_def, FilterStep* filt
     filtered->infeasible.assign(nd, 0);
     filtered->given_up.clear();
   }
+  // Each team's list of the others' strings, as its view's rows (no allocation once the
+  // lists have grown: strings() would build a vector per team per step).
   for (auto& team : teams_) {
     team->foreign.clear();
-    for (const auto& other : teams_)
-      if (other != team)
-        for (const auto& [a, b] : other->defense->strings())
-          team->foreign.emplace_back(team->view_row[static_cast<std::size_t>(other->defenders[static_cast<std::size_t>(a)])],
-                                     team->view_row[static_cast<std::size_t>(other->defenders[static_cast<std::size_t>(b)])]);
+    for (const auto& other : teams_) {
+      if (other == team) continue;
+      const std::vector<bool>& edges = other->defense->edges();
+      const std::vector<int>& roles = other->defense->roles();
+      auto row = [&](std::size_t role) {
+        return team->view_row[static_cast<std::size_t>(other->defenders[static_cast<std::size_t>(roles[role])])];
+      };
+      for (std::size_t k = 0; k < edges.size(); ++k)
+        if (edges[k]) team->foreign.emplace_back(row(k), row((k + 1) % edges.size()));
+    }
   }
   for (auto& team : teams_) {
     team->refresh(s);

@@ -222,13 +222,14 @@ class Defense {
     int index;
   };
   mutable std::vector<PinnedAttacker> pinned_;
+  // A team's (name_agents, avoid_strings): the run's index of each row, the other teams' strings.
   const std::vector<int>* defender_ids_ = nullptr;
-  const std::vector<StringEdge>* foreign_strings_ = nullptr;
-  // This defender's barriers against the other teams' strings (collision_avoidance).
-  void foreign_string_barriers(int j, const SwarmState& s, HazardBarriers& hazards) const;
   const std::vector<int>* attacker_ids_ = nullptr;
+  const std::vector<StringEdge>* foreign_strings_ = nullptr;
   int defender_id(Eigen::Index row) const { return defender_ids_ ? (*defender_ids_)[static_cast<std::size_t>(row)] : static_cast<int>(row); }
   int attacker_id(Eigen::Index row) const { return attacker_ids_ ? (*attacker_ids_)[static_cast<std::size_t>(row)] : static_cast<int>(row); }
+  // This defender's barriers against the other teams' strings (collision_avoidance).
+  void foreign_string_barriers(int j, const SwarmState& s, HazardBarriers& hazards) const;
   // The attackers' accelerations measured between the last two updates (their velocity
   // change over the time between), each at most 2 u_ma: the herding barrier's.
   Points attacker_v_last_, attacker_a_;
