@@ -32,7 +32,8 @@ import numpy as np
 
 from . import __version__, _core
 from .campaign import CampaignError, bundled_campaign, load_campaign, scenario_data
-from .campaign.execute import _row, _run_local, local_workers, lock_output, release_output
+from .campaign.execute import _run_local, local_workers, lock_output, release_output, run_built
+from .campaign.spec import _rotation
 from .campaign.journal import JournalWriter, _lines, set_aside
 from .inputs import read_input, read_toml
 from .names import close_matches
@@ -94,10 +95,6 @@ def decode(x, n_attackers: int) -> dict:
     values = {c.name: c.value(u) for c, u in zip(CHOICES, x)}
     values["groups"] = min(values["groups"], n_attackers)
     return values
-
-
-def _rotation(angle: float) -> np.ndarray:
-    return np.array([[math.cos(angle), -math.sin(angle)], [math.sin(angle), math.cos(angle)]])
 
 
 def attack_world(world: dict, values: dict, v_ma: float) -> dict:
@@ -180,29 +177,18 @@ def attack_target(text: str, run_id: str | None = None) -> Target:
 # --- the search ----------------------------------------------------------------------------
 
 def evaluate(spec: dict, runs: list[dict], threads: int = 1) -> list[dict]:
-    """Run a batch of candidates (in a worker process): each a campaign row with its margin."""
-    start = time.perf_counter()
-    rows, scenarios, index = [None] * len(runs), [], []
-    for k, run in enumerate(runs):
-        try:
-            world = attack_world(spec["world"], decode(run["x"], spec["n_attackers"]), spec["v_ma"])
-            scenarios.append(scenario_from_dict(world, spec["source"]))
-            index.append(k)
-        except Exception as exc:  # a world the choices made invalid (an attacker in an obstacle): ranked last
-            rows[k] = _row(run, None, f"{type(exc).__name__}: {exc}", 0.0)
-    summaries = _core.run_batch(scenarios, threads) if scenarios else []
-    wall = (time.perf_counter() - start) / max(len(runs), 1)
-    for k, summary in zip(index, summaries):
-        rows[k] = _row(runs[k], summary, None, summary.get("wall_seconds", wall) if summary.get("outcome") else wall)
-        margin = summary.get("protected_margin") if summary.get("outcome") else None
-        rows[k].update(margin=None if margin is None else margin["distance"],
-                       margin_attacker=None if margin is None else margin["attacker"],
-                       margin_t=None if margin is None else margin["t"])
-    for row in rows:
-        row.setdefault("margin", None)
-        row.setdefault("margin_attacker", None)
-        row.setdefault("margin_t", None)
-    return rows
+    """Run a batch of candidates (in a worker process): each a campaign row with its margin.
+    A world the choices made invalid (an attacker in an obstacle) is an error row, ranked last."""
+    def build(run: dict):
+        return scenario_from_dict(attack_world(spec["world"], decode(run["x"], spec["n_attackers"]), spec["v_ma"]),
+                                  spec["source"])
+
+    def margin(row: dict, summary: dict | None) -> None:
+        m = summary.get("protected_margin") if summary and summary.get("outcome") else None
+        row.update(margin=None if m is None else m["distance"], margin_attacker=None if m is None else m["attacker"],
+                   margin_t=None if m is None else m["t"])
+
+    return run_built(runs, build, threads, extra=margin)
 
 
 def attack_spec(target: Target) -> dict:

@@ -50,12 +50,19 @@ def _row(run: dict, summary: dict | None, error: str | None, wall: float) -> dic
 def execute_runs(spec: dict, runs: list[dict], threads: int = 1) -> list[dict]:
     """Build and run a batch of runs (in a worker process or a Dask task). A run whose
     scenario cannot be built, or that raises, is returned with its error."""
+    return run_built(runs, lambda run: build_scenario(spec, {key: run[key] for key in spec["grid"]}, run["seed"]), threads)
+
+
+def run_built(runs: list[dict], build: Callable, threads: int = 1, extra: Callable | None = None) -> list[dict]:
+    """Each run's scenario from build(run), the batch run in the core: a row per run (a
+    run whose scenario cannot be built, or that raises, with its error); extra(row,
+    summary) adds columns to every row (summary None where there is none)."""
     start = time.perf_counter()
     scenarios, index, rows = [], [], [None] * len(runs)
+    built: list = [None] * len(runs)
     for k, run in enumerate(runs):
-        values = {key: run[key] for key in spec["grid"]}
         try:
-            scenarios.append(build_scenario(spec, values, run["seed"]))
+            scenarios.append(build(run))
             index.append(k)
         except Exception as exc:  # recorded, the campaign goes on
             rows[k] = _row(run, None, f"{type(exc).__name__}: {exc}", 0.0)
@@ -63,6 +70,10 @@ def execute_runs(spec: dict, runs: list[dict], threads: int = 1) -> list[dict]:
     wall = (time.perf_counter() - start) / max(len(runs), 1)
     for k, summary in zip(index, summaries):
         rows[k] = _row(runs[k], summary, None, summary.get("wall_seconds", wall) if summary.get("outcome") else wall)
+        built[k] = summary
+    if extra is not None:
+        for row, summary in zip(rows, built):
+            extra(row, summary)
     return rows
 
 
