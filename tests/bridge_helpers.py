@@ -53,6 +53,7 @@ def start_vehicles(tmp_path, scenario, connect, speedup):
     """One emulator per defender of `scenario` at its start, system ids 1, 2, ..., a 2 s
     warm-up, each recording what it took to tmp_path/vehicleK.jsonl; `connect(k)` gives the
     emulator's --listen and the bridge's connection string. (processes, the bridge's URLs)."""
+    import os
     import subprocess
     import sys
 
@@ -66,7 +67,8 @@ def start_vehicles(tmp_path, scenario, connect, speedup):
         lat, lon, _ = frames.enu_to_geodetic([x, y, 0.0], ORIGIN)
         procs.append(subprocess.Popen([sys.executable, "-m", "stringnet", "vehicle", "--listen", listen, "--sysid",
                                        str(k + 1), "--home", f"{lat:.9f},{lon:.9f},0", "--speedup", f"{speedup:g}",
-                                       "--warmup", "2", "--record", str(tmp_path / f"vehicle{k}.jsonl")],
+                                       "--warmup", "2", "--record", str(tmp_path / f"vehicle{k}.jsonl"),
+                                       "--parent", str(os.getpid())],
                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True))
         urls.append(url)
     return procs, urls

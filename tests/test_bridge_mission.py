@@ -422,7 +422,8 @@ def test_signing_both_ways_and_an_unsigned_third_party_is_ignored(tmp_path):
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
     vehicle = subprocess.Popen([sys.executable, "-m", "stringnet", "vehicle", "--listen", f"udpin:127.0.0.1:{port}",
-                                "--sysid", "7", "--home", "42.0,-83.0,0", "--speedup", "20", "--signing-key", str(key)],
+                                "--sysid", "7", "--home", "42.0,-83.0,0", "--speedup", "20", "--signing-key", str(key),
+                                "--parent", str(os.getpid())],
                                start_new_session=True)
     signed = Link(f"udpout:127.0.0.1:{port}", signing_key=read_signing_key(key), sysid=7)
     try:
@@ -515,7 +516,8 @@ def test_attackers_can_be_vehicles_too(tmp_path):
             lat, lon, _ = frames.enu_to_geodetic([x, y, 0.0], (42.2936, -83.7166, 0.0))
             procs.append(subprocess.Popen([sys.executable, "-m", "stringnet", "vehicle", "--listen",
                                            f"udpin:127.0.0.1:{port}", "--sysid", str(11 + k), "--home",
-                                           f"{lat:.9f},{lon:.9f},0", "--speedup", SPEEDUP, "--warmup", f"{WARMUP:g}"],
+                                           f"{lat:.9f},{lon:.9f},0", "--speedup", SPEEDUP, "--warmup", f"{WARMUP:g}",
+                                           "--parent", str(os.getpid())],
                                           stdout=subprocess.DEVNULL, start_new_session=True))
             urls.append(f"udpout:127.0.0.1:{port}")
         code, out, err = run([sys.executable, "-m", "stringnet", "bridge", scenario, *TIMEOUT, *emulators(),
@@ -550,7 +552,8 @@ def test_two_vehicles_with_one_system_id_are_refused(tmp_path):
                 probe.bind(("127.0.0.1", 0))
                 port = probe.getsockname()[1]
             procs.append(subprocess.Popen([sys.executable, "-m", "stringnet", "vehicle", "--listen",
-                                           f"udpin:127.0.0.1:{port}", "--sysid", str(sysid), "--home", "42.0,-83.0,0"],
+                                           f"udpin:127.0.0.1:{port}", "--sysid", str(sysid), "--home", "42.0,-83.0,0",
+                                           "--parent", str(os.getpid())],
                                           start_new_session=True))
             urls.append(f"udpout:127.0.0.1:{port}")
         code, out, err = run(bridge_cmd("--defenders", ",".join(urls)), timeout=60)
@@ -631,7 +634,7 @@ def test_southern_coordinates_are_accepted_by_bridge_and_vehicle(tmp_path):
         probe.bind(("127.0.0.1", 0))
         port = probe.getsockname()[1]
     vehicle = subprocess.Popen([sys.executable, "-m", "stringnet", "vehicle", "--listen", f"udpin:127.0.0.1:{port}",
-                                "--sysid", "9", "--home", "-35.36,149.16,584", "--speedup", "20"],
+                                "--sysid", "9", "--home", "-35.36,149.16,584", "--speedup", "20", "--parent", str(os.getpid())],
                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     gcs = mavutil.mavlink_connection(f"udpout:127.0.0.1:{port}", source_system=255, dialect="ardupilotmega")
     try:

@@ -63,7 +63,7 @@ def bound(port):
 def vehicle(sysid, port, record, home="42.2936,-83.7166,0"):
     return subprocess.Popen([sys.executable, "-m", "stringnet", "vehicle", "--listen", f"udpout:127.0.0.1:{port}",
                              "--sysid", str(sysid), "--home", home, "--speedup", "20", "--warmup", "2",
-                             "--record", str(record)],
+                             "--record", str(record), "--parent", str(os.getpid())],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
 
 

@@ -296,13 +296,15 @@ def read_lines(stream, into):
 
 
 def test_stringnet_vehicle_says_what_it_listens_on_then_each_state_change():
+    import os
     import queue
     import subprocess
     import sys
 
     port = free_port()
     proc = subprocess.Popen([sys.executable, "-m", "stringnet", "vehicle", "--listen", f"udpin:127.0.0.1:{port}",
-                             "--sysid", "7", "--home", "42.2936,-83.7166,260", "--speedup", "20", "--warmup", "0"],
+                             "--sysid", "7", "--home", "42.2936,-83.7166,260", "--speedup", "20", "--warmup", "0",
+                             "--parent", str(os.getpid())],
                             stdout=subprocess.PIPE, text=True, start_new_session=True)
     lines: queue.Queue = queue.Queue()
     reader = threading.Thread(target=read_lines, args=(proc.stdout, lines), daemon=True)
