@@ -550,8 +550,10 @@ Vec2 Defense::collision_avoidance(int j, const SwarmState& s, std::vector<Barrie
       if (i < own)
         hazards.attacker({r, s.attacker_v.row(i).transpose()}, R_ad, attacker_id(i), phase_ == Phase::Herding,
                          attacker_a_.rows() > i ? Vec2(attacker_a_.row(i).transpose()) : Vec2::Zero());
-      else
-        hazards.attacker({r, s.attacker_v.row(i).transpose()}, R_foreign, attacker_id(i), false, Vec2::Zero());
+      else {  // the clearance kept from another team's attacker, and contact itself
+        hazards.attacker({r, s.attacker_v.row(i).transpose()}, R_foreign, attacker_id(i), false, Vec2::Zero(), true);
+        if (R_foreign > R_ad) hazards.attacker({r, s.attacker_v.row(i).transpose()}, R_ad, attacker_id(i));
+      }
     }
     // Attackers near an obstacle whose velocity term toward this defender is felt.
     const double felt = scenario_.params.attackers.defender.blend.hi;

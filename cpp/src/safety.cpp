@@ -73,13 +73,14 @@ double HazardBarriers::reach(double closing_max, double inv_b, double inv_share,
 }
 
 void HazardBarriers::add(double gap, const Vec2& n, double closing, double b, double share, double drag, HazardKind kind,
-                         int index) {
+                         int index, bool soft) {
   Barrier bar;
   const bool restoring = kind == HazardKind::Obstacle || kind == HazardKind::Defender;
   if (!closing_barrier(gap, n, closing, b, share, safety_.rate, dt_, drag, u_md_, restoring, bar))
     return;
   bar.kind = kind;
   bar.index = index;
+  bar.soft = soft;
   out_->push_back(bar);
 }
 
@@ -107,7 +108,7 @@ void HazardBarriers::defender(const MovingPoint& other, double R_hat, int index)
 }
 
 void HazardBarriers::attacker(const MovingPoint& attacker, double R_hat, int index, bool herding,
-                              const Vec2& acceleration) {
+                              const Vec2& acceleration, bool soft) {
   const Vec2 apart = self_.position - attacker.position;
   const double R = apart.norm();
   if (R == 0.0) return;
@@ -122,7 +123,7 @@ void HazardBarriers::attacker(const MovingPoint& attacker, double R_hat, int ind
   // While herding the attacker keeps its measured acceleration over the step: one
   // slowing ahead of a corner is met beyond R_hat, not crept into a step late each time.
   const double free = n.dot(drag_self_) + (herding ? n.dot(acceleration) : 0.0);
-  add(gap, n, closing, braking_, 1.0, free, HazardKind::Attacker, index);
+  add(gap, n, closing, braking_, 1.0, free, HazardKind::Attacker, index, soft);
 }
 
 void HazardBarriers::pinned_attacker(const MovingPoint& attacker, const Vec2& n, double gap, int index) {
@@ -151,7 +152,7 @@ void HazardBarriers::string_point(const MovingPoint& mine, double weight, const 
   if (gap > reach(mine.velocity.norm() + other.velocity.norm(), inv_b, weight, drag_self_.norm())) return;
   const Vec2 n = apart / R;
   add(gap, n, -n.dot(mine.velocity - other.velocity), weight * braking_, 1.0 / weight, n.dot(drag_self_),
-      HazardKind::String, index);
+      HazardKind::String, index, true);
 }
 
 namespace {
@@ -222,25 +223,32 @@ FilteredInput safe_input(const Vec2& desired, double u_max, const std::vector<Ba
   Vec2 u;
   if (project(desired, u_max, barriers, u)) return done(u);
   f.feasible = false;
-  // Relax by rank: the attackers' barriers first, then the other defenders' (each of
+  // Relax by rank: the clearances kept beyond contact first (soft: other teams' strings
+  // and attackers), then the attackers' barriers, then the other defenders' (each of
   // which filters its own input too), the obstacles' last. The relaxed ones are shifted
   // together by the least t that makes the set non-empty (bisection; at t = -(max c +
   // u_max) u = 0 holds every shifted barrier), the rest held.
-  auto rank = [](HazardKind k) {
-    return k == HazardKind::Attacker || k == HazardKind::String ? 0 : k == HazardKind::Defender ? 1 : 2;
+  constexpr int kLast = 3;
+  auto rank = [](const Barrier& b) {
+    if (b.soft) return 0;
+    return b.kind == HazardKind::Attacker || b.kind == HazardKind::String ? 1 : b.kind == HazardKind::Defender ? 2 : kLast;
   };
   std::vector<Barrier> shifted = barriers;
-  for (int relaxed = 0; relaxed <= 2; ++relaxed) {
+  for (int relaxed = 0; relaxed <= kLast; ++relaxed) {
     std::vector<Barrier> held;
-    for (const Barrier& b : barriers)
-      if (rank(b.kind) > relaxed) held.push_back(b);
+    bool any = false;
+    for (const Barrier& b : barriers) {
+      if (rank(b) > relaxed) held.push_back(b);
+      any = any || rank(b) == relaxed;
+    }
+    if (!any && relaxed < kLast) continue;  // nothing of this rank: the next
     Vec2 start = Vec2::Zero();  // holds every relaxed barrier at the least shift, and the held ones
-    if (relaxed < 2 && !project(Vec2::Zero(), u_max, held, start)) continue;  // even the held ones conflict
+    if (relaxed < kLast && !project(Vec2::Zero(), u_max, held, start)) continue;  // even the held ones conflict
     double lo = -u_max, hi = 0.0;
     for (const Barrier& b : barriers) lo = std::min(lo, -(b.bound + u_max));
     auto shift = [&](double t) {
       for (std::size_t k = 0; k < barriers.size(); ++k)
-        shifted[k].bound = barriers[k].bound + (rank(barriers[k].kind) <= relaxed ? t : 0.0);
+        shifted[k].bound = barriers[k].bound + (rank(barriers[k]) <= relaxed ? t : 0.0);
     };
     for (int it = 0; it < 60; ++it) {
       const double t = 0.5 * (lo + hi);

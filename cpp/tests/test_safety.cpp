@@ -64,7 +64,7 @@ TEST(SafeInput, IsTheNearestAdmissibleInputAgainstADenseSearch) {
   EXPECT_GT(empty, 5);  // some draws conflict: the relaxation is exercised below
 }
 
-TEST(SafeInput, RelaxesTheAttackersBeforeTheDefendersBeforeTheObstacles) {
+TEST(SafeInput, RelaxesClearancesBeforeTheAttackersBeforeTheDefendersBeforeTheObstacles) {
   const double u_max = 18.4;
   // An obstacle asks u_x >= 10, an attacker u_x <= -10: the obstacle holds, the attacker's
   // violation is least (u_x = 10), and the step names the attacker.
@@ -86,6 +86,21 @@ TEST(SafeInput, RelaxesTheAttackersBeforeTheDefendersBeforeTheObstacles) {
   EXPECT_FALSE(o.feasible);
   EXPECT_NEAR(o.u.x(), 0.0, 1e-4);  // within the back-off of the least shift
   EXPECT_EQ(o.given_up, "obstacle 0, obstacle 3");
+  // Another team's attacker kept at its clearance (soft) against this team's own attacker
+  // at contact: the clearance gives way, contact holds (multi_swarm's two attacker-
+  // defender collisions: a defender squeezed between another team's attacker and its own).
+  Barrier clearance = half_plane(0.0, 10.0, HazardKind::Attacker, 2);
+  clearance.soft = true;
+  const FilteredInput s = safe_input(Vec2(0, 0), u_max, {clearance, half_plane(M_PI, 10.0, HazardKind::Attacker, 3)});
+  EXPECT_FALSE(s.feasible);
+  EXPECT_LE(s.u.x(), -10.0 + 1e-6);
+  EXPECT_EQ(s.given_up, "attacker 2");
+  // ... and before a defender's barrier too.
+  Barrier string = half_plane(0.0, 12.0, HazardKind::String, 5);
+  string.soft = true;
+  const FilteredInput t = safe_input(Vec2(0, 0), u_max, {string, half_plane(M_PI, 12.0, HazardKind::Defender, 1)});
+  EXPECT_LE(t.u.x(), -12.0 + 1e-6);
+  EXPECT_EQ(t.given_up, "the string at defender 5");
   // Feasible: untouched.
   const FilteredInput free = safe_input(Vec2(1, 2), u_max, {half_plane(0.0, -5.0)});
   EXPECT_TRUE(free.feasible);

@@ -109,6 +109,9 @@ struct Barrier {
   double bound = 0.0;
   HazardKind kind = HazardKind::Obstacle;
   int index = 0;  // the obstacle's, defender's or attacker's index
+  // A clearance kept beyond contact (another team's string, or another team's attacker at
+  // foreign_clearance): relaxed before any barrier that stands for a collision.
+  bool soft = false;
   std::string name() const;  // "obstacle 3", "defender 1", "attacker 7", "the string at defender 4"
 };
 
@@ -150,7 +153,7 @@ class HazardBarriers {
   // herding: the defender holds a closed net round the swarm (see above).
   // `acceleration`: the attacker's, as last measured (herding keeps it over the step).
   void attacker(const MovingPoint& attacker, double R_hat, int index, bool herding = false,
-                const Vec2& acceleration = Vec2::Zero());
+                const Vec2& acceleration = Vec2::Zero(), bool soft = false);
   // An attacker `gap` beyond its safety distance from an obstacle's contour (outward
   // normal n there): this defender's speed toward the obstacle along n stays within
   // push_rate gap (the attackers match the velocity of the defenders near them).
@@ -161,7 +164,7 @@ class HazardBarriers {
   // way from it) kept `clearance` from a point `other` of the other net (that string's
   // nearest point, or its end), which holds its course. Two nets' strings closer than an
   // attacker's safety distance pinch the attackers between them (multi_swarm: squeezed
-  // out at twice their top speed into a defender). Relaxed first, with the attackers'.
+  // out at twice their top speed into a defender). Soft: relaxed first, before the attackers'.
   void string_point(const MovingPoint& mine, double weight, const MovingPoint& other, double clearance, int index);
 
   std::vector<Barrier>& barriers() { return *out_; }
@@ -169,7 +172,8 @@ class HazardBarriers {
  private:
   // inv_b: 1 / the pair's relative deceleration; inv_share: 1 / this defender's share.
   double reach(double closing_max, double inv_b, double inv_share, double drag_max) const;
-  void add(double gap, const Vec2& n, double closing, double b, double share, double drag, HazardKind kind, int index);
+  void add(double gap, const Vec2& n, double closing, double b, double share, double drag, HazardKind kind, int index,
+           bool soft = false);
 
   const SafetyParams& safety_;
   const EnvironmentParams& env_;
