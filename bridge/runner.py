@@ -232,6 +232,8 @@ class Bridge:
         self.preflight_end = math.inf  # wall time by which the pre-flight must be done (--preflight-timeout)
         self.steps = 0            # mission loop steps (the core's, one per control period)
         self.late_periods = 0     # control periods skipped because the loop fell behind
+        self.busy = 0.0           # wall seconds the mission loop worked (not sleeping)
+        self.max_period_busy = 0.0  # the most wall seconds of work one control period took
         self.max_lateness = 0.0   # the latest a period's step came, in vehicle seconds
         self.mission_start: tuple[float, float] | None = None  # (wall, mission time) the loop started at
         self.mission_end: tuple[float, float] | None = None
@@ -703,11 +705,14 @@ class Bridge:
             "the ArduCopter response of each vehicle's parameters"
         self.say(f"mission: origin {origin[0]:.7f}, {origin[1]:.7f}; setpoints lead by {lead}; phase {phase.name}")
         self.flying = True
+        period_busy = 0.0  # this period's work so far: its pumps and checks while waiting, then its step
         while True:
+            worked = time.perf_counter()
             self.pump()
             self.check_failsafes()
             now = self.clock.now()
             if now < next_tick:
+                period_busy += time.perf_counter() - worked
                 time.sleep(min(0.002, (next_tick - now) / max(self.clock.rate, 1e-3)))
                 continue
             self.max_lateness = max(self.max_lateness, now - next_tick)
@@ -725,6 +730,7 @@ class Bridge:
             u = sim.defender_controls
             if not running:  # the run has ended (an event judged on the measured state): no more setpoints
                 self.record(sim, r, vel, u)
+                self.close_period(period_busy + time.perf_counter() - worked)
                 return self.summary()
             commands = [(self.defenders, vel, u)]
             if self.attackers:  # attacker vehicles fly the attackers' flocking controller
@@ -744,9 +750,16 @@ class Bridge:
                     v.link.send(setpoints.set_position_target(v.link.mav, int(now * 1000), v.sysid, sp))
                     v.setpoints += 1
             self.record(sim, r, vel, u)
+            self.close_period(period_busy + time.perf_counter() - worked)
+            period_busy = 0.0
             if sim.phase != phase:
                 phase = sim.phase
                 self.say(f"t = {sim.time:7.1f} s: phase {phase.name}")
+
+    def close_period(self, busy: float) -> None:
+        """A control period's work done: `busy` wall seconds of it."""
+        self.busy += busy
+        self.max_period_busy = max(self.max_period_busy, busy)
 
     def record(self, sim, r, vel, u) -> None:
         rec = self.records
@@ -860,7 +873,13 @@ class Bridge:
                 "control": {"rate": self.cfg.rate, "started_at": None if started is None else round(started, 3),
                             "vehicle_seconds": round(elapsed, 3), "late_periods": self.late_periods,
                             "max_lateness": round(self.max_lateness, 3),
-                            "vehicle_seconds_per_wall_second": round(self.clock.rate, 3)}}
+                            "vehicle_seconds_per_wall_second": round(self.clock.rate, 3),
+                            # The loop's own work per control period (pumping every link, the
+                            # failsafe checks, the core's step, the setpoints, the record), in
+                            # wall milliseconds: what bounds the rate and the speedup it keeps.
+                            "steps": self.steps,
+                            "busy_ms_per_period": round(1000.0 * self.busy / self.steps, 4) if self.steps else None,
+                            "max_busy_ms": round(1000.0 * self.max_period_busy, 4)}}
 
     def write_outputs(self, summary: dict) -> None:
         """summary.json, and once the loop has run trajectory.npz and the figures, into --out,

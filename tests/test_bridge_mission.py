@@ -134,6 +134,11 @@ def check_summary(summary, out):
     assert control["vehicle_seconds_per_wall_second"] == pytest.approx(float(SPEEDUP), rel=0.02)
     assert summary["wall_seconds"] == pytest.approx(control["vehicle_seconds"] / float(SPEEDUP), rel=0.05)
     assert control["vehicle_seconds"] >= summary["t_final"] - 0.1 and control["started_at"] > 0
+    # The loop's work: every step counted, no period's more than the largest, and all of it
+    # within the wall time the loop took (the rest it slept).
+    assert control["steps"] == steps
+    assert 0 < control["busy_ms_per_period"] <= control["max_busy_ms"]
+    assert control["busy_ms_per_period"] * steps / 1000.0 < summary["wall_seconds"]
     times = summary["phase_times"]
     assert 0 < times["detected"] < times["gathered"] < times["net_closed"] < times["herded"] == summary["t_final"]
     # The defence's plan: a gathering center at the distance from P it was chosen for, the

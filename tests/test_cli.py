@@ -43,6 +43,7 @@ def test_bad_geometry_is_one_line_and_status_2():
         (["bench", "--sizes", "-5"], "argument --sizes: must be an integer in 1..1000000, got -5"),
         (["bench", "--campaign-runs", "-1"], "argument --campaign-runs: must be an integer >= 0, got -1"),
         (["bench", "--seconds", "0"], "argument --seconds: must be a positive finite number, got 0"),
+        (["bench", "--bridge-vehicles", "0"], "argument --bridge-vehicles: must be an integer in 1..64, got 0"),
         (["sweep", "frontier", "--workers", "0"], "argument --workers: must be an integer >= 1, got 0"),
         (["sweep", "frontier", "--batch", "2.5"], "argument --batch: must be an integer >= 1, got '2.5'"),
     ],
@@ -72,7 +73,7 @@ def test_version_is_the_packages():
 @pytest.mark.parametrize("command, shown", [
     ("bridge", ["--altitude ALTITUDE", "(default: 10.0)", "(default: loiter)"]),
     ("vehicle", ["(default: 1.0)"]),
-    ("bench", ["(default: [16, 64, 256, 1024])", "(default: 64)"]),
+    ("bench", ["(default: [16, 64, 256, 1024])", "(default: 64)", "(default: [4, 16])"]),
 ])
 def test_help_gives_the_defaults(capsys, command, shown):
     with pytest.raises(SystemExit) as done:
@@ -85,7 +86,7 @@ def test_help_gives_the_defaults(capsys, command, shown):
 
 
 def test_bench_seconds_shortens_every_case(capsys):
-    assert main(["bench", "--seconds", "0.5", "--sizes", "16", "--campaign-runs", "0"]) == 0
+    assert main(["bench", "--seconds", "0.5", "--sizes", "16", "--campaign-runs", "0", "--bridge-vehicles"]) == 0
     rows = [line[38:].split() for line in capsys.readouterr().out.splitlines()[1:]]  # after the case's name
     # 0.5 s at dt = 0.01: 50 steps for the paper scenario and the swarm alike (each too short to measure)
     assert [r[0] for r in rows] == ["50", "50"] and all("short" in r for r in rows)

@@ -53,8 +53,9 @@ def test_params_prints_the_plan(capsys):
 
 
 def test_bench_prints_figures(capsys):
-    # The paper scenario to its end (0.2-0.3 s) 24 times: enough work to measure the pool.
-    assert main(["bench", "--sizes", "16", "--campaign-runs", "24"]) == 0
+    # The paper scenario to its end (0.2-0.3 s today) 96 times: enough work to measure the
+    # pool (SHORTEST_CAMPAIGN) even at 10,000x real time (0.06 s a run); 24 fell short at 0.21 s.
+    assert main(["bench", "--sizes", "16", "--campaign-runs", "96", "--bridge-vehicles"]) == 0
     out = capsys.readouterr().out
     assert "steps/s" in out and "16 attackers" in out and "parallel efficiency" in out
     assert "not measured" not in out and "too short" not in out
@@ -103,7 +104,7 @@ def test_bench_json_records_each_case_with_its_spread_and_the_machine(tmp_path, 
 
     record = tmp_path / "bench.json"
     assert main(["bench", "--seconds", "2", "--sizes", "16", "--campaign-runs", "0", "--repeat", "3",
-                 "--json", str(record)]) == 0
+                 "--bridge-vehicles", "--json", str(record)]) == 0
     out = capsys.readouterr().out
     assert "(slowest-fastest)" in out and f"wrote {record}" in out
     data = json.loads(record.read_text())
@@ -111,12 +112,37 @@ def test_bench_json_records_each_case_with_its_spread_and_the_machine(tmp_path, 
     for c in data["cases"]:
         assert len(c["walls"]) == 3 and c["wall"] == sorted(c["walls"])[1]  # the median
         assert c["steps_per_s"] == c["steps"] / c["wall"] and c["steps"] == 200
-    assert data["options"] == {"seconds": 2.0, "sizes": [16], "campaign_runs": 0, "repeat": 3}
+    assert data["options"] == {"seconds": 2.0, "sizes": [16], "campaign_runs": 0, "repeat": 3, "bridge_vehicles": []}
     assert data["machine"]["cpus"] >= 1 and data["campaign"] is None
     # The record compares against itself and against an older one with a case it lacks.
-    assert main(["bench", "--seconds", "2", "--sizes", "16", "--campaign-runs", "0", "--compare", str(record)]) == 0
+    assert main(["bench", "--seconds", "2", "--sizes", "16", "--campaign-runs", "0", "--bridge-vehicles",
+                 "--compare", str(record)]) == 0
     out = capsys.readouterr().out
     assert f"against {record}" in out and out.count(" x") >= 2
+
+
+def test_bench_measures_the_bridge_loop_on_emulated_vehicles(tmp_path, capsys):
+    """--bridge-vehicles 2: `stringnet bridge --sim` flies two emulators; the line and the
+    record give its work per control period, which the loop's steps and its mission bound."""
+    import json
+
+    from stringnet.bench import BRIDGE_SECONDS
+
+    record = tmp_path / "bench.json"
+    assert main(["bench", "--seconds", "2", "--sizes", "16", "--campaign-runs", "0", "--bridge-vehicles", "2",
+                 "--json", str(record)]) == 0
+    out = capsys.readouterr().out
+    line = next(line for line in out.splitlines() if line.startswith("bridge loop, 2 emulated vehicles at speedup 5: "))
+    assert "ms of work per control period" in line and "periods skipped" in line
+    (loop,) = json.loads(record.read_text())["bridge"]
+    assert loop["vehicles"] == 2 and loop["rate"] == 10.0
+    assert loop["steps"] + loop["late_periods"] >= 0.9 * BRIDGE_SECONDS * loop["rate"]  # the mission ran its time
+    assert 0 < loop["ms_per_period"] <= loop["max_ms"]
+    # Against a record that has the loop, a run without it says so.
+    assert main(["bench", "--seconds", "2", "--sizes", "16", "--campaign-runs", "0", "--bridge-vehicles",
+                 "--compare", str(record)]) == 0
+    row = next(line for line in capsys.readouterr().out.splitlines() if "bridge loop, 2 vehicles (periods/s)" in line)
+    assert row.split()[-1] == "then", row
 
 
 def test_bench_compare_pairs_the_cases_by_name():

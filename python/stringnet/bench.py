@@ -11,6 +11,13 @@ beside its figures. The campaign's throughput and parallel efficiency are not me
 when its runs add up to less than ``SHORTEST_CAMPAIGN`` of one core's time, since the
 pool's start-up and dispatch would then dominate them.
 
+The bridge's loop (``bridge_vehicles``) is measured on emulated copters: ``stringnet
+bridge --sim`` flies the bundled copter scenario with that many defenders round P for
+``BRIDGE_SECONDS`` of vehicle time at ``BRIDGE_SPEEDUP``, and its summary says the wall
+milliseconds of work per control period (pumping every link, the failsafe checks, the
+core's step, the setpoints), on average and at most. The emulators run on the same host,
+so that figure includes their competition for the cores.
+
 With ``repeat`` each case is timed that many times: its figures are the median, with the
 slowest and fastest beside them. ``report`` gathers a run's figures, the machine and the
 options in one dict (``stringnet bench --json``), and ``compare`` prints each case's speed
@@ -33,6 +40,8 @@ from .scenario import bundled_scenario, load_scenario
 
 SHORTEST = 0.01  # seconds of wall time a case needs for its figures to mean something
 SHORTEST_CAMPAIGN = 5.0  # seconds of one core's time the throughput campaign needs
+BRIDGE_SECONDS = 30.0  # vehicle seconds of the bridge loop's mission
+BRIDGE_SPEEDUP = 5.0  # the emulators' speedup: the one fly.md advises on a busy two-core host
 
 
 def bench_swarm(n: int, spacing: float) -> np.ndarray:
@@ -83,6 +92,40 @@ def campaign_throughput(single_run_seconds: float, runs: int = 64, workers: int 
             "busy_efficiency": res["busy"] / (workers * res["elapsed"])}
 
 
+def bridge_loop(vehicles: int, seconds: float = BRIDGE_SECONDS, speedup: float = BRIDGE_SPEEDUP) -> dict:
+    """The bridge's mission loop on `vehicles` emulated copters: the bundled copter scenario
+    (within ArduCopter's GUIDED limits) with that many defenders on a circle of 60 m round
+    P, flown by ``stringnet bridge --sim``
+    for `seconds` of vehicle time. Its work per control period in wall milliseconds (mean and
+    largest), the periods it skipped and the steps it made. RuntimeError with the bridge's
+    last words if it wrote no summary."""
+    import subprocess
+    import sys
+    import tempfile
+    import tomllib
+
+    from .scenario import scenario_toml
+
+    data = tomllib.loads(bundled_scenario("copter").read_text())
+    angles = 2.0 * np.pi * np.arange(vehicles) / vehicles
+    data["defenders"]["positions"] = [[float(60.0 * np.cos(a)), float(60.0 * np.sin(a))] for a in angles]
+    data.setdefault("simulation", {})["duration"] = seconds
+    with tempfile.TemporaryDirectory() as tmp:
+        path, out = Path(tmp) / "bridge.toml", Path(tmp) / "out"
+        path.write_text(scenario_toml(data))
+        done = subprocess.run([sys.executable, "-m", "stringnet", "bridge", str(path), "--sim", "--speedup", f"{speedup:g}",
+                               "--out", str(out)], capture_output=True, text=True, timeout=600)
+        try:
+            control = json.loads((out / "summary.json").read_text())["control"]
+        except (OSError, ValueError, KeyError):
+            last = (done.stderr.strip() or done.stdout.strip() or "no output").splitlines()[-1]
+            raise RuntimeError(f"the bridge on {vehicles} emulated vehicles wrote no summary (exit {done.returncode}): "
+                               f"{last}") from None
+    return {"vehicles": vehicles, "speedup": speedup, "rate": control["rate"], "steps": control["steps"],
+            "ms_per_period": control["busy_ms_per_period"], "max_ms": control["max_busy_ms"],
+            "late_periods": control["late_periods"]}
+
+
 def _shortened(s, seconds: float):
     sim = s.simulation
     sim.duration = min(sim.duration, seconds)
@@ -105,9 +148,11 @@ def _case(name: str, summary: dict, walls: list[float]) -> dict:
             "steps_per_s": summary["steps"] / wall, "real_time": summary["t_final"] / wall, "too_short": wall < SHORTEST}
 
 
-def measure(seconds: float | None = None, sizes=(16, 64, 256, 1024), campaign_runs: int = 0, repeat: int = 1) -> dict:
-    """Every case's figures (``cases``) and the campaign's (``campaign``, None when not
-    measured, with ``not_measured`` saying why); nothing printed."""
+def measure(seconds: float | None = None, sizes=(16, 64, 256, 1024), campaign_runs: int = 0, repeat: int = 1,
+            bridge_vehicles=()) -> dict:
+    """Every case's figures (``cases``), the campaign's (``campaign``, None when not
+    measured, with ``not_measured`` saying why) and the bridge loop's per vehicle count
+    (``bridge``); nothing printed."""
     if repeat < 1:
         raise ValueError(f"repeat = {repeat}: must be an integer >= 1")
     cases = []
@@ -124,7 +169,8 @@ def measure(seconds: float | None = None, sizes=(16, 64, 256, 1024), campaign_ru
         s.attacker_velocities = np.tile(base.attacker_velocities[:1], (n, 1))
         s = _shortened(s, 60.0 if seconds is None else seconds)
         cases.append(_case(f"{n} attackers", *_timed(s, repeat)))
-    out = {"cases": cases, "campaign": None, "not_measured": None}
+    out = {"cases": cases, "campaign": None, "not_measured": None,
+           "bridge": [bridge_loop(n) for n in bridge_vehicles]}
     work = campaign_runs * cases[0]["wall"]
     if campaign_runs and work < SHORTEST_CAMPAIGN:
         out["not_measured"] = (f"{campaign_runs} runs of {cases[0]['sim']:g} s simulated are {work:.2f} s of one core, "
@@ -151,6 +197,10 @@ def print_figures(figures: dict) -> None:
         print(f"campaign of {t['runs']} paper-scenario variants on a local pool of {t['workers']}: {t['pool']:.0f} runs/min; "
               f"single run (the paper scenario above) {t['single']:.0f} runs/min; parallel efficiency "
               f"{100 * t['efficiency']:.0f} % (cores busy {100 * t['busy_efficiency']:.0f} % of the time)")
+    for b in figures.get("bridge") or []:
+        print(f"bridge loop, {b['vehicles']} emulated vehicles at speedup {b['speedup']:g}: {b['ms_per_period']:.3f} ms "
+              f"of work per control period (at most {b['max_ms']:.1f} ms; the period is {1000 / b['rate']:.0f} ms of "
+              f"vehicle time), {b['late_periods']} of {b['steps']} periods skipped")
 
 
 def run_benchmarks(seconds: float | None = None, sizes=(16, 64, 256, 1024), campaign_runs: int = 0,
@@ -191,6 +241,14 @@ def read_report(path: str | Path) -> dict:
     pool = campaign.get("pool") if isinstance(campaign, dict) else None
     if campaign is not None and (not isinstance(pool, (int, float)) or isinstance(pool, bool) or not pool > 0):
         raise ValueError(f"--compare {path}: its 'campaign' needs a positive 'pool' (runs per minute), as --json writes")
+    bridge = data.get("bridge")
+    if bridge is not None and not (isinstance(bridge, list) and all(
+            isinstance(b, dict) and isinstance(b.get("vehicles"), int) and not isinstance(b.get("vehicles"), bool)
+            and (b.get("ms_per_period") is None or (isinstance(b.get("ms_per_period"), (int, float))
+                                                    and not isinstance(b.get("ms_per_period"), bool)
+                                                    and b["ms_per_period"] > 0)) for b in bridge)):
+        raise ValueError(f"--compare {path}: its 'bridge' needs a list of loops, each with an integer 'vehicles' and a "
+                         "positive 'ms_per_period', as --json writes")
     return data
 
 
@@ -200,6 +258,13 @@ def compare(figures: dict, old: dict) -> list[tuple[str, float | None, float | N
     before = {c["case"]: c["steps_per_s"] for c in old["cases"]}
     now = {c["case"]: c["steps_per_s"] for c in figures["cases"]}
     rows = [(name, before.get(name), now.get(name)) for name in [*now, *(n for n in before if n not in now)]]
+    # The bridge loop as control periods of work per wall second (higher is faster, as above).
+    def loop_rates(record):
+        return {b["vehicles"]: 1000.0 / b["ms_per_period"] for b in record.get("bridge") or [] if b.get("ms_per_period")}
+
+    loops_then, loops_now = loop_rates(old), loop_rates(figures)
+    rows += [(f"bridge loop, {v} vehicles (periods/s)", loops_then.get(v), loops_now.get(v))
+             for v in sorted(set(loops_then) | set(loops_now))]
     old_pool = (old.get("campaign") or {}).get("pool")
     new_pool = (figures.get("campaign") or {}).get("pool")
     if old_pool is not None or new_pool is not None:

@@ -63,6 +63,7 @@ FRACTION = _number("a fraction in [0, 1)", lambda v: 0 <= v < 1)
 COUNT = _number("an integer >= 1", lambda v: v >= 1, int)
 COUNT_OR_ZERO = _number("an integer >= 0", lambda v: v >= 0, int)
 SWARM_SIZE = _number("an integer in 1..1000000", lambda v: 1 <= v <= 1_000_000, int)
+BRIDGE_VEHICLES = _number("an integer in 1..64", lambda v: 1 <= v <= 64, int)  # each an emulator process
 SYSID = _number("a MAVLink system id in 1..255", lambda v: 1 <= v <= 255, int)
 
 
@@ -310,12 +311,14 @@ def _bench(args: argparse.Namespace) -> int:
     from .outdir import write_atomic
 
     old = read_report(args.compare) if args.compare else None  # a bad record is said before the minutes of measuring
-    figures = measure(seconds=args.seconds, sizes=args.sizes, campaign_runs=args.campaign_runs, repeat=args.repeat)
+    figures = measure(seconds=args.seconds, sizes=args.sizes, campaign_runs=args.campaign_runs, repeat=args.repeat,
+                      bridge_vehicles=args.bridge_vehicles)
     print_figures(figures)
     if old is not None:
         print_comparison(compare(figures, old), args.compare)
     if args.json:
-        options = {"seconds": args.seconds, "sizes": args.sizes, "campaign_runs": args.campaign_runs, "repeat": args.repeat}
+        options = {"seconds": args.seconds, "sizes": args.sizes, "campaign_runs": args.campaign_runs, "repeat": args.repeat,
+                   "bridge_vehicles": args.bridge_vehicles}
         text = json.dumps(report(figures, options), indent=1) + "\n"
         write_atomic(args.json, lambda tmp: Path(tmp).write_text(text), option="--json")
         print(f"wrote {args.json}")
@@ -524,6 +527,8 @@ def _parser() -> argparse.ArgumentParser:
     bench.add_argument("--sizes", type=SWARM_SIZE, nargs="*", default=[16, 64, 256, 1024], help="swarm sizes")
     bench.add_argument("--campaign-runs", type=COUNT_OR_ZERO, default=64, help="runs for the campaign throughput figure (0: skip)")
     bench.add_argument("--repeat", type=COUNT, default=1, help="time each case this many times: the median, and the spread")
+    bench.add_argument("--bridge-vehicles", type=BRIDGE_VEHICLES, nargs="*", default=[4, 16], metavar="N",
+                       help="the bridge loop's cost per control period on N emulated vehicles, each N (none: skip)")
     bench.add_argument("--json", default=None, metavar="FILE", help="also write the figures, the options and the machine here")
     bench.add_argument("--compare", default=None, metavar="OLD.json",
                        help="print each case's speed against a record written by --json")
