@@ -1,7 +1,7 @@
 // Heap allocations during Simulator::step (issue 24): the steady part of a step (the
-// controllers, the safety filter, the integrator, the referee's judging) reuses its
-// buffers, so that a step allocates only when the plan or the referee's clustering
-// changes. Counted here by replacing malloc and operator new in this test binary
+// controllers, the safety filter, the integrator, the referee's judging, the swarms'
+// re-clustering) reuses its buffers, so that a step allocates only when the plan or the
+// swarms change. Counted here by replacing malloc and operator new in this test binary
 // (Eigen allocates through malloc, the standard containers through operator new).
 #include <gtest/gtest.h>
 
@@ -64,24 +64,30 @@ Scenario paper() {
 
 }  // namespace
 
-TEST(Allocations, AStepAllocatesOnlyWhenThePlanOrTheClusteringChanges) {
+TEST(Allocations, AStepAllocatesOnlyWhenThePlanOrTheSwarmsChange) {
   Simulator sim(paper());
   sim.step();  // the first step sizes every buffer
-  long quiet_steps = 0, allocating = 0, herding_steps = 0;
+  long quiet_steps = 0, allocating = 0, herding_steps = 0, reclustering_steps = 0;
+  bool clustered = false;
   while (true) {
     const Phase phase = sim.phase();
-    const double clustered = sim.summary().swarms.last_clustered;
-    const std::size_t events = sim.defense().events().size();
+    const double last_clustered = sim.summary().swarms.last_clustered;
+    const std::size_t events = sim.defense().events().size(), swarm_events = sim.summary().swarms.events.size();
     g_allocations = 0;
     g_counting = true;
     const bool running = sim.step();
     g_counting = false;
-    const bool reclustered = sim.summary().swarms.last_clustered != clustered;
-    const bool changed = sim.phase() != phase || sim.defense().events().size() != events;
-    // Every phase but the gathering, which plans its path again every replan_period.
-    if (phase != Phase::Gathering && !reclustered && !changed && running) {
+    const bool reclustered = sim.summary().swarms.last_clustered != last_clustered;
+    const bool first_clustering = reclustered && !clustered;  // sizes the tracker's buffers
+    clustered = clustered || reclustered;
+    const bool changed = sim.phase() != phase || sim.defense().events().size() != events ||
+                         sim.summary().swarms.events.size() != swarm_events;
+    // Every phase but the gathering, which plans its path again every replan_period; the
+    // once-a-second re-clustering of the swarm included.
+    if (phase != Phase::Gathering && !first_clustering && !changed && running) {
       ++quiet_steps;
       herding_steps += phase == Phase::Herding;
+      reclustering_steps += reclustered;
       allocating += g_allocations > 0;
     }
     if (!running) break;
@@ -91,5 +97,6 @@ TEST(Allocations, AStepAllocatesOnlyWhenThePlanOrTheClusteringChanges) {
   EXPECT_NEAR(sim.time(), 600.94, 1e-9);
   EXPECT_GT(herding_steps, 40000);  // the check is not vacuous
   EXPECT_GT(quiet_steps, herding_steps);  // idle and formation steps too
+  EXPECT_GT(reclustering_steps, 400);     // and about one a second of them re-clustered
   EXPECT_EQ(allocating, 0);
 }

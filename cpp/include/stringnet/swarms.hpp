@@ -14,6 +14,7 @@
 // sufficient condition, CDC 2020's is twice as strict as it needs to be.
 #pragma once
 
+#include <array>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -53,6 +54,16 @@ std::vector<int> cluster_attackers(const Points& r, const Points& v, const Clust
 // The same for a rule already validated (the tracker's, checked once when it is made):
 // its checks name their fields, which costs a string each time.
 std::vector<int> cluster_validated(const Points& r, const Points& v, const ClusterRule& rule, NeighborGrid& grid);
+
+// What one clustering needs besides its labels, kept by the caller from run to run so
+// that a run allocates nothing once its buffers have grown (the tracker runs each second).
+struct ClusterScratch {
+  std::vector<int> near_start, near;  // each attacker's neighbours: near[near_start[i] .. near_start[i + 1])
+  std::vector<int> queue, size, first, order, renumber;
+};
+// cluster_validated into `label`, with `scratch`'s buffers.
+void cluster_into(const Points& r, const Points& v, const ClusterRule& rule, NeighborGrid& grid,
+                  ClusterScratch& scratch, std::vector<int>& label);
 
 // The largest swarm radius that n defenders' net can hold: the regular n-gon of radius
 // rho_sn_max - b_d whose inscribed circle holds the swarm with b_d to spare (the rule of
@@ -115,6 +126,15 @@ class SwarmTracker {
   std::vector<int> unclustered_;
   std::vector<int> last_of_;  // each attacker's last swarm id (-1: never in one)
   std::vector<SwarmEvent> events_;
+  // recluster()'s working buffers, kept so that a re-clustering allocates only for the
+  // events it records (and when the swarms outgrow them).
+  ClusterScratch scratch_;
+  std::vector<int> label_, old_of_, id_of_, list_;
+  std::vector<std::vector<int>> members_;
+  std::vector<char> alive_, kept_, seen_;
+  std::vector<std::array<int, 3>> overlap_;  // (old id, new cluster, shared members), by (old id, new cluster)
+  std::vector<std::array<int, 3>> pairs_;    // (-shared, old id, new cluster)
+  std::vector<Swarm> next_;
 };
 
 }  // namespace stringnet
