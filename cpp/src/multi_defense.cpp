@@ -616,24 +616,53 @@ void MultiDefense::integrate_herds(Integrator method, const EnvironmentParams& e
 
 std::vector<StringEdge> MultiDefense::strings() const {
   std::vector<StringEdge> out;
-  for (const auto& team : teams_)
-    for (const auto& [a, b] : team->defense->strings())
-      out.emplace_back(team->defenders[static_cast<std::size_t>(a)], team->defenders[static_cast<std::size_t>(b)]);
+  strings(out);
   return out;
+}
+
+void MultiDefense::strings(std::vector<StringEdge>& out) const {
+  out.clear();
+  for (const auto& team : teams_) {
+    team->defense->strings(team_strings_);
+    for (const auto& [a, b] : team_strings_)
+      out.emplace_back(team->defenders[static_cast<std::size_t>(a)], team->defenders[static_cast<std::size_t>(b)]);
+  }
 }
 
 std::vector<BarrierString> MultiDefense::barrier_strings() const {
   std::vector<BarrierString> out;
-  for (const auto& [a, b] : strings()) out.push_back({a, a, b});
+  barrier_strings(out);
   return out;
 }
 
-std::vector<MultiDefense::Member> MultiDefense::members() const {
-  std::vector<Member> out;
-  for (const auto& team : teams_)
-    out.push_back({team->id, team->defenders, team->attackers, team->global_roles(), team->defense.get(),
-                   team->scenario.get(), team->derived.get(), team->herd_r, team->holds_net});
-  return out;
+void MultiDefense::barrier_strings(std::vector<BarrierString>& out) const {
+  out.clear();
+  for (const auto& team : teams_) {
+    team->defense->strings(team_strings_);
+    for (const auto& [a, b] : team_strings_) {
+      const int ga = team->defenders[static_cast<std::size_t>(a)], gb = team->defenders[static_cast<std::size_t>(b)];
+      out.push_back({ga, ga, gb});
+    }
+  }
+}
+
+const std::vector<MultiDefense::Member>& MultiDefense::members() const {
+  members_.resize(teams_.size());
+  for (std::size_t k = 0; k < teams_.size(); ++k) {
+    const Team& team = *teams_[k];
+    Member& m = members_[k];
+    m.id = team.id;
+    m.defenders.assign(team.defenders.begin(), team.defenders.end());
+    m.attackers.assign(team.attackers.begin(), team.attackers.end());
+    m.roles.clear();
+    for (int local : team.defense->roles()) m.roles.push_back(team.defenders[static_cast<std::size_t>(local)]);
+    m.defense = team.defense.get();
+    m.scenario = team.scenario.get();
+    m.derived = team.derived.get();
+    m.herd_r = team.herd_r;
+    m.holds_net = team.holds_net;
+  }
+  return members_;
 }
 
 Phase MultiDefense::phase() const {

@@ -124,7 +124,7 @@ void Simulator::track_swarms() {
 }
 
 void Simulator::strings(std::vector<StringEdge>& out) const {
-  if (teams_.active()) out = teams_.strings();
+  if (teams_.active()) teams_.strings(out);
   else defense_.strings(out);
 }
 
@@ -132,7 +132,7 @@ void Simulator::resolve_contacts(const SwarmState& before) {
   std::vector<BarrierString>& strings = barrier_strings_;
   strings.clear();
   if (teams_.active()) {
-    strings = teams_.barrier_strings();
+    teams_.barrier_strings(strings);
   } else {
     const std::vector<bool>& edges = defense_.edges();
     const std::vector<int>& roles = defense_.roles();
@@ -174,7 +174,8 @@ bool Simulator::escaped_through(const SwarmState& before, const std::vector<Stri
 bool Simulator::outside_team_nets() {
   for (const MultiDefense::Member& m : teams_.members()) {
     if (!m.defense->net_closed()) continue;
-    std::vector<Vec2> polygon;
+    std::vector<Vec2>& polygon = team_polygon_;
+    polygon.clear();
     for (int j : m.roles) polygon.push_back(state_.defender_r.row(j).transpose());
     for (int i : m.attackers) {
       if (inside_polygon(polygon, state_.attacker_r.row(i).transpose())) continue;

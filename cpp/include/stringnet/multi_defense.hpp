@@ -94,7 +94,9 @@ class MultiDefense {
   // Every team's strings, between scenario indices of defenders; for the barrier physics,
   // each string numbered by the defender at its first end.
   std::vector<StringEdge> strings() const;
+  void strings(std::vector<StringEdge>& out) const;  // the same into `out` (its buffer kept)
   std::vector<BarrierString> barrier_strings() const;
+  void barrier_strings(std::vector<BarrierString>& out) const;
 
   struct Member {
     int id = 0;
@@ -106,7 +108,9 @@ class MultiDefense {
     Vec2 herd_r = Vec2::Zero();
     bool holds_net = true;
   };
-  std::vector<Member> members() const;
+  // Refreshed in place at each call (called several times a step: no allocation once
+  // the teams have been seen).
+  const std::vector<Member>& members() const;
   // The least advanced phase of the teams.
   Phase phase() const;
   // Every team formed so far (dissolved ones too), in order of formation.
@@ -121,6 +125,8 @@ class MultiDefense {
   const Scenario& run_;
   std::vector<Disc> areas_;
   std::vector<std::unique_ptr<Team>> teams_;  // active
+  mutable std::vector<Member> members_;       // members()' answer, its buffers kept
+  mutable std::vector<StringEdge> team_strings_;  // one team's, while strings() gathers them
   std::vector<TeamReport> history_;           // dissolved
   std::vector<PlanEvent> events_;
   std::vector<int> untaken_;

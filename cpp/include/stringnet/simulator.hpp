@@ -229,6 +229,7 @@ class Simulator {
   BarrierContacts contacts_;
   bool holds_net_ = true;  // S can hold the net: herded is the goal, else contained
   bool net_was_closed_ = false, state_set_ = false;
+  std::vector<Vec2> team_polygon_;  // outside_team_nets()' polygon, its buffer kept
   double t_ = 0.0;
   long step_index_ = 0, total_steps_ = 0;
   RunSummary summary_;
