@@ -43,8 +43,12 @@ struct MultiDefense::Team {
   }
   std::vector<int> global_roles() const {
     std::vector<int> out;
-    for (int local : defense->roles()) out.push_back(defenders[static_cast<std::size_t>(local)]);
+    global_roles(out);
     return out;
+  }
+  void global_roles(std::vector<int>& out) const {
+    out.clear();
+    for (int local : defense->roles()) out.push_back(defenders[static_cast<std::size_t>(local)]);
   }
 };
 
@@ -636,14 +640,9 @@ std::vector<BarrierString> MultiDefense::barrier_strings() const {
 }
 
 void MultiDefense::barrier_strings(std::vector<BarrierString>& out) const {
+  strings(all_strings_);
   out.clear();
-  for (const auto& team : teams_) {
-    team->defense->strings(team_strings_);
-    for (const auto& [a, b] : team_strings_) {
-      const int ga = team->defenders[static_cast<std::size_t>(a)], gb = team->defenders[static_cast<std::size_t>(b)];
-      out.push_back({ga, ga, gb});
-    }
-  }
+  for (const auto& [a, b] : all_strings_) out.push_back({a, a, b});
 }
 
 const std::vector<MultiDefense::Member>& MultiDefense::members() const {
@@ -654,8 +653,7 @@ const std::vector<MultiDefense::Member>& MultiDefense::members() const {
     m.id = team.id;
     m.defenders.assign(team.defenders.begin(), team.defenders.end());
     m.attackers.assign(team.attackers.begin(), team.attackers.end());
-    m.roles.clear();
-    for (int local : team.defense->roles()) m.roles.push_back(team.defenders[static_cast<std::size_t>(local)]);
+    team.global_roles(m.roles);
     m.defense = team.defense.get();
     m.scenario = team.scenario.get();
     m.derived = team.derived.get();

@@ -127,6 +127,7 @@ class MultiDefense {
   std::vector<std::unique_ptr<Team>> teams_;  // active
   mutable std::vector<Member> members_;       // members()' answer, its buffers kept
   mutable std::vector<StringEdge> team_strings_;  // one team's, while strings() gathers them
+  mutable std::vector<StringEdge> all_strings_;   // every team's, for barrier_strings()
   std::vector<TeamReport> history_;           // dissolved
   std::vector<PlanEvent> events_;
   std::vector<int> untaken_;
