@@ -114,7 +114,12 @@ def set_position_target(mav, time_boot_ms: int, target_system: int, v_ned: np.nd
 
 
 class ResponseLead:
-    """One vehicle's ArduCopter-response lead (module docstring, steps 1-4), in ENU."""
+    """One vehicle's ArduCopter-response lead (module docstring, steps 1-4), in ENU.
+
+    The prediction (step 1) starts where the copy is and takes the same model steps
+    through the same setpoints as the copy will take next period, up to its last whole
+    step: it keeps its state there, and the next period carries the copy on from it
+    instead of stepping that stretch again (the loop's largest cost per vehicle)."""
 
     def __init__(self, params: ResponseParams):
         self.params = params
@@ -122,55 +127,81 @@ class ResponseLead:
         self.in_flight: deque = deque()  # (vehicle time it acts, setpoint) of setpoints sent
         self.acting = (0.0, 0.0)
         self.t: float | None = None
+        # The prediction's state after its last whole model step: (time it started, time
+        # of that step's start, the shaper's velocity and acceleration after it, the
+        # setpoint acting, how many of in_flight it had taken).
+        self._carried: tuple | None = None
 
-    def _advance(self, shaper: Shaper, queue: deque, acting, t0: float, t1: float):
-        """Step `shaper` from t0 to t1 through the setpoints in `queue` (consumed)."""
-        t = t0
+    @staticmethod
+    def _advance(shaper: Shaper, queue: deque, acting, t0: float, t1: float, keep: bool = False):
+        """Step `shaper` from t0 to t1 through the setpoints in `queue` (consumed); with
+        `keep`, also (start of the last whole step, the shaper's velocity and acceleration
+        after it, the setpoint acting, setpoints consumed by then), or None without one."""
+        t, used, kept = t0, 0, None
         while t < t1 - 1e-9:
             while queue and queue[0][0] <= t + 1e-9:
                 acting = queue.popleft()[1]
+                used += 1
             dt = min(MODEL_STEP, t1 - t)
             shaper.step(acting, dt)
+            if keep and dt == MODEL_STEP:
+                kept = (t, shaper.vel, shaper.accel, acting, used)
             t += dt
-        return acting
+        return acting, kept
 
-    def setpoint(self, now: float, v_enu, u_enu, drag: float, period: float) -> np.ndarray:
+    def _catch_up(self, now: float) -> None:
+        """The copy from self.t to now, from the last prediction's state where it reaches
+        as far as the copy's own steps would (the same steps on the same setpoints)."""
+        carried, self._carried = self._carried, None
+        if carried is not None:
+            start, before, vel, accel, acting, used = carried
+            # The copy's own step from `before` would be whole too: it reaches that state.
+            if start == self.t and before < now - 1e-9 and min(MODEL_STEP, now - before) == MODEL_STEP:
+                for _ in range(used):
+                    self.in_flight.popleft()
+                self.shaper.vel, self.shaper.accel, self.acting = vel, accel, acting
+                self.acting, _ = self._advance(self.shaper, self.in_flight, self.acting, before + MODEL_STEP, now)
+                return
+        self.acting, _ = self._advance(self.shaper, self.in_flight, self.acting, self.t, now)
+
+    def setpoint(self, now: float, v_enu, u_enu, drag: float, period: float) -> tuple[float, float]:
         """The horizontal ENU velocity setpoint to send at vehicle time `now`."""
         p = self.params
         v_meas = (float(v_enu[0]), float(v_enu[1]))
         if self.t is None or now < self.t:
             self.shaper.reset(v_meas)
             self.in_flight.clear()
-            self.acting, self.t = v_meas, now
-        self.acting = self._advance(self.shaper, self.in_flight, self.acting, self.t, now)
+            self.acting, self.t, self._carried = v_meas, now, None
+        self._catch_up(now)
         self.t = now
         if math.hypot(self.shaper.vel[0] - v_meas[0], self.shaper.vel[1] - v_meas[1]) > RESYNC_ERROR:
             self.shaper.reset(v_meas)
         # 1. Where the vehicle's target will be when this setpoint starts to act.
         ahead = self.shaper.copy()
-        self._advance(ahead, deque(self.in_flight), self.acting, now, now + p.input_delay)
-        v_d, a_0 = np.array(ahead.vel), np.array(ahead.accel)
+        _, kept = self._advance(ahead, deque(self.in_flight), self.acting, now, now + p.input_delay, keep=True)
+        self._carried = None if kept is None else (now, *kept)
+        (vdx, vdy), (a0x, a0y) = ahead.vel, ahead.accel
         # 2. The defender model's velocity one period on from there.
         decay = math.exp(-drag * period)
-        v_goal = v_d * decay + np.asarray(u_enu, dtype=float)[:2] * (1.0 - decay) / drag
+        gx = vdx * decay + float(u_enu[0]) * (1.0 - decay) / drag
+        gy = vdy * decay + float(u_enu[1]) * (1.0 - decay) / drag
         # 3. The shaper acceleration that ends the period there, within its jerk and ceiling.
         reach = p.jerk_max * period  # how far its acceleration moves in one period
-        needed = (v_goal - v_d) / period - a_0  # the mean acceleration's change wanted
-        size = float(np.hypot(*needed))
+        nx, ny = (gx - vdx) / period - a0x, (gy - vdy) / period - a0y  # the mean acceleration's change wanted
+        size = math.hypot(nx, ny)
         half = reach / 2.0  # a full-period ramp moves the mean by half its end value
-        if size >= half:
-            change = needed / size * reach if size > 0 else needed
-        else:  # a ramp of length D/jerk then held: mean change D (1 - D / (2 reach)) = size
-            d = reach * (1.0 - math.sqrt(1.0 - size / half))
-            change = needed / size * d if size > 0 else needed
-        accel = a_0 + change
-        accel_size = float(np.hypot(*accel))
+        if size == 0.0:
+            cx, cy = nx, ny
+        else:  # below half, a ramp of length D/jerk then held: mean change D (1 - D / (2 reach)) = size
+            d = reach if size >= half else reach * (1.0 - math.sqrt(1.0 - size / half))
+            cx, cy = nx / size * d, ny / size * d
+        ax, ay = a0x + cx, a0y + cy
+        accel_size = math.hypot(ax, ay)
         if accel_size > p.accel_max:
-            accel *= p.accel_max / accel_size
+            ax, ay = ax * (p.accel_max / accel_size), ay * (p.accel_max / accel_size)
         # 4. The setpoint whose error makes the shaper's linear square-root controller ask that.
-        v_mid = v_d + (v_goal - v_d) / 2.0
-        sp = v_mid + accel / p.shaper_gain
-        self.in_flight.append((now + p.input_delay, (float(sp[0]), float(sp[1]))))
+        sp = (vdx + (gx - vdx) / 2.0 + ax / p.shaper_gain, vdy + (gy - vdy) / 2.0 + ay / p.shaper_gain)
+        self.in_flight.append((now + p.input_delay, sp))
         return sp
 
 
@@ -180,10 +211,10 @@ def lead_setpoint(lead: ResponseLead, now: float, v_enu, u_enu, drag: float, per
     limit; vertical from the altitude error, as velocity_setpoint does."""
     if not (drag > 0 and period > 0):
         raise ValueError("drag and period must be positive")
-    v = lead.setpoint(now, v_enu, u_enu, drag, period)
-    speed = float(np.hypot(*v))
+    vx, vy = lead.setpoint(now, v_enu, u_enu, drag, period)
+    speed = math.hypot(vx, vy)
     if speed > limits.speed:
-        v = v * (limits.speed / speed)
-        lead.in_flight[-1] = (lead.in_flight[-1][0], (float(v[0]), float(v[1])))
-    climb = float(np.clip(k_altitude * (target_altitude - altitude), -limits.descent, limits.climb))
-    return enu_to_ned(np.array([v[0], v[1], climb]))
+        vx, vy = vx * (limits.speed / speed), vy * (limits.speed / speed)
+        lead.in_flight[-1] = (lead.in_flight[-1][0], (vx, vy))
+    climb = min(max(k_altitude * (target_altitude - altitude), -limits.descent), limits.climb)
+    return np.array([vy, vx, -climb])  # NED

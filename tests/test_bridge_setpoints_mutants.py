@@ -120,3 +120,26 @@ def test_both_setpoints_hold_the_altitude_at_the_same_default_gain_of_one_per_se
     led = setpoints.lead_setpoint(setpoints.ResponseLead(ResponseParams()), 0.0, [0.0, 0.0], [0.0, 0.0], DRAG, PERIOD,
                                   LIMITS, 9.5, 10.0)
     assert plain[2] == pytest.approx(-0.5) and led[2] == pytest.approx(-0.5)
+
+
+@pytest.mark.parametrize("period", [PERIOD, 0.05, 0.2, 0.137])
+def test_carrying_the_prediction_on_gives_the_setpoints_of_stepping_the_copy_again(period):
+    # The copy carried on from the last prediction's state (the loop's saving) against a
+    # lead that steps its copy from scratch every period: the same setpoints, period after
+    # period, with the measured velocity wandering off and back (re-anchoring the copy),
+    # jittered periods, a repeated vehicle time and periods shorter than the input delay.
+    rng = np.random.default_rng(7)
+    carried, fresh = setpoints.ResponseLead(ResponseParams()), setpoints.ResponseLead(ResponseParams())
+    now, used = 0.0, 0
+    for k in range(300):
+        v = rng.normal(size=2) * (3.0 if k % 40 == 13 else 0.1) + np.array([1.0, -0.5])
+        u = rng.normal(size=2)
+        fresh._carried = None  # nothing carried: its copy takes every step itself
+        used += carried._carried is not None and carried._carried[1] < now - 1e-9
+        a = carried.setpoint(now, v, u, DRAG, period)
+        b = fresh.setpoint(now, v, u, DRAG, period)
+        assert a == pytest.approx(b, abs=1e-12), k
+        assert carried.shaper.vel == pytest.approx(fresh.shaper.vel, abs=1e-12), k
+        now += 0.0 if k % 50 == 7 else period * (1.0 + 0.1 * rng.uniform(-1.0, 1.0))
+    # Carried on most periods; a period shorter than the delay ends before the carried state.
+    assert used > 100 if period > INPUT_DELAY else used == 0
