@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-__all__ = ["WGS84_A", "WGS84_F", "geodetic_to_ecef", "ecef_to_geodetic", "geodetic_to_enu", "enu_to_geodetic",
+__all__ = ["WGS84_A", "WGS84_F", "geodetic_to_ecef", "ecef_to_geodetic", "geodetic_to_enu", "enu", "enu_to_geodetic",
            "enu_to_ned", "ned_to_enu", "QUANTISATION_ERROR_M"]
 
 WGS84_A = 6378137.0
@@ -57,11 +57,24 @@ def _rotation(lat_deg: float, lon_deg: float) -> np.ndarray:
     return np.array([[-so, co, 0.0], [-sl * co, -sl * so, cl], [cl * co, cl * so, sl]])
 
 
+def enu(lat_deg: float, lon_deg: float, h: float, origin: tuple[float, float, float]) -> tuple[float, float, float]:
+    """geodetic_to_enu as a tuple of floats, in scalar arithmetic: the bridge converts
+    every fix of every vehicle (numpy's small arrays cost more than the arithmetic)."""
+    lat0, lon0, h0 = origin
+    la, lo, la0, lo0 = math.radians(lat_deg), math.radians(lon_deg), math.radians(lat0), math.radians(lon0)
+    sl, cl, so, co = math.sin(la), math.cos(la), math.sin(lo), math.cos(lo)
+    sl0, cl0, so0, co0 = math.sin(la0), math.cos(la0), math.sin(lo0), math.cos(lo0)
+    n = WGS84_A / math.sqrt(1.0 - _E2 * sl * sl)
+    n0 = WGS84_A / math.sqrt(1.0 - _E2 * sl0 * sl0)
+    dx = (n + h) * cl * co - (n0 + h0) * cl0 * co0
+    dy = (n + h) * cl * so - (n0 + h0) * cl0 * so0
+    dz = (n * (1.0 - _E2) + h) * sl - (n0 * (1.0 - _E2) + h0) * sl0
+    return (-so0 * dx + co0 * dy, -sl0 * co0 * dx - sl0 * so0 * dy + cl0 * dz, cl0 * co0 * dx + cl0 * so0 * dy + sl0 * dz)
+
+
 def geodetic_to_enu(lat_deg: float, lon_deg: float, h: float, origin: tuple[float, float, float]) -> np.ndarray:
     """(east, north, up) [m] of a point relative to origin = (lat0, lon0, h0)."""
-    lat0, lon0, h0 = origin
-    d = geodetic_to_ecef(lat_deg, lon_deg, h) - geodetic_to_ecef(lat0, lon0, h0)
-    return _rotation(lat0, lon0) @ d
+    return np.array(enu(lat_deg, lon_deg, h, origin))
 
 
 def enu_to_geodetic(enu: np.ndarray, origin: tuple[float, float, float]) -> tuple[float, float, float]:

@@ -273,6 +273,15 @@ class Link:
         self.cut_short += 1
         return out
 
+    def socket(self):
+        """The connection's socket, for select(); None when it has none (closed)."""
+        return getattr(self.conn, "port", None) if self.conn is not None else None
+
+    def buffered(self) -> bool:
+        """Whether bytes already received wait in pymavlink's parser: a read cut short
+        leaves them there, and no select() on the socket shows them."""
+        return self.conn is not None and self.conn.mav.buf_len() > 0
+
     def recv(self):
         """The next message from this link's vehicle, or None (read's bounds apply)."""
         got = self.read(first=True)

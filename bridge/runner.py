@@ -77,6 +77,7 @@ import copy
 import json
 import math
 import os
+import select
 import signal
 import subprocess
 import sys
@@ -101,6 +102,10 @@ FINAL_ACTIONS = {"loiter": LOITER, "brake": BRAKE, "land": LAND, "rtl": RTL}
 MODE_NAMES = {GUIDED: "GUIDED", LOITER: "LOITER", BRAKE: "BRAKE", LAND: "LAND", RTL: "RTL", 0: "STABILIZE"}
 STALE_CONFIRM_WALL = 0.05  # wall seconds of reading a staleness must last before the failsafe fires
 PAUSE_WALL = 0.05          # a wall gap between two checks this long: the bridge itself was paused
+# Vehicle seconds between two reads of the links while the loop waits for its tick: ten a
+# control period at 10 Hz whatever the speedup (2 ms of wall time at 5x, as before; 10 ms
+# at 1x, where polling every 2 ms made the idle reads most of the loop's work).
+POLL_VEHICLE = 0.01
 STALE_HARD_WALL = 1.0      # wall seconds after which a staleness fires whatever the pauses
 STALE_SILENT_WALL = 0.5    # wall seconds a link silent since its last fix must have been so before its staleness fires
 DEFAULT_ORIGIN = (42.2936, -83.7166)  # where --sim places its vehicles when no --origin is given
@@ -233,6 +238,7 @@ class Bridge:
         self.steps = 0            # mission loop steps (the core's, one per control period)
         self.late_periods = 0     # control periods skipped because the loop fell behind
         self.busy = 0.0           # wall seconds the mission loop worked (not sleeping)
+        self.busy_cpu = 0.0       # CPU seconds of the loop's thread in that work
         self.max_period_busy = 0.0  # the most wall seconds of work one control period took
         self.max_lateness = 0.0   # the latest a period's step came, in vehicle seconds
         self.mission_start: tuple[float, float] | None = None  # (wall, mission time) the loop started at
@@ -339,7 +345,7 @@ class Bridge:
         the others; keep the vehicles' states and the clock up to date."""
         got = []
         self.gcs_heartbeat()
-        for v in self.vehicles:
+        for v in self.ready():
             for msg in v.link.read():
                 kind = msg.get_type()
                 if kind == "HEARTBEAT":
@@ -360,6 +366,26 @@ class Bridge:
         if not self.arming:
             self.check_one_system_per_link()
         return got
+
+    def ready(self) -> list[Vehicle]:
+        """The vehicles whose links have input waiting (one select() over their sockets, or
+        bytes left in pymavlink's parser), and those without a socket to watch (lost,
+        closed): reading an idle link costs about as much as the select over all of them,
+        and the loop polls every link many times a period."""
+        ports = {}
+        for v in self.vehicles:
+            port = v.link.socket() if v.link.lost is None and not v.link.buffered() else None
+            if port is not None:
+                ports[port] = v
+        marked: set = set()
+        if ports:
+            try:
+                readable, _, broken = select.select(list(ports), [], list(ports), 0.0)
+            except (OSError, ValueError):  # a socket closed meanwhile: each read says what happened
+                return list(self.vehicles)
+            marked = {id(ports[port]) for port in (*readable, *broken)}
+        watched = {id(v) for v in ports.values()}
+        return [v for v in self.vehicles if id(v) in marked or id(v) not in watched]
 
     def take_heartbeat(self, v: Vehicle, msg) -> None:
         """Mode and armed state, from the vehicle's autopilot only (the link passes no other
@@ -396,7 +422,12 @@ class Bridge:
         v.position = fix[1:4]
         v.relative_alt = msg.relative_alt * 1e-3
         v.velocity_ned = np.array(fix[4:])
-        v.fixes = [f for f in v.fixes if t - f < 2.0] + [t]
+        fixes = v.fixes  # the last 2 s of fix times (the pre-flight's rate), trimmed in place
+        fixes.append(t)
+        old = 0
+        while t - fixes[old] >= 2.0:
+            old += 1
+        del fixes[:old]
         return True
 
     def implausible(self, v: Vehicle, fix: tuple) -> str | None:
@@ -417,16 +448,17 @@ class Bridge:
         if abs(vz) > VERTICAL_SPEED:
             return f"at {vz:.1f} m/s down, beyond {VERTICAL_SPEED:g} m/s"
         if self.origin_used is not None:
-            away = float(np.hypot(*frames.geodetic_to_enu(lat, lon, alt, self.origin_used)[:2]))
+            east, north, _ = frames.enu(lat, lon, alt, self.origin_used)
+            away = math.hypot(east, north)
             if away > self.world_radius:
                 return f"{away:.0f} m from the scenario's origin, beyond its world ({self.world_radius:.0f} m)"
         if v.last_fix is not None:
             t0, lat0, lon0, alt0, vx0, vy0, vz0 = v.last_fix
             dt = t - t0
-            moved = frames.geodetic_to_enu(lat, lon, alt, (lat0, lon0, alt0))
+            east, north, up = frames.enu(lat, lon, alt, (lat0, lon0, alt0))
             reach = top * dt + POSITION_SLACK
-            if float(np.hypot(*moved[:2])) > reach or abs(moved[2]) > VERTICAL_SPEED * dt + POSITION_SLACK:
-                return f"{np.linalg.norm(moved):.1f} m from its fix {dt:.2f} s before, beyond the {reach:.1f} m it can fly"
+            if math.hypot(east, north) > reach or abs(up) > VERTICAL_SPEED * dt + POSITION_SLACK:
+                return f"{math.hypot(east, north, up):.1f} m from its fix {dt:.2f} s before, beyond the {reach:.1f} m it can fly"
             change = math.hypot(vx - vx0, vy - vy0)
             allowed = ACCEL_MARGIN * accel_limit * dt + VELOCITY_SLACK
             if change > allowed:
@@ -640,8 +672,8 @@ class Bridge:
         return (self.cfg.origin[0], self.cfg.origin[1], home_alt)
 
     def measured(self, origin, fleet: list[Vehicle]) -> tuple[np.ndarray, np.ndarray]:
-        r = np.array([frames.geodetic_to_enu(*v.position, origin)[:2] for v in fleet]).reshape(-1, 2)
-        vel = np.array([frames.ned_to_enu(v.velocity_ned)[:2] for v in fleet]).reshape(-1, 2)
+        r = np.array([frames.enu(*v.position, origin)[:2] for v in fleet]).reshape(-1, 2)
+        vel = np.array([(v.velocity_ned[1], v.velocity_ned[0]) for v in fleet], dtype=float).reshape(-1, 2)  # NED to EN
         return r, vel
 
     def check_failsafes(self) -> None:
@@ -705,15 +737,16 @@ class Bridge:
             "the ArduCopter response of each vehicle's parameters"
         self.say(f"mission: origin {origin[0]:.7f}, {origin[1]:.7f}; setpoints lead by {lead}; phase {phase.name}")
         self.flying = True
-        period_busy = 0.0  # this period's work so far: its pumps and checks while waiting, then its step
+        period_busy = period_cpu = 0.0  # this period's work so far: its pumps and checks while waiting, then its step
         while True:
-            worked = time.perf_counter()
+            worked, worked_cpu = time.perf_counter(), time.thread_time()
             self.pump()
             self.check_failsafes()
             now = self.clock.now()
             if now < next_tick:
                 period_busy += time.perf_counter() - worked
-                time.sleep(min(0.002, (next_tick - now) / max(self.clock.rate, 1e-3)))
+                period_cpu += time.thread_time() - worked_cpu
+                time.sleep(min(POLL_VEHICLE, next_tick - now) / max(self.clock.rate, 1e-3))
                 continue
             self.max_lateness = max(self.max_lateness, now - next_tick)
             next_tick += period
@@ -730,7 +763,7 @@ class Bridge:
             u = sim.defender_controls
             if not running:  # the run has ended (an event judged on the measured state): no more setpoints
                 self.record(sim, r, vel, u)
-                self.close_period(period_busy + time.perf_counter() - worked)
+                self.close_period(period_busy + time.perf_counter() - worked, period_cpu + time.thread_time() - worked_cpu)
                 return self.summary()
             commands = [(self.defenders, vel, u)]
             if self.attackers:  # attacker vehicles fly the attackers' flocking controller
@@ -750,15 +783,17 @@ class Bridge:
                     v.link.send(setpoints.set_position_target(v.link.mav, int(now * 1000), v.sysid, sp))
                     v.setpoints += 1
             self.record(sim, r, vel, u)
-            self.close_period(period_busy + time.perf_counter() - worked)
-            period_busy = 0.0
+            self.close_period(period_busy + time.perf_counter() - worked, period_cpu + time.thread_time() - worked_cpu)
+            period_busy = period_cpu = 0.0
             if sim.phase != phase:
                 phase = sim.phase
                 self.say(f"t = {sim.time:7.1f} s: phase {phase.name}")
 
-    def close_period(self, busy: float) -> None:
-        """A control period's work done: `busy` wall seconds of it."""
+    def close_period(self, busy: float, cpu: float) -> None:
+        """A control period's work done: `busy` wall seconds of it, `cpu` seconds of the
+        loop thread's CPU time (the wall time less what other processes took of the cores)."""
         self.busy += busy
+        self.busy_cpu += cpu
         self.max_period_busy = max(self.max_period_busy, busy)
 
     def record(self, sim, r, vel, u) -> None:
@@ -876,9 +911,12 @@ class Bridge:
                             "vehicle_seconds_per_wall_second": round(self.clock.rate, 3),
                             # The loop's own work per control period (pumping every link, the
                             # failsafe checks, the core's step, the setpoints, the record), in
-                            # wall milliseconds: what bounds the rate and the speedup it keeps.
+                            # wall milliseconds: what bounds the rate and the speedup it keeps;
+                            # and in CPU milliseconds of its thread: its own cost, whatever else
+                            # runs on the host (the emulators, with --sim).
                             "steps": self.steps,
                             "busy_ms_per_period": round(1000.0 * self.busy / self.steps, 4) if self.steps else None,
+                            "cpu_ms_per_period": round(1000.0 * self.busy_cpu / self.steps, 4) if self.steps else None,
                             "max_busy_ms": round(1000.0 * self.max_period_busy, 4)}}
 
     def write_outputs(self, summary: dict) -> None:
@@ -1045,18 +1083,38 @@ def run_bridge(cfg: BridgeConfig) -> int:
             signal.signal(signum, handler)
 
 
+def emulator_port(taken: set[int]) -> int:
+    """A free loopback UDP port for an emulator, below the kernel's ephemeral range: a
+    port the kernel handed out and took back could be handed out again, to one of the
+    bridge's own links, before the emulator (a process still starting) binds it."""
+    import random
+    import socket
+
+    try:
+        low = int(Path("/proc/sys/net/ipv4/ip_local_port_range").read_text().split()[0])
+    except (OSError, ValueError, IndexError):
+        low = 32768  # Linux's default range starts there; so does the IANA's dynamic one at 49152
+    for _ in range(200):
+        port = random.randrange(10000, max(low, 10001))
+        if port in taken:
+            continue
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+            try:
+                probe.bind(("127.0.0.1", port))
+            except OSError:
+                continue
+        return port
+    raise BridgeInputError("no free loopback UDP port for the emulators below the ephemeral range")
+
+
 def start_emulators(cfg: BridgeConfig, scenario: sn.Scenario) -> tuple[BridgeConfig, list[subprocess.Popen]]:
     """One emulator per defender of `scenario` on loopback, homes at its defender starts,
     system ids from --sysids or 1, 2, ...: the links are bound to them."""
-    import socket
-
     lat0, lon0 = cfg.origin or DEFAULT_ORIGIN
     origin = (lat0, lon0, 0.0)
     urls, procs = [], []
     for k, (x, y) in enumerate(np.asarray(scenario.defender_positions)):
-        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
-            probe.bind(("127.0.0.1", 0))
-            port = probe.getsockname()[1]
+        port = emulator_port({int(url.rsplit(":", 1)[1]) for url in urls})
         lat, lon, _ = frames.enu_to_geodetic(np.array([x, y, 0.0]), origin)
         sysid = cfg.sysids[k] if cfg.sysids and k < len(cfg.sysids) else k + 1
         cmd = [sys.executable, "-m", "stringnet", "vehicle", "--listen", f"udpin:127.0.0.1:{port}", "--sysid", str(sysid),

@@ -29,6 +29,12 @@ class ScriptedLink:
         out, self.queue = self.queue, []
         return out
 
+    def socket(self):  # nothing to select() on: the bridge reads it every time
+        return None
+
+    def buffered(self):
+        return bool(self.queue)
+
     def loss(self):
         return 0, 0
 

@@ -241,3 +241,34 @@ def test_a_quadratic_drag_scenario_is_refused_before_any_link(tmp_path):
     with pytest.raises(BridgeInputError, match=r'environment\.drag_model = "quadratic": the bridge flies the defender model '
                                                r'of linear drag only'):
         Bridge(BridgeConfig(scenario=scenario, defenders=URLS)).check_config()
+
+
+def test_a_pump_reads_the_links_with_input_waiting_and_skips_the_idle_ones(monkeypatch):
+    # ready(): one select() over the sockets. A link with a datagram waiting is read, an
+    # idle one is not (reading it would find nothing), and one whose bytes already wait in
+    # pymavlink's parser (a read cut short mid-datagram), which no select() shows, is read.
+    busy, port0 = udp_pair(sysid=1)
+    idle, _ = udp_pair(sysid=2)
+    parsed, _ = udp_pair(sysid=3)
+    vehicle1 = sender(port0, 1, 1)
+    bridge = Bridge(BridgeConfig(scenario=COPTER, defenders=URLS))
+    bridge.vehicles = [Vehicle(k, link, sysid=k + 1, mode=GUIDED) for k, link in enumerate((busy, idle, parsed))]
+    bridge.defenders, bridge.attackers, bridge.reference = bridge.vehicles, [], bridge.vehicles[0]
+    reads = []
+    for v in bridge.vehicles:
+        monkeypatch.setattr(v.link, "read", lambda link=v.link, read=v.link.read: reads.append(link) or read())
+    try:
+        vehicle1.mav.send(fix(vehicle1.mav, 7.0))
+        two = fix(vehicle_mav(3, 1), 8.0).pack(vehicle_mav(3, 1)) * 2
+        parsed.conn.mav.buf.extend(two)  # as if received and not yet parsed
+        time.sleep(0.1)
+        assert bridge.ready() == [bridge.vehicles[0], bridge.vehicles[2]]
+        got = bridge.pump()
+        assert reads == [busy, parsed]
+        assert [v.index for v, _ in got] == [0, 2, 2]  # the fix from the socket, both parsed from the buffer
+        assert bridge.vehicles[0].fixes_taken == 1 and bridge.vehicles[2].fixes_taken == 2
+        reads.clear()
+        assert bridge.pump() == [] and reads == []  # nothing waits anywhere: nothing is read
+    finally:
+        vehicle1.close()
+        bridge.close()

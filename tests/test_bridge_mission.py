@@ -139,6 +139,9 @@ def check_summary(summary, out):
     assert control["steps"] == steps
     assert 0 < control["busy_ms_per_period"] <= control["max_busy_ms"]
     assert control["busy_ms_per_period"] * steps / 1000.0 < summary["wall_seconds"]
+    # Its thread's CPU time in that work: some, never more than the wall time it spanned
+    # (one thread; the clocks' own resolutions aside).
+    assert 0 < control["cpu_ms_per_period"] <= 1.05 * control["busy_ms_per_period"] + 0.05
     times = summary["phase_times"]
     assert 0 < times["detected"] < times["gathered"] < times["net_closed"] < times["herded"] == summary["t_final"]
     # The defence's plan: a gathering center at the distance from P it was chosen for, the

@@ -3,11 +3,13 @@ opens or arms (issue 22, findings 4, 11, 14 and 16): a value the mission cannot 
 address that cannot be bound, an output that cannot be written is one line on stderr
 naming the option and the rule, and exit status 2; with --sim no emulator is started."""
 
+import socket
 from pathlib import Path
 
 import pytest
 
 import stringnet as sn
+from stringnet.bridge.link import BridgeInputError
 from stringnet.cli import main
 
 COPTER = str(sn.bundled_scenario("copter"))
@@ -82,3 +84,27 @@ def test_a_vehicle_option_it_cannot_use_names_the_option(args, message, capsys):
     assert main(argv) == 2
     out, err = capsys.readouterr()
     assert err == f"stringnet vehicle: bad argument: {message}\n", err
+
+
+def test_an_emulator_port_is_free_below_the_ephemeral_range_and_not_one_already_given(monkeypatch):
+    # The bridge's own links take ephemeral ports: an emulator's port is chosen below that
+    # range (Linux's first ephemeral port here), bindable, never one already handed out.
+    import random
+
+    from stringnet.bridge.runner import emulator_port
+
+    low = int(Path("/proc/sys/net/ipv4/ip_local_port_range").read_text().split()[0])
+    taken: set[int] = set()
+    for _ in range(20):
+        port = emulator_port(taken)
+        assert 10000 <= port < low and port not in taken
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+            s.bind(("127.0.0.1", port))
+        taken.add(port)
+    # Every candidate taken or in use: one line saying so, not a loop without end.
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as held:
+        held.bind(("127.0.0.1", 0))
+        busy = held.getsockname()[1]
+        monkeypatch.setattr(random, "randrange", lambda a, b: busy)
+        with pytest.raises(BridgeInputError, match="no free loopback UDP port"):
+            emulator_port(set())

@@ -133,11 +133,12 @@ def test_bench_measures_the_bridge_loop_on_emulated_vehicles(tmp_path, capsys):
                  "--json", str(record)]) == 0
     out = capsys.readouterr().out
     line = next(line for line in out.splitlines() if line.startswith("bridge loop, 2 emulated vehicles at speedup 5: "))
-    assert "ms of work per control period" in line and "periods skipped" in line
+    assert "ms of work per control period" in line and "the loop's own CPU time" in line and "periods skipped" in line
     (loop,) = json.loads(record.read_text())["bridge"]
     assert loop["vehicles"] == 2 and loop["rate"] == 10.0
     assert loop["steps"] + loop["late_periods"] >= 0.9 * BRIDGE_SECONDS * loop["rate"]  # the mission ran its time
     assert 0 < loop["ms_per_period"] <= loop["max_ms"]
+    assert 0 < loop["cpu_ms_per_period"] <= 1.05 * loop["ms_per_period"] + 0.05
     # Against a record that has the loop, a run without it says so.
     assert main(["bench", "--seconds", "2", "--sizes", "16", "--campaign-runs", "0", "--bridge-vehicles",
                  "--compare", str(record)]) == 0

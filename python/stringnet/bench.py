@@ -121,7 +121,8 @@ def bridge_loop(vehicles: int, seconds: float = BRIDGE_SECONDS, speedup: float =
             raise RuntimeError(f"the bridge on {vehicles} emulated vehicles wrote no summary (exit {done.returncode}): "
                                f"{last}") from None
     return {"vehicles": vehicles, "speedup": speedup, "rate": control["rate"], "steps": control["steps"],
-            "ms_per_period": control["busy_ms_per_period"], "max_ms": control["max_busy_ms"],
+            "ms_per_period": control["busy_ms_per_period"], "cpu_ms_per_period": control["cpu_ms_per_period"],
+            "max_ms": control["max_busy_ms"],
             "late_periods": control["late_periods"]}
 
 
@@ -197,9 +198,10 @@ def print_figures(figures: dict) -> None:
               f"single run (the paper scenario above) {t['single']:.0f} runs/min; parallel efficiency "
               f"{100 * t['efficiency']:.0f} % (cores busy {100 * t['busy_efficiency']:.0f} % of the time)")
     for b in figures.get("bridge") or []:
+        cpu = f", {b['cpu_ms_per_period']:.3f} ms of it the loop's own CPU time" if b.get("cpu_ms_per_period") else ""
         print(f"bridge loop, {b['vehicles']} emulated vehicles at speedup {b['speedup']:g}: {b['ms_per_period']:.3f} ms "
-              f"of work per control period (at most {b['max_ms']:.1f} ms; the period is {1000 / b['rate']:.0f} ms of "
-              f"vehicle time), {b['late_periods']} of {b['steps']} periods skipped")
+              f"of work per control period{cpu} (at most {b['max_ms']:.1f} ms; the period is {1000 / b['rate']:.0f} ms "
+              f"of vehicle time), {b['late_periods']} of {b['steps']} periods skipped")
 
 
 def run_benchmarks(seconds: float | None = None, sizes=(16, 64, 256, 1024), campaign_runs: int = 0,
