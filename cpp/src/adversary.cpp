@@ -88,8 +88,10 @@ void SplitAdversary::part(const SwarmState& s) {
 
 void SplitAdversary::advance(const SwarmState& s) {
   const double reach = 0.25 * params_.split.flank;
-  std::vector<Vec2> sum(aims_.size(), Vec2::Zero());
-  std::vector<int> count(aims_.size(), 0);
+  std::vector<Vec2>& sum = sum_;
+  std::vector<int>& count = count_;
+  sum.assign(aims_.size(), Vec2::Zero());
+  count.assign(aims_.size(), 0);
   for (std::size_t i = 0; i < groups_.size(); ++i) {
     sum[static_cast<std::size_t>(groups_[i])] += s.attacker_r.row(static_cast<Eigen::Index>(i)).transpose();
     ++count[static_cast<std::size_t>(groups_[i])];

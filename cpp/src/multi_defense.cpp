@@ -202,6 +202,17 @@ bool MultiDefense::regroup(double t, const SwarmState& s, const SwarmTracker& sw
     pending_.clear();
     return false;
   }
+  // Nothing that decides a settled partition has changed since it was found settled.
+  key_.clear();
+  key_.push_back(first ? 1.0 : 0.0);
+  for (const Swarm& w : swarms.swarms()) {
+    key_.push_back(w.id);
+    key_.push_back(static_cast<double>(w.members.size()));
+    for (int a : w.members) key_.push_back(a);
+  }
+  for (const auto& team : teams_) key_.push_back(team->id), key_.push_back(team->defense->net_closed() ? 1.0 : 0.0);
+  if (key_ == settled_key_) return false;
+  settled_key_.clear();
   const auto na = static_cast<std::size_t>(s.attacker_r.rows());
   const auto nd = static_cast<std::size_t>(s.defender_r.rows());
 
@@ -313,6 +324,9 @@ bool MultiDefense::regroup(double t, const SwarmState& s, const SwarmTracker& sw
   }
   if (todo.empty() && affected.empty()) {
     pending_.clear();
+    bool discrete = true;  // settled by who has which swarm alone, not by where the attackers are
+    for (const std::vector<int>& mine : groups_of_team) discrete = discrete && mine.size() <= 1;
+    if (discrete) settled_key_ = key_;
     return false;
   }
   // The change must stand for team_hold (a swarm the clustering splits for a moment keeps

@@ -100,3 +100,85 @@ TEST(Allocations, AStepAllocatesOnlyWhenThePlanOrTheSwarmsChange) {
   EXPECT_GT(reclustering_steps, 400);     // and about one a second of them re-clustered
   EXPECT_EQ(allocating, 0);
 }
+
+namespace {
+
+// scenarios/split.toml written out: the paper's world, 12 attackers splitting in three on
+// detection, 15 defenders, three safe areas.
+Scenario split() {
+  Scenario s = paper();
+  s.safe_area = {{-500, 1000}, 130.0};
+  s.extra_safe_areas = {{{-1000, 200}, 130.0}, {{400, 1200}, 130.0}};
+  s.attacker_positions.resize(12, 2);
+  s.attacker_positions << 1500, 420, 1530, 440, 1510, 385, 1545, 405, 1500, 460, 1530, 480, 1560, 440, 1575, 405, 1480,
+      385, 1540, 365, 1570, 470, 1590, 440;
+  s.attacker_velocities.resize(12, 2);
+  for (int i = 0; i < 12; ++i) s.attacker_velocities.row(i) << -5.5, -1.5;
+  s.params.attackers.strategy = AttackerStrategy::Split;
+  s.params.attackers.split.groups = 3;
+  s.params.attackers.split.trigger = SplitTrigger::Detection;
+  s.params.attackers.split.aim_spread = 1.0;
+  s.params.attackers.split.flank = 350.0;
+  s.defender_positions.resize(15, 2);
+  s.defender_positions << 60, -40, 80, 0, 60, 40, 20, 70, 20, -70, 100, -60, 110, 20, 90, 70, -20, 90, -20, -90, 130, -100,
+      140, 60, 150, -20, -40, 40, -40, -40;
+  s.defender_velocities = Points::Zero(15, 2);
+  return s;
+}
+
+// What a several-teams step may allocate for: a plan event of the teams or of a team, a
+// team's phase or its net closing, the swarms' events or members (the teams follow them).
+std::vector<long> team_signature(const Simulator& sim) {
+  std::vector<long> sig{static_cast<long>(sim.teams().events().size()), static_cast<long>(sim.summary().swarms.events.size()),
+                        sim.teams_active()};
+  if (sim.teams_active())
+    for (const MultiDefense::Member& m : sim.teams().members())
+      sig.insert(sig.end(), {static_cast<long>(m.defense->events().size()), static_cast<long>(m.defense->phase()),
+                             m.defense->net_closed()});
+  return sig;
+}
+
+}  // namespace
+
+TEST(Allocations, SeveralTeamsStepAllocateOnlyWhenTheirPlansOrSwarmsChange) {
+  Simulator sim(split());
+  sim.step();
+  long quiet_steps = 0, herding_steps = 0, allocating = 0;
+  std::vector<std::vector<int>> members;
+  bool was_unchanged = false;
+  auto same_members = [&]() {
+    std::vector<std::vector<int>> now;
+    for (const Swarm& w : sim.summary().swarms.swarms) now.push_back(w.members);
+    const bool same = now == members;
+    members.swap(now);
+    return same;
+  };
+  while (true) {
+    const std::vector<long> before = team_signature(sim);
+    bool gathering = !sim.teams_active(), all_herding = sim.teams_active();
+    if (sim.teams_active())
+      for (const MultiDefense::Member& m : sim.teams().members()) {
+        gathering = gathering || m.defense->phase() == Phase::Gathering;  // plans its path again each second
+        all_herding = all_herding && m.defense->phase() == Phase::Herding;
+      }
+    g_allocations = 0;
+    g_counting = true;
+    const bool running = sim.step();
+    g_counting = false;
+    // Unchanged over this step and the one before: a change late in a step (a net closing
+    // after the teams were regrouped) is answered at the next step's regrouping.
+    const bool unchanged = team_signature(sim) == before && same_members();
+    const bool steady = unchanged && was_unchanged;
+    was_unchanged = unchanged;
+    if (!gathering && steady && running) {
+      ++quiet_steps;
+      herding_steps += all_herding;
+      allocating += g_allocations > 0;
+    }
+    if (!running) break;
+  }
+  EXPECT_EQ(sim.outcome(), Outcome::Herded);  // as the bundled split scenario
+  EXPECT_GT(herding_steps, 40000);            // every team herding: the check is not vacuous
+  EXPECT_GT(quiet_steps, herding_steps);
+  EXPECT_EQ(allocating, 0);
+}

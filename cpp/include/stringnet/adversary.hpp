@@ -46,6 +46,8 @@ class SplitAdversary {
   std::vector<int> groups_;
   std::vector<Vec2> aims_;
   std::vector<Vec2> finals_;  // each group's aim on P's boundary (aims_ holds its flank point until it is there)
+  std::vector<Vec2> sum_;     // advance()'s per-group sums and counts, kept between steps
+  std::vector<int> count_;
   void advance(const SwarmState& s);
 };
 

@@ -139,6 +139,11 @@ class MultiDefense {
   std::vector<int> refused_;  // the last change too few defenders could take
   std::size_t events_seen_ = 0;  // the tracker's events already told
   std::optional<double> b_d_;    // the run's b_d (derived once, when first asked)
+  // What regroup() last found settled without looking at where the attackers are (every
+  // team's attackers in at most one swarm, no swarm shared): the swarms' ids and members
+  // and each team's id and closed net. While they are the same it is settled still, and
+  // the step skips the tables that would say so (about 30 allocations a step).
+  std::vector<double> settled_key_, key_;
 
   // A team's scenario (see above) for these defenders and attackers of s.
   Scenario team_scenario(const SwarmState& s, const std::vector<int>& defenders, const std::vector<int>& attackers,
