@@ -204,13 +204,13 @@ bool MultiDefense::regroup(double t, const SwarmState& s, const SwarmTracker& sw
   }
   // Nothing that decides a settled partition has changed since it was found settled.
   key_.clear();
-  key_.push_back(first ? 1.0 : 0.0);
+  key_.push_back(first);
   for (const Swarm& w : swarms.swarms()) {
     key_.push_back(w.id);
-    key_.push_back(static_cast<double>(w.members.size()));
-    for (int a : w.members) key_.push_back(a);
+    key_.push_back(static_cast<int>(w.members.size()));
+    key_.insert(key_.end(), w.members.begin(), w.members.end());
   }
-  for (const auto& team : teams_) key_.push_back(team->id), key_.push_back(team->defense->net_closed() ? 1.0 : 0.0);
+  for (const auto& team : teams_) key_.push_back(team->id), key_.push_back(team->defense->net_closed());
   if (key_ == settled_key_) return false;
   settled_key_.clear();
   const auto na = static_cast<std::size_t>(s.attacker_r.rows());

@@ -96,8 +96,9 @@ def bridge_loop(vehicles: int, seconds: float = BRIDGE_SECONDS, speedup: float =
     """The bridge's mission loop on `vehicles` emulated copters: the bundled copter scenario
     (within ArduCopter's GUIDED limits) with that many defenders on a circle of 60 m round
     P, flown by ``stringnet bridge --sim`` for `seconds` of vehicle time. Its work per
-    control period in wall milliseconds (mean and largest), the periods it skipped and the
-    steps it made. RuntimeError with the bridge's last words if it wrote no summary."""
+    control period in wall milliseconds (mean and largest) and in its thread's CPU
+    milliseconds (mean), the periods it skipped and the steps it made. RuntimeError with
+    the bridge's last words if it wrote no summary."""
     import subprocess
     import sys
     import tempfile

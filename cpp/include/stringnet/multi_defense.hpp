@@ -143,7 +143,7 @@ class MultiDefense {
   // team's attackers in at most one swarm, no swarm shared): the swarms' ids and members
   // and each team's id and closed net. While they are the same it is settled still, and
   // the step skips the tables that would say so (about 30 allocations a step).
-  std::vector<double> settled_key_, key_;
+  std::vector<int> settled_key_, key_;
 
   // A team's scenario (see above) for these defenders and attackers of s.
   Scenario team_scenario(const SwarmState& s, const std::vector<int>& defenders, const std::vector<int>& attackers,
