@@ -27,11 +27,15 @@ _E2 = WGS84_F * (2.0 - WGS84_F)
 QUANTISATION_ERROR_M = math.sqrt(2.0) * 0.5e-7 * math.pi / 180.0 * 6399593.6
 
 
-def geodetic_to_ecef(lat_deg: float, lon_deg: float, h: float = 0.0) -> np.ndarray:
+def _ecef(lat_deg: float, lon_deg: float, h: float) -> tuple[float, float, float]:
     lat, lon = math.radians(lat_deg), math.radians(lon_deg)
     n = WGS84_A / math.sqrt(1.0 - _E2 * math.sin(lat) ** 2)
-    return np.array([(n + h) * math.cos(lat) * math.cos(lon), (n + h) * math.cos(lat) * math.sin(lon),
-                     (n * (1.0 - _E2) + h) * math.sin(lat)])
+    return ((n + h) * math.cos(lat) * math.cos(lon), (n + h) * math.cos(lat) * math.sin(lon),
+            (n * (1.0 - _E2) + h) * math.sin(lat))
+
+
+def geodetic_to_ecef(lat_deg: float, lon_deg: float, h: float = 0.0) -> np.ndarray:
+    return np.array(_ecef(lat_deg, lon_deg, h))
 
 
 def ecef_to_geodetic(xyz: np.ndarray) -> tuple[float, float, float]:
@@ -50,26 +54,27 @@ def ecef_to_geodetic(xyz: np.ndarray) -> tuple[float, float, float]:
     return math.degrees(lat), math.degrees(lon), h
 
 
-def _rotation(lat_deg: float, lon_deg: float) -> np.ndarray:
-    """Rows: the East, North and Up unit vectors at (lat, lon), in ECEF."""
+def _axes(lat_deg: float, lon_deg: float) -> tuple:
+    """The East, North and Up unit vectors at (lat, lon), in ECEF."""
     lat, lon = math.radians(lat_deg), math.radians(lon_deg)
     sl, cl, so, co = math.sin(lat), math.cos(lat), math.sin(lon), math.cos(lon)
-    return np.array([[-so, co, 0.0], [-sl * co, -sl * so, cl], [cl * co, cl * so, sl]])
+    return ((-so, co, 0.0), (-sl * co, -sl * so, cl), (cl * co, cl * so, sl))
+
+
+def _rotation(lat_deg: float, lon_deg: float) -> np.ndarray:
+    """Rows: the East, North and Up unit vectors at (lat, lon), in ECEF."""
+    return np.array(_axes(lat_deg, lon_deg))
 
 
 def enu(lat_deg: float, lon_deg: float, h: float, origin: tuple[float, float, float]) -> tuple[float, float, float]:
     """geodetic_to_enu as a tuple of floats, in scalar arithmetic: the bridge converts
     every fix of every vehicle (numpy's small arrays cost more than the arithmetic)."""
-    lat0, lon0, h0 = origin
-    la, lo, la0, lo0 = math.radians(lat_deg), math.radians(lon_deg), math.radians(lat0), math.radians(lon0)
-    sl, cl, so, co = math.sin(la), math.cos(la), math.sin(lo), math.cos(lo)
-    sl0, cl0, so0, co0 = math.sin(la0), math.cos(la0), math.sin(lo0), math.cos(lo0)
-    n = WGS84_A / math.sqrt(1.0 - _E2 * sl * sl)
-    n0 = WGS84_A / math.sqrt(1.0 - _E2 * sl0 * sl0)
-    dx = (n + h) * cl * co - (n0 + h0) * cl0 * co0
-    dy = (n + h) * cl * so - (n0 + h0) * cl0 * so0
-    dz = (n * (1.0 - _E2) + h) * sl - (n0 * (1.0 - _E2) + h0) * sl0
-    return (-so0 * dx + co0 * dy, -sl0 * co0 * dx - sl0 * so0 * dy + cl0 * dz, cl0 * co0 * dx + cl0 * so0 * dy + sl0 * dz)
+    x, y, z = _ecef(lat_deg, lon_deg, h)
+    x0, y0, z0 = _ecef(*origin)
+    dx, dy, dz = x - x0, y - y0, z - z0
+    east, north, up = _axes(origin[0], origin[1])  # east has no z part
+    return (east[0] * dx + east[1] * dy, north[0] * dx + north[1] * dy + north[2] * dz,
+            up[0] * dx + up[1] * dy + up[2] * dz)
 
 
 def geodetic_to_enu(lat_deg: float, lon_deg: float, h: float, origin: tuple[float, float, float]) -> np.ndarray:
